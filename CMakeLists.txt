@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(digfleet VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DIGFLEET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DIGFLEET_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(DIGFLEET_BUILD_BENCH "Build the benchmark programs in bench/" ON)
+
+add_compile_options(-Wall -Wextra -Werror)
+if(DIGFLEET_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Where the shared material (paper, real mocap and video, detector weights) lives: beside the repo.
+set(DIGFLEET_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Path to the shared/ folder")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+
+# Modules, in dependency order. Each has one library and a narrow public header folder
+# include/digfleet/<module>/. Modules listed in MODULES_PENDING have their folder and scope
+# (see the folder's README.md) but no sources yet: they are added as their issues land.
+add_subdirectory(core)
+add_subdirectory(perception/synth)
+
+add_subdirectory(app)
+
+if(DIGFLEET_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(DIGFLEET_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,15 @@
+#pragma once
+// Subcommand registration: each subcommand lives in its own file and adds itself to the app.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace digfleet::app {
+
+// A registered subcommand's action; returns the process exit code.
+using Action = std::function<int()>;
+
+// Adds `synth` to the app; the returned action runs it once the command line is parsed.
+Action add_synth_command(CLI::App& app);
+
+}  // namespace digfleet::app

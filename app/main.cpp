@@ -1,0 +1,26 @@
+// digfleet: the DiG-Fleet command line. See DESIGN.md for the subcommand contract.
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <map>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"DiG-Fleet: hyper-range gesture-commanded multi-robot system"};
+  app.set_version_flag("--version", std::string("digfleet ") + DIGFLEET_VERSION);
+  app.require_subcommand(1);
+  std::map<const CLI::App*, digfleet::app::Action> actions;
+  const digfleet::app::Action synth = digfleet::app::add_synth_command(app);
+  actions[app.get_subcommand("synth")] = synth;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  for (const auto& [command, action] : actions) {
+    if (command->parsed()) return action();
+  }
+  std::cerr << "digfleet: no subcommand given (see --help)\n";
+  return 2;
+}

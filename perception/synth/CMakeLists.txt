@@ -1,0 +1,18 @@
+# digfleet_synth: the synthetic hyper-range gesture video generator. Depends on no other module.
+add_library(digfleet_synth
+  src/gesture.cpp
+  src/performer.cpp
+  src/motion.cpp
+  src/bvh.cpp
+  src/camera.cpp
+  src/scene.cpp
+  src/texture.cpp
+  src/body_geometry.cpp
+  src/renderer.cpp
+  src/clip.cpp
+  src/dataset.cpp
+)
+target_include_directories(digfleet_synth PUBLIC include PRIVATE src)
+target_link_libraries(digfleet_synth
+  PUBLIC digfleet_core Eigen3::Eigen opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)

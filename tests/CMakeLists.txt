@@ -1,0 +1,4 @@
+# One GoogleTest executable per module; CTest runs each test case separately.
+set(DIGFLEET_SHARED_DIR_ABS "${DIGFLEET_SHARED_DIR}")
+add_subdirectory(synth)
+add_subdirectory(app)

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Checks the digfleet command-line contract: help, version, bad flags and the synth subcommand.
+set -u
+digfleet="$1"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+failures=0
+passed=0
+
+# expect NAME EXIT_CODE REGEX -- command...
+expect() {
+  local name="$1" code="$2" pattern="$3"
+  shift 4
+  local output status
+  output="$("$@" 2>&1)"
+  status=$?
+  if [ "$status" -ne "$code" ] || ! grep -Eq -- "$pattern" <<<"$output"; then
+    echo "FAIL $name: exit $status (want $code), output:"
+    echo "$output" | head -20
+    failures=$((failures + 1))
+  else
+    echo "ok   $name"
+    passed=$((passed + 1))
+  fi
+}
+
+expect version 0 '^digfleet [0-9]+\.[0-9]+\.[0-9]+$' -- "$digfleet" --version
+expect help 0 'synth' -- "$digfleet" --help
+expect synth_help 0 '--min-distance' -- "$digfleet" synth --help
+expect no_subcommand 106 'subcommand' -- "$digfleet"
+expect unknown_flag 109 'unrecognized.*--bogus|--bogus' -- "$digfleet" synth --out "$work/x" --clips 1 --seed 1 --bogus
+expect negative_clips 2 '--clips must be at least 1 \(got -2\)' -- "$digfleet" synth --out "$work/neg" --clips -2 --seed 1
+expect min_above_max 2 '--min-distance 40.* is above --max-distance 30' -- "$digfleet" synth --out "$work/d" --clips 1 --seed 1 --min-distance 40
+expect bad_split 2 "--split: unknown value 'dev'" -- "$digfleet" synth --out "$work/s" --clips 1 --seed 1 --split dev
+expect bad_level 2 "--clutter: unknown value 'extreme'" -- "$digfleet" synth --out "$work/c" --clips 1 --seed 1 --clutter extreme
+mkdir -p "$work/full" && echo keep >"$work/full/notes.txt"
+expect non_empty_out 2 'not empty \(use --force' -- "$digfleet" synth --out "$work/full" --clips 1 --seed 1
+for path in "$work/neg" "$work/d" "$work/s" "$work/c" "$work/x"; do
+  if [ -e "$path" ]; then echo "FAIL wrote $path after an error"; failures=$((failures + 1)); fi
+done
+[ "$(cat "$work/full/notes.txt")" = keep ] || { echo "FAIL notes.txt changed"; failures=$((failures + 1)); }
+expect synth_writes 0 'wrote 2 clips' -- "$digfleet" synth --out "$work/ok" --clips 2 --seed 3 --frames 6 --width 160 --height 120 --quiet
+lines=$(wc -l <"$work/ok/manifest.jsonl")
+[ "$lines" -eq 2 ] || { echo "FAIL manifest has $lines lines"; failures=$((failures + 1)); }
+
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]

@@ -1,0 +1,13 @@
+add_executable(test_synth
+  gesture_test.cpp
+  motion_test.cpp
+  bvh_test.cpp
+  camera_test.cpp
+  renderer_test.cpp
+  clip_test.cpp
+  dataset_test.cpp
+)
+target_link_libraries(test_synth PRIVATE digfleet_synth GTest::gtest_main opencv_videoio opencv_imgproc opencv_imgcodecs
+                                         nlohmann_json::nlohmann_json)
+target_compile_definitions(test_synth PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_SHARED_DIR}")
+gtest_discover_tests(test_synth DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

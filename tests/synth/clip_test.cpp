@@ -1,0 +1,151 @@
+#include "digfleet/synth/clip.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+namespace digfleet::synth {
+namespace {
+
+ClipRequest request(int index, Split split = Split::kTrain) {
+  ClipRequest r;
+  r.seed = 42;
+  r.index = index;
+  r.split = split;
+  return r;
+}
+
+TEST(ClipPlan, ClassesAreBalancedAndDistancesStratified) {
+  std::map<int, int> per_class;
+  std::map<int, std::set<int>> strata_per_class;
+  for (int i = 0; i < 13 * 7; ++i) {
+    auto plan = plan_clip(request(i), nullptr);
+    ASSERT_TRUE(plan.ok()) << plan.error().message;
+    per_class[plan->label_id]++;
+    EXPECT_GE(plan->distance_m, 2.0);
+    EXPECT_LE(plan->distance_m, 30.0);
+    strata_per_class[plan->label_id].insert(static_cast<int>((plan->distance_m - 2.0) / 4.0));
+  }
+  for (int c = 0; c < kGestureCount; ++c) {
+    EXPECT_EQ(per_class[c], 7) << c;
+    EXPECT_EQ(strata_per_class[c].size(), 7u) << "class " << c << " should visit every distance stratum";
+  }
+}
+
+TEST(ClipPlan, SplitsShareNoPerformerAndNoScene) {
+  std::map<Split, std::set<int>> performers;
+  std::map<Split, std::set<std::uint64_t>> scenes;
+  for (Split split : {Split::kTrain, Split::kVal, Split::kTest}) {
+    for (int i = 0; i < 120; ++i) {
+      auto plan = plan_clip(request(i, split), nullptr);
+      ASSERT_TRUE(plan.ok());
+      performers[split].insert(plan->actor.traits.id);
+      scenes[split].insert(plan->scene_seed);
+    }
+  }
+  for (Split a : {Split::kTrain, Split::kVal, Split::kTest}) {
+    for (Split b : {Split::kTrain, Split::kVal, Split::kTest}) {
+      if (a == b) continue;
+      for (int id : performers[a]) EXPECT_EQ(performers[b].count(id), 0u);
+      for (auto s : scenes[a]) EXPECT_EQ(scenes[b].count(s), 0u);
+    }
+  }
+  EXPECT_GT(performers[Split::kTrain].size(), 30u);
+}
+
+TEST(ClipPlan, IsolatedGestureSegmentLiesInsideTheClip) {
+  for (int i = 0; i < 60; ++i) {
+    auto plan = plan_clip(request(i), nullptr);
+    ASSERT_TRUE(plan.ok());
+    ASSERT_EQ(plan->segments.size(), 1u);
+    const Segment& s = plan->segments[0];
+    EXPECT_EQ(plan->frames, 84);
+    EXPECT_LE(0, s.onset_frame);
+    EXPECT_LE(s.onset_frame, s.start_frame);
+    EXPECT_LT(s.start_frame, s.end_frame);
+    EXPECT_LE(s.end_frame, s.offset_frame);
+    EXPECT_LE(s.offset_frame, 83);
+    EXPECT_EQ(static_cast<int>(s.label), plan->label_id);
+  }
+}
+
+TEST(ClipPlan, SequencesHaveOrderedNonOverlappingSegmentsMatchingTheLabel) {
+  for (int k : {3, 4, 5}) {
+    ClipRequest r = request(k);
+    r.sequence_length = k;
+    auto plan = plan_clip(r, nullptr);
+    ASSERT_TRUE(plan.ok()) << plan.error().message;
+    ASSERT_EQ(plan->segments.size(), static_cast<std::size_t>(k));
+    EXPECT_EQ(plan->label_id, -1);
+    std::string joined;
+    for (std::size_t i = 0; i < plan->segments.size(); ++i) {
+      const Segment& s = plan->segments[i];
+      EXPECT_NE(s.label, Gesture::kNull);
+      if (i > 0) {
+        EXPECT_GT(s.onset_frame, plan->segments[i - 1].offset_frame);
+      }
+      EXPECT_LT(s.offset_frame, plan->frames);
+      if (i > 0) joined += ",";
+      joined += gesture_name(s.label);
+    }
+    EXPECT_EQ(joined, plan->label);
+  }
+}
+
+TEST(ClipPlan, RejectsBadRequestsWithReasons) {
+  ClipRequest r = request(0);
+  r.min_distance_m = 40;
+  EXPECT_FALSE(plan_clip(r, nullptr).ok());
+  r = request(0);
+  r.sequence_length = 2;
+  auto bad = plan_clip(r, nullptr);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "sequence length must be 3, 4 or 5 gestures (got 2)");
+  r = request(0);
+  r.environment = Environment::kCorridor;
+  r.lighting = Lighting::kBrightSunlight;
+  EXPECT_FALSE(plan_clip(r, nullptr).ok());
+}
+
+TEST(ClipPlan, WalkingNullUsesRealMocapWhenGiven) {
+  auto library = MocapLibrary::load(std::filesystem::path(DIGFLEET_SHARED_DIR) / "data/mocap/cmu");
+  ASSERT_TRUE(library.ok()) << library.error().message;
+  EXPECT_EQ(library->clips().size(), 3u);
+  ClipRequest r = request(12);
+  r.null_activity = NullActivity::kWalkingAcross;
+  auto plan = plan_clip(r, &*library);
+  ASSERT_TRUE(plan.ok());
+  EXPECT_EQ(plan->activity.rfind("null:walking-across:mocap:", 0), 0u) << plan->activity;
+  auto procedural = plan_clip(r, nullptr);
+  EXPECT_EQ(procedural->activity, "null:walking-across:procedural");
+  // The walker crosses the view: the box moves sideways by metres over the clip.
+  const RenderedFrame first = render_clip_frame(*plan, 0), last = render_clip_frame(*plan, 83);
+  ASSERT_TRUE(first.boxes[0].visible || last.boxes[0].visible);
+}
+
+TEST(ClipRender, GoldenHashOfAClipsFrames) {
+  ClipRequest r = request(3);
+  r.frames = 6;
+  r.distance_m = 12.0;
+  r.intrinsics.width_px = 160;
+  r.intrinsics.height_px = 120;
+  r.clutter = Level::kModerate;
+  r.degradation = Level::kMild;
+  r.sensor = Level::kMild;
+  auto plan = plan_clip(r, nullptr);
+  ASSERT_TRUE(plan.ok());
+  std::uint64_t hash = 1469598103934665603ull;  // FNV-1a over every byte of every frame
+  const Status status = render_clip(*plan, [&](int, const RenderedFrame& frame) {
+    for (int y = 0; y < frame.image.rows; ++y) {
+      const std::uint8_t* row = frame.image.ptr<std::uint8_t>(y);
+      for (int x = 0; x < frame.image.cols * 3; ++x) hash = (hash ^ row[x]) * 1099511628211ull;
+    }
+    return Status::success();
+  });
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(hash, 0ull) << "golden hash changed: the renderer's output is no longer the same bytes";
+}
+
+}  // namespace
+}  // namespace digfleet::synth
