@@ -23,7 +23,8 @@ struct SynthArguments {
 };
 
 template <typename T, typename Parse>
-bool parse_choice(const std::string& flag, const std::string& text, Parse parse, std::optional<T>& out) {
+bool parse_choice(const std::string& flag, const std::string& text, Parse parse,
+                  std::optional<T>& out) {
   if (text.empty()) return true;
   const auto value = parse(text);
   if (!value) {
@@ -38,14 +39,17 @@ int run_synth(SynthArguments& a) {
   synth::DatasetOptions& o = a.options;
   const auto split = synth::parse_split(a.split);
   if (!split) {
-    std::cerr << "digfleet synth: --split: unknown value '" << a.split << "' (train, val or test)\n";
+    std::cerr << "digfleet synth: --split: unknown value '" << a.split
+              << "' (train, val or test)\n";
     return 2;
   }
   o.split = *split;
-  if (!parse_choice<synth::Environment>("--environment", a.environment, synth::parse_environment, o.environment) ||
+  if (!parse_choice<synth::Environment>("--environment", a.environment, synth::parse_environment,
+                                        o.environment) ||
       !parse_choice<synth::Lighting>("--lighting", a.lighting, synth::parse_lighting, o.lighting) ||
       !parse_choice<synth::Level>("--clutter", a.clutter, synth::parse_level, o.clutter) ||
-      !parse_choice<synth::Level>("--degradation", a.degradation, synth::parse_level, o.degradation) ||
+      !parse_choice<synth::Level>("--degradation", a.degradation, synth::parse_level,
+                                  o.degradation) ||
       !parse_choice<synth::Level>("--sensor", a.sensor, synth::parse_level, o.sensor) ||
       !parse_choice<synth::Gesture>("--gesture", a.gesture, synth::parse_gesture, o.gesture)) {
     return 2;
@@ -75,9 +79,9 @@ int run_synth(SynthArguments& a) {
     std::cerr << "digfleet synth: " << summary.error().message << '\n';
     return 1;
   }
-  spdlog::info("wrote {} clips ({} frames, {:.1f} MB) to {} in {:.1f} s ({:.2f} clips/s)", summary->clips,
-               summary->frames, summary->bytes / 1e6, summary->manifest.string(), summary->seconds,
-               summary->clips / std::max(summary->seconds, 1e-9));
+  spdlog::info("wrote {} clips ({} frames, {:.1f} MB) to {} in {:.1f} s ({:.2f} clips/s)",
+               summary->clips, summary->frames, summary->bytes / 1e6, summary->manifest.string(),
+               summary->seconds, summary->clips / std::max(summary->seconds, 1e-9));
   if (!a.preview.empty()) {
     synth::PreviewOptions preview;
     preview.seed = o.seed;
@@ -96,30 +100,47 @@ int run_synth(SynthArguments& a) {
 Action add_synth_command(CLI::App& app) {
   auto args = std::make_shared<SynthArguments>();
   synth::DatasetOptions& o = args->options;
-  CLI::App* cmd = app.add_subcommand("synth", "Write a synthetic hyper-range gesture video dataset");
+  CLI::App* cmd =
+      app.add_subcommand("synth", "Write a synthetic hyper-range gesture video dataset");
   cmd->add_option("--out", o.out, "Output folder (must be empty unless --force)")->required();
-  cmd->add_option("--clips", o.clips, "Number of clips (isolated) or sequences (with --sequence)")->required();
+  cmd->add_option("--clips", o.clips, "Number of clips (isolated) or sequences (with --sequence)")
+      ->required();
   cmd->add_option("--seed", o.seed, "Dataset seed; same seed, same bytes")->required();
-  cmd->add_option("--split", args->split, "train, val or test: disjoint performers and scenes")->capture_default_str();
-  cmd->add_option("--min-distance", o.min_distance_m, "Nearest performer distance (m)")->capture_default_str();
-  cmd->add_option("--max-distance", o.max_distance_m, "Farthest performer distance (m), up to 80")->capture_default_str();
-  cmd->add_option("--sequence", o.sequence_length, "Write sequences of K = 3..5 gestures with null gaps");
+  cmd->add_option("--split", args->split, "train, val or test: disjoint performers and scenes")
+      ->capture_default_str();
+  cmd->add_option("--min-distance", o.min_distance_m, "Nearest performer distance (m)")
+      ->capture_default_str();
+  cmd->add_option("--max-distance", o.max_distance_m, "Farthest performer distance (m), up to 80")
+      ->capture_default_str();
+  cmd->add_option("--sequence", o.sequence_length,
+                  "Write sequences of K = 3..5 gestures with null gaps");
   cmd->add_option("--gesture", args->gesture, "Only this class (isolated clips)");
-  cmd->add_option("--environment", args->environment, "indoor-room, corridor, street, park or parking-lot");
-  cmd->add_option("--lighting", args->lighting, "indoor-controlled, bright-sunlight, overcast or sudden-change");
-  cmd->add_option("--clutter", args->clutter, "Clutter and interference: none, mild, moderate or severe");
-  cmd->add_option("--degradation", args->degradation, "Fog and blur: none, mild, moderate or severe");
-  cmd->add_option("--sensor", args->sensor, "Sensor noise and compression: none, mild, moderate or severe");
-  cmd->add_option("--mocap", args->mocap, "Folder of BVH walking captures for null clips")->capture_default_str();
+  cmd->add_option("--environment", args->environment,
+                  "indoor-room, corridor, street, park or parking-lot");
+  cmd->add_option("--lighting", args->lighting,
+                  "indoor-controlled, bright-sunlight, overcast or sudden-change");
+  cmd->add_option("--clutter", args->clutter,
+                  "Clutter and interference: none, mild, moderate or severe");
+  cmd->add_option("--degradation", args->degradation,
+                  "Fog and blur: none, mild, moderate or severe");
+  cmd->add_option("--sensor", args->sensor,
+                  "Sensor noise and compression: none, mild, moderate or severe");
+  cmd->add_option("--mocap", args->mocap, "Folder of BVH walking captures for null clips")
+      ->capture_default_str();
   cmd->add_flag("--no-mocap", args->no_mocap, "Use the procedural gait for walking null clips");
-  cmd->add_option("--threads", o.threads, "Clips rendered in parallel (output does not depend on it)")->capture_default_str();
-  cmd->add_option("--jpeg-quality", o.jpeg_quality, "MJPEG quality of the written videos")->capture_default_str();
+  cmd->add_option("--threads", o.threads,
+                  "Clips rendered in parallel (output does not depend on it)")
+      ->capture_default_str();
+  cmd->add_option("--jpeg-quality", o.jpeg_quality, "MJPEG quality of the written videos")
+      ->capture_default_str();
   cmd->add_option("--width", o.intrinsics.width_px, "Image width (px)")->capture_default_str();
   cmd->add_option("--height", o.intrinsics.height_px, "Image height (px)")->capture_default_str();
-  cmd->add_option("--hfov", o.intrinsics.horizontal_fov_deg, "Horizontal field of view (degrees)")->capture_default_str();
+  cmd->add_option("--hfov", o.intrinsics.horizontal_fov_deg, "Horizontal field of view (degrees)")
+      ->capture_default_str();
   cmd->add_option("--fps", o.fps, "Frame rate")->capture_default_str();
   cmd->add_option("--frames", o.frames, "Frames per isolated clip")->capture_default_str();
-  cmd->add_option("--preview", args->preview, "Also write a contact sheet PNG: every class at 3, 10, 20, 30 m");
+  cmd->add_option("--preview", args->preview,
+                  "Also write a contact sheet PNG: every class at 3, 10, 20, 30 m");
   cmd->add_flag("--force", o.force, "Write into a non-empty output folder");
   cmd->add_flag("--quiet", args->quiet, "No progress output");
   return [args] { return run_synth(*args); };

@@ -1,5 +1,6 @@
-// Generator throughput: 84-frame 640x480 clips rendered and JPEG-encoded (as the MJPEG writer
-// does) on one core. Reports clips per second and bytes per clip. Run: build/bench/bench_synth
+// Generator throughput: 84-frame 640x480 clips rendered and JPEG-encoded at quality 80 (as the
+// MJPEG writer does) on one core. Reports clips per second and bytes per clip. Run:
+// build/bench/bench_synth
 
 #include <benchmark/benchmark.h>
 
@@ -14,7 +15,8 @@ using digfleet::synth::ClipRequest;
 
 void run_clips(benchmark::State& state, ClipRequest base) {
   cv::setNumThreads(1);
-  const auto mocap = digfleet::synth::MocapLibrary::load(std::string(DIGFLEET_SHARED_DIR) + "/data/mocap/cmu");
+  const auto mocap =
+      digfleet::synth::MocapLibrary::load(std::string(DIGFLEET_SHARED_DIR) + "/data/mocap/cmu");
   int index = 0;
   double bytes = 0;
   int clips = 0;
@@ -27,11 +29,12 @@ void run_clips(benchmark::State& state, ClipRequest base) {
       return;
     }
     std::vector<std::uint8_t> encoded;
-    const auto status = digfleet::synth::render_clip(*plan, [&](int, const digfleet::synth::RenderedFrame& frame) {
-      cv::imencode(".jpg", frame.image, encoded, {cv::IMWRITE_JPEG_QUALITY, 95});
-      bytes += static_cast<double>(encoded.size());
-      return digfleet::Status::success();
-    });
+    const auto status =
+        digfleet::synth::render_clip(*plan, [&](int, const digfleet::synth::RenderedFrame& frame) {
+          cv::imencode(".jpg", frame.image, encoded, {cv::IMWRITE_JPEG_QUALITY, 80});
+          bytes += static_cast<double>(encoded.size());
+          return digfleet::Status::success();
+        });
     benchmark::DoNotOptimize(status.ok());
     ++clips;
   }
@@ -40,7 +43,9 @@ void run_clips(benchmark::State& state, ClipRequest base) {
 }
 
 // The default mix of the dataset: every class, 2..30 m, random conditions.
-void BM_ClipDefaultMix(benchmark::State& state) { run_clips(state, ClipRequest{}); }
+void BM_ClipDefaultMix(benchmark::State& state) {
+  run_clips(state, ClipRequest{});
+}
 BENCHMARK(BM_ClipDefaultMix)->Unit(benchmark::kMillisecond)->Iterations(26)->UseRealTime();
 
 // Clean conditions, the cheapest clips.

@@ -32,7 +32,8 @@ TEST_P(CmuWalking, RetargetedWalkKeepsThePerformersBonesAndMovesForward) {
   auto clip = load_bvh(kMocap / GetParam().name);
   ASSERT_TRUE(clip.ok());
   const Skeleton skeleton = make_skeleton(performer_traits(11));
-  auto motion = MocapMotion::create(std::make_shared<const BvhClip>(std::move(clip).value()), skeleton);
+  auto motion =
+      MocapMotion::create(std::make_shared<const BvhClip>(std::move(clip).value()), skeleton);
   ASSERT_TRUE(motion.ok()) << motion.error().message;
   const double duration = (*motion)->clip().duration_s();
   const ActorPose start = (*motion)->at(0.0), end = (*motion)->at(duration * 0.95);
@@ -52,7 +53,10 @@ TEST_P(CmuWalking, RetargetedWalkKeepsThePerformersBonesAndMovesForward) {
 INSTANTIATE_TEST_SUITE_P(Cmu, CmuWalking,
                          ::testing::Values(CmuFile{"07_03.bvh", 416}, CmuFile{"08_08.bvh", 284},
                                            CmuFile{"16_15.bvh", 472}),
-                         [](const auto& info) { return std::string("subject_") + std::string(info.param.name).substr(0, 2); });
+                         [](const auto& info) {
+                           return std::string("subject_") +
+                                  std::string(info.param.name).substr(0, 2);
+                         });
 
 constexpr const char* kTiny = R"(HIERARCHY
 ROOT hip
@@ -124,9 +128,11 @@ TEST(BvhLoader, ReportsAMissingFile) {
 TEST(BvhRetarget, RefusesASkeletonWithoutTheNeededJoints) {
   auto clip = parse_bvh(kTiny, "tiny.bvh");
   ASSERT_TRUE(clip.ok());
-  auto motion = MocapMotion::create(std::make_shared<const BvhClip>(*clip), make_skeleton(performer_traits(1)));
+  auto motion = MocapMotion::create(std::make_shared<const BvhClip>(*clip),
+                                    make_skeleton(performer_traits(1)));
   ASSERT_FALSE(motion.ok());
-  EXPECT_EQ(motion.error().message, "tiny.bvh: BVH skeleton has no joint 'neck' needed for retargeting");
+  EXPECT_EQ(motion.error().message,
+            "tiny.bvh: BVH skeleton has no joint 'neck' needed for retargeting");
 }
 
 }  // namespace

@@ -29,7 +29,8 @@ TEST(ClipPlan, ClassesAreBalancedAndDistancesStratified) {
   }
   for (int c = 0; c < kGestureCount; ++c) {
     EXPECT_EQ(per_class[c], 7) << c;
-    EXPECT_EQ(strata_per_class[c].size(), 7u) << "class " << c << " should visit every distance stratum";
+    EXPECT_EQ(strata_per_class[c].size(), 7u)
+        << "class " << c << " should visit every distance stratum";
   }
 }
 
@@ -82,6 +83,9 @@ TEST(ClipPlan, SequencesHaveOrderedNonOverlappingSegmentsMatchingTheLabel) {
     for (std::size_t i = 0; i < plan->segments.size(); ++i) {
       const Segment& s = plan->segments[i];
       EXPECT_NE(s.label, Gesture::kNull);
+      if (i > 0) {
+        EXPECT_NE(s.label, plan->segments[i - 1].label);
+      }
       if (i > 0) {
         EXPECT_GT(s.onset_frame, plan->segments[i - 1].offset_frame);
       }
@@ -144,7 +148,8 @@ TEST(ClipRender, GoldenHashOfAClipsFrames) {
     return Status::success();
   });
   ASSERT_TRUE(status.ok());
-  EXPECT_EQ(hash, 0ull) << "golden hash changed: the renderer's output is no longer the same bytes";
+  EXPECT_EQ(hash, 14524009472600667354ull)
+      << "golden hash changed: the renderer's output is no longer the same bytes";
 }
 
 }  // namespace

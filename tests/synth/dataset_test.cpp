@@ -16,8 +16,8 @@ class TempDir {
  public:
   TempDir() {
     path_ = fs::temp_directory_path() /
-            ("digfleet-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+            ("digfleet-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+             "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -52,8 +52,9 @@ TEST(Dataset, WritesDecodableVideosAndAManifestWithTheDesignKeys) {
   int lines = 0;
   while (std::getline(manifest, line)) {
     const auto entry = nlohmann::json::parse(line);
-    for (const char* key : {"video", "label", "label_id", "distance_m", "environment", "lighting", "clutter",
-                            "degradation", "performer", "handedness", "fps", "frames", "seed", "boxes", "segments"}) {
+    for (const char* key :
+         {"video", "label", "label_id", "distance_m", "environment", "lighting", "clutter",
+          "degradation", "performer", "handedness", "fps", "frames", "seed", "boxes", "segments"}) {
       EXPECT_TRUE(entry.contains(key)) << key;
     }
     EXPECT_EQ(entry["label_id"].get<int>(), lines);  // classes balanced by index
@@ -84,7 +85,8 @@ TEST(Dataset, OutputDoesNotDependOnTheThreadCount) {
   for (int i = 0; i < 3; ++i) {
     const std::string name = "clips/train_00000" + std::to_string(i) + ".avi";
     std::ifstream fa(a.out / name, std::ios::binary), fb(b.out / name, std::ios::binary);
-    const std::string ba((std::istreambuf_iterator<char>(fa)), {}), bb((std::istreambuf_iterator<char>(fb)), {});
+    const std::string ba((std::istreambuf_iterator<char>(fa)), {}),
+        bb((std::istreambuf_iterator<char>(fb)), {});
     EXPECT_FALSE(ba.empty());
     EXPECT_EQ(ba, bb) << name;
   }
@@ -96,6 +98,10 @@ struct BadOptionCase {
   const char* message_start;
 };
 
+void PrintTo(const BadOptionCase& c, std::ostream* os) {
+  *os << c.name;
+}
+
 class DatasetRejects : public ::testing::TestWithParam<BadOptionCase> {};
 
 TEST_P(DatasetRejects, WithAClearErrorAndWritesNothing) {
@@ -104,7 +110,8 @@ TEST_P(DatasetRejects, WithAClearErrorAndWritesNothing) {
   GetParam().change(o);
   auto result = write_dataset(o);
   ASSERT_FALSE(result.ok());
-  EXPECT_EQ(result.error().message.rfind(GetParam().message_start, 0), 0u) << result.error().message;
+  EXPECT_EQ(result.error().message.rfind(GetParam().message_start, 0), 0u)
+      << result.error().message;
   EXPECT_FALSE(fs::exists(dir.path() / "out" / "manifest.jsonl"));
   EXPECT_FALSE(fs::exists(dir.path() / "out" / "clips"));
 }
@@ -112,17 +119,20 @@ TEST_P(DatasetRejects, WithAClearErrorAndWritesNothing) {
 INSTANTIATE_TEST_SUITE_P(
     BadOptions, DatasetRejects,
     ::testing::Values(
-        BadOptionCase{"NegativeClipCount", [](DatasetOptions& o) { o.clips = -3; }, "--clips must be at least 1 (got -3)"},
+        BadOptionCase{"NegativeClipCount", [](DatasetOptions& o) { o.clips = -3; },
+                      "--clips must be at least 1 (got -3)"},
         BadOptionCase{"MinDistanceAboveMax", [](DatasetOptions& o) { o.min_distance_m = 40; },
                       "--min-distance 40.000000 m is above --max-distance 30.000000 m"},
-        BadOptionCase{"SequenceOfTwo", [](DatasetOptions& o) { o.sequence_length = 2; }, "--sequence must be 3, 4 or 5"},
+        BadOptionCase{"SequenceOfTwo", [](DatasetOptions& o) { o.sequence_length = 2; },
+                      "--sequence must be 3, 4 or 5"},
         BadOptionCase{"IndoorSunlight",
                       [](DatasetOptions& o) {
                         o.environment = Environment::kCorridor;
                         o.lighting = Lighting::kBrightSunlight;
                       },
                       "--lighting bright-sunlight needs an outdoor --environment"},
-        BadOptionCase{"MissingMocapFolder", [](DatasetOptions& o) { o.mocap_dir = "/nonexistent/mocap"; },
+        BadOptionCase{"MissingMocapFolder",
+                      [](DatasetOptions& o) { o.mocap_dir = "/nonexistent/mocap"; },
                       "--mocap /nonexistent/mocap: folder not found"}),
     [](const auto& info) { return std::string(info.param.name); });
 
@@ -132,7 +142,8 @@ TEST(Dataset, RefusesANonEmptyFolderWithoutForceAndKeepsItsFiles) {
   DatasetOptions o = tiny(dir.path());
   auto result = write_dataset(o);
   ASSERT_FALSE(result.ok());
-  EXPECT_NE(result.error().message.find("folder is not empty (use --force to write into it)"), std::string::npos);
+  EXPECT_NE(result.error().message.find("folder is not empty (use --force to write into it)"),
+            std::string::npos);
   EXPECT_FALSE(fs::exists(dir.path() / "clips"));
   std::ifstream notes(dir.path() / "notes.txt");
   std::string text;
@@ -151,7 +162,8 @@ TEST(Dataset, RefusesAnOutputUnderAFile) {
   DatasetOptions o = tiny(dir.path() / "file" / "out");
   auto result = write_dataset(o);
   ASSERT_FALSE(result.ok());
-  EXPECT_NE(result.error().message.find("cannot be created"), std::string::npos) << result.error().message;
+  EXPECT_NE(result.error().message.find("cannot be created"), std::string::npos)
+      << result.error().message;
 }
 
 TEST(Preview, WritesAContactSheetOfEveryClass) {

@@ -58,7 +58,8 @@ TEST(GestureKinematics, GoDownLowersTheHandDuringTheActiveInterval) {
   const auto m = f.motion(Gesture::kGoDown);
   const double t0 = m.timing().active_start_s;
   const double period = gesture_period_s(Gesture::kGoDown);
-  EXPECT_LT(f.wrist_rel(m, t0 + 0.65 * period).y() - f.wrist_rel(m, t0).y(), -0.4 * f.skeleton.arm_reach_m());
+  EXPECT_LT(f.wrist_rel(m, t0 + 0.65 * period).y() - f.wrist_rel(m, t0).y(),
+            -0.4 * f.skeleton.arm_reach_m());
 }
 
 // The stroke of move-right goes towards the performer's right (-x), of move-left to the left (+x),

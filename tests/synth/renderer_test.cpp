@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <set>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 namespace digfleet::synth {
 namespace {
@@ -48,12 +48,15 @@ TEST_P(BoxHeight, MatchesThePinholeModelWithinTenPercent) {
   ASSERT_TRUE(box.visible);
   EXPECT_FALSE(box.clipped);
   const double expected = pinhole_height_px(camera.focal_px(), actors[0].traits.height_m, d);
-  EXPECT_NEAR(box.height / expected, 1.0, 0.10) << "d=" << d << " box=" << box.height << " model=" << expected;
+  EXPECT_NEAR(box.height / expected, 1.0, 0.10)
+      << "d=" << d << " box=" << box.height << " model=" << expected;
   EXPECT_NEAR(box.distance_m, d, 1e-9);
 }
 
 INSTANTIATE_TEST_SUITE_P(Distances, BoxHeight, ::testing::Values(5.0, 10.0, 20.0, 30.0),
-                         [](const auto& info) { return std::to_string(static_cast<int>(info.param)) + "m"; });
+                         [](const auto& info) {
+                           return std::to_string(static_cast<int>(info.param)) + "m";
+                         });
 
 TEST(BoxHeight, ATallPersonAtTwoMetresOverflowsAndIsClipped) {
   const Camera camera(CameraIntrinsics{}, CameraPose{{0, 1.0, 0}, 0, 0, 0});
@@ -77,7 +80,8 @@ TEST(BoxHeight, APersonBehindTheCameraIsNotVisible) {
 TEST(BeerLambert, PureFunctionsFollowTheLaw) {
   EXPECT_DOUBLE_EQ(fog_transmission(0.0, 100.0), 1.0);
   EXPECT_NEAR(fog_transmission(0.05, 20.0), std::exp(-1.0), 1e-15);
-  EXPECT_NEAR(fogged_intensity(0.2, 0.8, 0.05, 20.0), 0.2 * std::exp(-1.0) + 0.8 * (1 - std::exp(-1.0)), 1e-15);
+  EXPECT_NEAR(fogged_intensity(0.2, 0.8, 0.05, 20.0),
+              0.2 * std::exp(-1.0) + 0.8 * (1 - std::exp(-1.0)), 1e-15);
   EXPECT_NEAR(fogged_intensity(0.2, 0.8, 10.0, 100.0), 0.8, 1e-12);
 }
 
@@ -95,12 +99,14 @@ TEST(BeerLambert, FogLowersPersonContrastAsPredictedWithDistance) {
     Conditions quiet;
     const Camera camera(CameraIntrinsics{}, CameraPose{{0, 1.0, 0}, 0, 0, 0});
     // Indoor-style light: exposure 1 and contrast 1, so output is linear in radiance.
-    FrameRenderer clear(plain_scene(3, Lighting::kIndoorControlled), camera, quiet, 1, clear_options);
+    FrameRenderer clear(plain_scene(3, Lighting::kIndoorControlled), camera, quiet, 1,
+                        clear_options);
     FrameRenderer foggy(plain_scene(3, Lighting::kIndoorControlled), camera, quiet, 1, fog_options);
     const std::array<Actor, 1> actors = {standing_actor(d, 40)};
     const RenderedFrame a = clear.render(actors, 0.0, 0), b = foggy.render(actors, 0.0, 0);
     const PersonBox box = a.boxes[0];
-    const cv::Point torso(static_cast<int>(box.x + box.width / 2), static_cast<int>(box.y + box.height * 0.35));
+    const cv::Point torso(static_cast<int>(box.x + box.width / 2),
+                          static_cast<int>(box.y + box.height * 0.35));
     const cv::Rect patch(torso.x - 1, torso.y - 1, 3, 3);
     const cv::Scalar ca = cv::mean(a.image(patch)), cb = cv::mean(b.image(patch));
     const Rgb air = foggy.scene().light.airlight;
@@ -115,7 +121,8 @@ TEST(BeerLambert, FogLowersPersonContrastAsPredictedWithDistance) {
 
 TEST(ThinLens, CircleOfConfusionVanishesAtTheFocusDistance) {
   EXPECT_NEAR(circle_of_confusion_px(4.0, 2.0, 5.0, 5.0, 0.0075), 0.0, 1e-12);
-  EXPECT_GT(circle_of_confusion_px(4.0, 2.0, 5.0, 1.0, 0.0075), circle_of_confusion_px(4.0, 2.0, 5.0, 3.0, 0.0075));
+  EXPECT_GT(circle_of_confusion_px(4.0, 2.0, 5.0, 1.0, 0.0075),
+            circle_of_confusion_px(4.0, 2.0, 5.0, 3.0, 0.0075));
   EXPECT_EQ(circle_of_confusion_px(4.0, 2.0, 0.0, 3.0, 0.0075), 0.0);
 }
 
@@ -130,25 +137,30 @@ TEST(Supersampling, FarPersonHasPartialPixelCoverage) {
   const RenderedFrame frame = renderer.render(actors, 0.0, 0);
   const PersonBox box = frame.boxes[0];
   cv::Mat grey;
-  cv::cvtColor(frame.image(cv::Rect(static_cast<int>(box.x), static_cast<int>(box.y), static_cast<int>(std::ceil(box.width)),
-                                   static_cast<int>(std::ceil(box.height)))),
+  cv::cvtColor(frame.image(cv::Rect(static_cast<int>(box.x), static_cast<int>(box.y),
+                                    static_cast<int>(std::ceil(box.width)),
+                                    static_cast<int>(std::ceil(box.height)))),
                grey, cv::COLOR_BGR2GRAY);
   std::set<int> levels(grey.begin<std::uint8_t>(), grey.end<std::uint8_t>());
   EXPECT_GT(levels.size(), 20u);
-  EXPECT_NEAR(box.height, pinhole_height_px(camera.focal_px(), actors[0].traits.height_m, 30.0), 3.0);
+  EXPECT_NEAR(box.height, pinhole_height_px(camera.focal_px(), actors[0].traits.height_m, 30.0),
+              3.0);
 }
 
 TEST(Renderer, SameInputsGiveTheSameBytes) {
   const Camera camera(CameraIntrinsics{}, CameraPose{{0, 1.1, 0}, 0, 0.05, 0});
-  Conditions harsh{Lighting::kSuddenChange, Level::kSevere, Level::kModerate, Level::kModerate, true};
+  Conditions harsh{Lighting::kSuddenChange, Level::kSevere, Level::kModerate, Level::kModerate,
+                   true};
   FrameRenderer a(plain_scene(5), camera, harsh, 77), b(plain_scene(5), camera, harsh, 77);
   const std::array<Actor, 1> actors = {standing_actor(8.0)};
   for (int i = 0; i < 3; ++i) {
-    const cv::Mat fa = a.render(actors, i / 21.0, i).image, fb = b.render(actors, i / 21.0, i).image;
+    const cv::Mat fa = a.render(actors, i / 21.0, i).image,
+                  fb = b.render(actors, i / 21.0, i).image;
     EXPECT_EQ(cv::norm(fa, fb, cv::NORM_INF), 0.0) << "frame " << i;
   }
   FrameRenderer c(plain_scene(5), camera, harsh, 78);
-  EXPECT_GT(cv::norm(a.render(actors, 0.0, 0).image, c.render(actors, 0.0, 0).image, cv::NORM_L1), 0.0);
+  EXPECT_GT(cv::norm(a.render(actors, 0.0, 0).image, c.render(actors, 0.0, 0).image, cv::NORM_L1),
+            0.0);
 }
 
 TEST(Renderer, MovingTheCameraRecastsTheBackground) {

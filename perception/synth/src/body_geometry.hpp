@@ -9,10 +9,10 @@
 namespace digfleet::synth {
 
 struct Primitive {
-  Vec3 a, b;          // segment end points (world metres); a == b is a sphere
-  double ra, rb;      // radius at a and at b (metres)
+  Vec3 a, b;      // segment end points (world metres); a == b is a sphere
+  double ra, rb;  // radius at a and at b (metres)
   Rgb albedo;
-  Rgb secondary;      // pattern colour
+  Rgb secondary;  // pattern colour
   ClothingPattern pattern = ClothingPattern::kPlain;
   double period_m = 0.1;
   double y_a = 0, y_b = 0;  // world heights at a and b, for patterns

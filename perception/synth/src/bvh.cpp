@@ -25,7 +25,9 @@ class Tokens {
   }
   bool done() const { return next_ >= tokens_.size(); }
   const std::string& peek() const { return done() ? empty_ : tokens_[next_].text; }
-  int line() const { return done() ? (tokens_.empty() ? 0 : tokens_.back().line) : tokens_[next_].line; }
+  int line() const {
+    return done() ? (tokens_.empty() ? 0 : tokens_.back().line) : tokens_[next_].line;
+  }
   std::string take() { return done() ? std::string{} : tokens_[next_++].text; }
   Error error(const std::string& what) const {
     return Error{source_ + ":" + std::to_string(line()) + ": " + what};
@@ -67,7 +69,8 @@ Status parse_joint(Tokens& tokens, BvhClip& clip, int parent) {
   joint.parent = parent;
   if (tokens.take() != "OFFSET") return tokens.error("expected OFFSET in joint '" + name + "'");
   for (int axis = 0; axis < 3; ++axis) {
-    if (!tokens.number(joint.offset[axis])) return tokens.error("bad OFFSET value in '" + name + "'");
+    if (!tokens.number(joint.offset[axis]))
+      return tokens.error("bad OFFSET value in '" + name + "'");
   }
   if (tokens.take() != "CHANNELS") return tokens.error("expected CHANNELS in joint '" + name + "'");
   double count = 0;
@@ -77,7 +80,8 @@ Status parse_joint(Tokens& tokens, BvhClip& clip, int parent) {
   for (int c = 0; c < static_cast<int>(count); ++c) {
     const int line = tokens.line();
     auto channel = parse_channel(tokens.take());
-    if (!channel) return tokens.error(channel.error().message + " (line " + std::to_string(line) + ")");
+    if (!channel)
+      return tokens.error(channel.error().message + " (line " + std::to_string(line) + ")");
     joint.channels.push_back(*channel);
   }
   joint.first_channel = clip.channel_count;
@@ -97,7 +101,8 @@ Status parse_joint(Tokens& tokens, BvhClip& clip, int parent) {
       for (int axis = 0; axis < 3; ++axis) {
         if (!tokens.number(end[axis])) return tokens.error("bad End Site OFFSET in '" + name + "'");
       }
-      if (tokens.take() != "}") return tokens.error("expected '}' after End Site in '" + name + "'");
+      if (tokens.take() != "}")
+        return tokens.error("expected '}' after End Site in '" + name + "'");
       clip.joints[index].has_end_site = true;
       clip.joints[index].end_site_offset = end;
     } else if (word.empty()) {
@@ -111,10 +116,14 @@ Status parse_joint(Tokens& tokens, BvhClip& clip, int parent) {
 Eigen::Matrix3d axis_rotation(BvhChannel channel, double degrees) {
   const double radians = degrees * std::numbers::pi / 180.0;
   switch (channel) {
-    case BvhChannel::kXrotation: return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitX()).matrix();
-    case BvhChannel::kYrotation: return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitY()).matrix();
-    case BvhChannel::kZrotation: return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitZ()).matrix();
-    default: return Eigen::Matrix3d::Identity();
+    case BvhChannel::kXrotation:
+      return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitX()).matrix();
+    case BvhChannel::kYrotation:
+      return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitY()).matrix();
+    case BvhChannel::kZrotation:
+      return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitZ()).matrix();
+    default:
+      return Eigen::Matrix3d::Identity();
   }
 }
 
@@ -176,10 +185,18 @@ std::vector<Eigen::Vector3d> BvhClip::joint_positions(int frame) const {
     for (std::size_t c = 0; c < joint.channels.size(); ++c) {
       const double v = row[joint.first_channel + c];
       switch (joint.channels[c]) {
-        case BvhChannel::kXposition: translation.x() += v; break;
-        case BvhChannel::kYposition: translation.y() += v; break;
-        case BvhChannel::kZposition: translation.z() += v; break;
-        default: local = local * axis_rotation(joint.channels[c], v); break;
+        case BvhChannel::kXposition:
+          translation.x() += v;
+          break;
+        case BvhChannel::kYposition:
+          translation.y() += v;
+          break;
+        case BvhChannel::kZposition:
+          translation.z() += v;
+          break;
+        default:
+          local = local * axis_rotation(joint.channels[c], v);
+          break;
       }
     }
     if (joint.parent < 0) {
@@ -207,11 +224,30 @@ Eigen::Vector3d BvhClip::end_site_position(int frame, int joint,
 // Retargeting
 
 namespace {
-enum Role { kHip, kChestRole, kNeckRole, kHeadRole, kLShldr, kLForeArm, kLHand, kLMid, kRShldr,
-            kRForeArm, kRHand, kRMid, kLThigh, kLShin, kLFoot, kRThigh, kRShin, kRFoot, kRoleCount };
+enum Role {
+  kHip,
+  kChestRole,
+  kNeckRole,
+  kHeadRole,
+  kLShldr,
+  kLForeArm,
+  kLHand,
+  kLMid,
+  kRShldr,
+  kRForeArm,
+  kRHand,
+  kRMid,
+  kLThigh,
+  kLShin,
+  kLFoot,
+  kRThigh,
+  kRShin,
+  kRFoot,
+  kRoleCount
+};
 constexpr std::array<std::string_view, kRoleCount> kRoleNames = {
-    "hip", "chest", "neck", "head", "lShldr", "lForeArm", "lHand", "lMid1", "rShldr",
-    "rForeArm", "rHand", "rMid1", "lThigh", "lShin", "lFoot", "rThigh", "rShin", "rFoot"};
+    "hip",      "chest", "neck",  "head",   "lShldr", "lForeArm", "lHand",  "lMid1", "rShldr",
+    "rForeArm", "rHand", "rMid1", "lThigh", "lShin",  "lFoot",    "rThigh", "rShin", "rFoot"};
 }  // namespace
 
 Result<std::shared_ptr<MocapMotion>> MocapMotion::create(std::shared_ptr<const BvhClip> clip,
@@ -246,8 +282,7 @@ MocapMotion::Frame MocapMotion::frame(int index) const {
   const BvhClip& c = *clip_;
   const auto p = c.joint_positions(index);
   const auto origin = c.joint_positions(0)[map_[kHip]];
-  const Eigen::Matrix3d turn =
-      Eigen::AngleAxisd(-heading_rad_, Eigen::Vector3d::UnitY()).matrix();
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(-heading_rad_, Eigen::Vector3d::UnitY()).matrix();
   const double k = metres_per_unit_;
   auto at = [&](int role) { return Vec3(turn * p[map_[role]] * k); };
   auto dir = [&](int from, int to) {
@@ -281,7 +316,8 @@ MocapMotion::Frame MocapMotion::frame(int index) const {
   };
   j[kChest] = torso_point(kChest);
   j[kNeck] = torso_point(kNeck);
-  j[kHead] = j[kNeck] + dir(kNeckRole, kHeadRole) * (rest.joints[kHead] - rest.joints[kNeck]).norm();
+  j[kHead] =
+      j[kNeck] + dir(kNeckRole, kHeadRole) * (rest.joints[kHead] - rest.joints[kNeck]).norm();
   j[kShoulderL] = torso_point(kShoulderL);
   j[kShoulderR] = torso_point(kShoulderR);
   j[kElbowL] = j[kShoulderL] + dir(kLShldr, kLForeArm) * s.upper_arm_m;
@@ -324,7 +360,8 @@ ActorPose MocapMotion::at(double t_s) const {
   const Frame b = frame(i1);
   ActorPose out;
   out.body = a.body;
-  for (int j = 0; j < kJointCount; ++j) out.body.joints[j] = a.body.joints[j] * (1 - w) + b.body.joints[j] * w;
+  for (int j = 0; j < kJointCount; ++j)
+    out.body.joints[j] = a.body.joints[j] * (1 - w) + b.body.joints[j] * w;
   out.root_offset = a.root * (1 - w) + b.root * w + loops * loop_displacement_;
   out.root_offset.y() = 0;
   return out;

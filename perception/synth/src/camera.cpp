@@ -28,7 +28,8 @@ Camera::Camera(const CameraIntrinsics& intrinsics, const CameraPose& pose)
 }
 
 Vec3 Camera::ray_direction(double u, double v) const {
-  const Vec3 camera_ray{(u - intrinsics_.cx()) / focal_px_, (v - intrinsics_.cy()) / focal_px_, 1.0};
+  const Vec3 camera_ray{(u - intrinsics_.cx()) / focal_px_, (v - intrinsics_.cy()) / focal_px_,
+                        1.0};
   return (rotation_.transpose() * camera_ray).normalized();
 }
 

@@ -12,13 +12,19 @@ constexpr int kDistanceStrata = 7;
 
 Level random_level(Rng& rng) {
   const double u = rng.uniform();
-  return u < 0.4 ? Level::kNone : u < 0.65 ? Level::kMild : u < 0.85 ? Level::kModerate : Level::kSevere;
+  return u < 0.4    ? Level::kNone
+         : u < 0.65 ? Level::kMild
+         : u < 0.85 ? Level::kModerate
+                    : Level::kSevere;
 }
 
 Lighting random_lighting(Rng& rng, Environment environment) {
   const double u = rng.uniform();
-  if (is_indoor(environment)) return u < 0.8 ? Lighting::kIndoorControlled : Lighting::kSuddenChange;
-  return u < 0.4 ? Lighting::kBrightSunlight : u < 0.8 ? Lighting::kOvercast : Lighting::kSuddenChange;
+  if (is_indoor(environment))
+    return u < 0.8 ? Lighting::kIndoorControlled : Lighting::kSuddenChange;
+  return u < 0.4   ? Lighting::kBrightSunlight
+         : u < 0.8 ? Lighting::kOvercast
+                   : Lighting::kSuddenChange;
 }
 
 int frame_at(double t_s, double fps, int frames, bool round_up) {
@@ -27,7 +33,8 @@ int frame_at(double t_s, double fps, int frames, bool round_up) {
   return std::clamp(i, 0, frames - 1);
 }
 
-Segment segment_of(Gesture gesture, const GestureTiming& timing, double offset_s, double fps, int frames) {
+Segment segment_of(Gesture gesture, const GestureTiming& timing, double offset_s, double fps,
+                   int frames) {
   Segment s;
   s.label = gesture;
   s.onset_frame = frame_at(offset_s + timing.raise_start_s, fps, frames, false);
@@ -41,9 +48,12 @@ Segment segment_of(Gesture gesture, const GestureTiming& timing, double offset_s
 
 std::string_view split_name(Split split) {
   switch (split) {
-    case Split::kTrain: return "train";
-    case Split::kVal: return "val";
-    case Split::kTest: return "test";
+    case Split::kTrain:
+      return "train";
+    case Split::kVal:
+      return "val";
+    case Split::kTest:
+      return "test";
   }
   return "train";
 }
@@ -55,12 +65,17 @@ std::optional<Split> parse_split(std::string_view name) {
   return std::nullopt;
 }
 
-int split_performer_base(Split split) { return 1000 * static_cast<int>(split); }
-int split_performer_pool(Split split) { return split == Split::kTrain ? 48 : 12; }
+int split_performer_base(Split split) {
+  return 1000 * static_cast<int>(split);
+}
+int split_performer_pool(Split split) {
+  return split == Split::kTrain ? 48 : 12;
+}
 
 Result<MocapLibrary> MocapLibrary::load(const std::filesystem::path& folder) {
   std::error_code ec;
-  if (!std::filesystem::is_directory(folder, ec)) return Error{folder.string() + ": mocap folder not found"};
+  if (!std::filesystem::is_directory(folder, ec))
+    return Error{folder.string() + ": mocap folder not found"};
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
     if (entry.path().extension() == ".bvh") files.push_back(entry.path());
@@ -78,24 +93,28 @@ Result<MocapLibrary> MocapLibrary::load(const std::filesystem::path& folder) {
 
 Result<ClipPlan> plan_clip(const ClipRequest& r, const MocapLibrary* mocap) {
   if (!(r.min_distance_m > 0) || !(r.max_distance_m >= r.min_distance_m)) {
-    return Error{"min distance " + std::to_string(r.min_distance_m) + " m must be > 0 and <= max distance " +
-                 std::to_string(r.max_distance_m) + " m"};
+    return Error{"min distance " + std::to_string(r.min_distance_m) +
+                 " m must be > 0 and <= max distance " + std::to_string(r.max_distance_m) + " m"};
   }
   if (r.sequence_length != 0 && (r.sequence_length < 3 || r.sequence_length > 5)) {
-    return Error{"sequence length must be 3, 4 or 5 gestures (got " + std::to_string(r.sequence_length) + ")"};
+    return Error{"sequence length must be 3, 4 or 5 gestures (got " +
+                 std::to_string(r.sequence_length) + ")"};
   }
   if (!(r.fps > 0) || r.frames < 1) return Error{"fps must be > 0 and frames >= 1"};
   if (r.lighting && r.environment && is_indoor(*r.environment) &&
       (*r.lighting == Lighting::kBrightSunlight || *r.lighting == Lighting::kOvercast)) {
-    return Error{"lighting '" + std::string(lighting_name(*r.lighting)) + "' needs an outdoor environment, not '" +
+    return Error{"lighting '" + std::string(lighting_name(*r.lighting)) +
+                 "' needs an outdoor environment, not '" +
                  std::string(environment_name(*r.environment)) + "'"};
   }
   ClipPlan plan;
   plan.request = r;
-  plan.clip_seed = derive_seed(derive_seed(r.seed, 0x5B117ull + static_cast<std::uint64_t>(r.split)),
-                               static_cast<std::uint64_t>(r.index));
+  plan.clip_seed =
+      derive_seed(derive_seed(r.seed, 0x5B117ull + static_cast<std::uint64_t>(r.split)),
+                  static_cast<std::uint64_t>(r.index));
   Rng rng(plan.clip_seed);
-  const int performer = split_performer_base(r.split) + rng.uniform_int(0, split_performer_pool(r.split) - 1);
+  const int performer =
+      split_performer_base(r.split) + rng.uniform_int(0, split_performer_pool(r.split) - 1);
   plan.actor.traits = performer_traits(performer);
   plan.actor.skeleton = make_skeleton(plan.actor.traits);
   const PerformerTraits& traits = plan.actor.traits;
@@ -107,7 +126,8 @@ Result<ClipPlan> plan_clip(const ClipRequest& r, const MocapLibrary* mocap) {
     // Stratified: over successive rounds of 13 clips every class visits every distance stratum.
     const int round = r.index / kGestureCount;
     const int stratum = (round * 3 + static_cast<int>(isolated)) % kDistanceStrata;
-    plan.distance_m = r.min_distance_m + (r.max_distance_m - r.min_distance_m) * (stratum + rng.uniform()) / kDistanceStrata;
+    plan.distance_m = r.min_distance_m + (r.max_distance_m - r.min_distance_m) *
+                                             (stratum + rng.uniform()) / kDistanceStrata;
   } else {
     plan.distance_m = rng.uniform(r.min_distance_m, r.max_distance_m);
   }
@@ -115,7 +135,8 @@ Result<ClipPlan> plan_clip(const ClipRequest& r, const MocapLibrary* mocap) {
   // Environment and conditions.
   if (r.environment) {
     plan.environment = *r.environment;
-  } else if (r.lighting && (*r.lighting == Lighting::kBrightSunlight || *r.lighting == Lighting::kOvercast)) {
+  } else if (r.lighting &&
+             (*r.lighting == Lighting::kBrightSunlight || *r.lighting == Lighting::kOvercast)) {
     plan.environment = static_cast<Environment>(rng.uniform_int(2, kEnvironmentCount - 1));
   } else if (r.lighting && *r.lighting == Lighting::kIndoorControlled) {
     plan.environment = static_cast<Environment>(rng.uniform_int(0, 1));
@@ -128,14 +149,17 @@ Result<ClipPlan> plan_clip(const ClipRequest& r, const MocapLibrary* mocap) {
   plan.conditions.sensor = r.sensor.value_or(random_level(rng));
   plan.conditions.camera_shake = rng.bernoulli(0.4);
   // Scene seeds carry the split in their high bits: no scene is shared between splits.
-  plan.scene_seed = ((static_cast<std::uint64_t>(r.split) + 1) << 48) ^ (rng.next_u64() & 0xFFFFFFFFFFFFull);
+  plan.scene_seed =
+      ((static_cast<std::uint64_t>(r.split) + 1) << 48) ^ (rng.next_u64() & 0xFFFFFFFFFFFFull);
 
   // Camera: a robot's, 0.4 to 1.6 m above the floor, tilted towards the person's chest.
   const double camera_height = rng.uniform(0.4, 1.6);
   plan.camera_pose.position = {0, camera_height, 0};
-  plan.camera_pose.pitch_rad =
-      std::clamp(std::atan2(camera_height - 0.6 * traits.height_m, plan.distance_m) + rng.normal(0, 0.03), -0.3, 0.3);
-  const double half_view = plan.distance_m * std::tan(0.5 * r.intrinsics.horizontal_fov_deg * kPi / 180.0);
+  plan.camera_pose.pitch_rad = std::clamp(
+      std::atan2(camera_height - 0.6 * traits.height_m, plan.distance_m) + rng.normal(0, 0.03),
+      -0.3, 0.3);
+  const double half_view =
+      plan.distance_m * std::tan(0.5 * r.intrinsics.horizontal_fov_deg * kPi / 180.0);
   const double lateral = rng.uniform(-1, 1) * std::max(0.0, 0.5 * half_view - 0.6);
   const Vec3 position{lateral, 0, plan.distance_m};
   plan.facing_offset_deg = rng.uniform(-35, 35);
@@ -149,7 +173,8 @@ Result<ClipPlan> plan_clip(const ClipRequest& r, const MocapLibrary* mocap) {
     plan.performing_arm = style.arm;
     plan.speed = style.speed;
     plan.frames = r.frames;
-    plan.actor.placement = {position, facing_yaw(position, plan.camera_pose.position) + plan.facing_offset_deg * kPi / 180};
+    plan.actor.placement = {position, facing_yaw(position, plan.camera_pose.position) +
+                                          plan.facing_offset_deg * kPi / 180};
     if (isolated == Gesture::kNull) {
       plan.activity = "null:" + std::string(null_activity_name(style.null_activity));
       if (style.null_activity == NullActivity::kWalkingAcross) {
@@ -162,7 +187,8 @@ Result<ClipPlan> plan_clip(const ClipRequest& r, const MocapLibrary* mocap) {
         if (mocap != nullptr && !mocap->empty()) {
           const auto& clips = mocap->clips();
           const auto& clip = clips[rng.uniform_int(0, static_cast<int>(clips.size()) - 1)];
-          auto motion = MocapMotion::create(clip, plan.actor.skeleton, rng.uniform(0, clip->duration_s()));
+          auto motion =
+              MocapMotion::create(clip, plan.actor.skeleton, rng.uniform(0, clip->duration_s()));
           if (!motion) return motion.error();
           plan.actor.motion = *motion;
           plan.activity += ":mocap:" + std::filesystem::path(clip->source).filename().string();
@@ -172,15 +198,18 @@ Result<ClipPlan> plan_clip(const ClipRequest& r, const MocapLibrary* mocap) {
       } else if (style.null_activity == NullActivity::kWavingToSomeoneElse) {
         // Waving at someone off to the side: the body turns away from the camera.
         plan.facing_offset_deg = (style.arm == Side::kLeft ? -1.0 : 1.0) * rng.uniform(35, 70);
-        plan.actor.placement.yaw_rad = facing_yaw(position, plan.camera_pose.position) + plan.facing_offset_deg * kPi / 180;
+        plan.actor.placement.yaw_rad =
+            facing_yaw(position, plan.camera_pose.position) + plan.facing_offset_deg * kPi / 180;
       }
       plan.segments.push_back({Gesture::kNull, 0, plan.frames - 1, 0, plan.frames - 1});
     } else {
       plan.activity = "gesture";
       plan.repetitions = is_static_gesture(isolated) ? 0 : style.repetitions;
-      plan.segments.push_back(segment_of(isolated, gesture_timing(isolated, style), 0.0, r.fps, plan.frames));
+      plan.segments.push_back(
+          segment_of(isolated, gesture_timing(isolated, style), 0.0, r.fps, plan.frames));
     }
-    if (!plan.actor.motion) plan.actor.motion = std::make_shared<GestureMotion>(plan.actor.skeleton, isolated, style);
+    if (!plan.actor.motion)
+      plan.actor.motion = std::make_shared<GestureMotion>(plan.actor.skeleton, isolated, style);
   } else {
     // A sequence: null gaps of idle standing between gestures.
     auto sequence = std::make_shared<SequenceMotion>();
@@ -192,7 +221,12 @@ Result<ClipPlan> plan_clip(const ClipRequest& r, const MocapLibrary* mocap) {
     std::vector<std::pair<Gesture, std::pair<GestureTiming, double>>> parts;
     const Side arm = rng.bernoulli(0.85) ? traits.dominant_arm : opposite(traits.dominant_arm);
     for (int k = 0; k < r.sequence_length; ++k) {
-      const Gesture g = static_cast<Gesture>(rng.uniform_int(0, kGestureCount - 2));
+      // Any non-null class, never the same twice in a row (a repeat would read as one long
+      // gesture).
+      Gesture g = static_cast<Gesture>(rng.uniform_int(0, kGestureCount - 3));
+      if (!parts.empty() && static_cast<int>(g) >= static_cast<int>(parts.back().first)) {
+        g = static_cast<Gesture>(static_cast<int>(g) + 1);
+      }
       GestureStyle style = random_gesture_style(g, traits, rng, 4.0);
       style.arm = arm;
       style.idle_seed = idle.idle_seed;
@@ -213,7 +247,8 @@ Result<ClipPlan> plan_clip(const ClipRequest& r, const MocapLibrary* mocap) {
     }
     plan.performing_arm = arm;
     plan.activity = "sequence";
-    plan.actor.placement = {position, facing_yaw(position, plan.camera_pose.position) + plan.facing_offset_deg * kPi / 180};
+    plan.actor.placement = {position, facing_yaw(position, plan.camera_pose.position) +
+                                          plan.facing_offset_deg * kPi / 180};
     plan.actor.motion = sequence;
   }
   return plan;
@@ -232,8 +267,8 @@ FrameRenderer make_renderer(const ClipPlan& plan) {
   if (walking) scene.clear_line_x = 0.0;
   RendererOptions options;
   options.frame_period_s = 1.0 / plan.request.fps;
-  return FrameRenderer(make_scene(scene), Camera(plan.request.intrinsics, plan.camera_pose), plan.conditions,
-                       plan.clip_seed, options);
+  return FrameRenderer(make_scene(scene), Camera(plan.request.intrinsics, plan.camera_pose),
+                       plan.conditions, plan.clip_seed, options);
 }
 }  // namespace
 

@@ -8,8 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <thread>
+
+#include "mjpeg_avi.hpp"
 
 namespace digfleet::synth {
 namespace {
@@ -17,11 +18,14 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-double round2(double v) { return std::round(v * 100.0) / 100.0; }
+double round2(double v) {
+  return std::round(v * 100.0) / 100.0;
+}
 
 std::string video_name(Split split, int index) {
   char name[64];
-  std::snprintf(name, sizeof(name), "clips/%s_%06d.avi", std::string(split_name(split)).c_str(), index);
+  std::snprintf(name, sizeof(name), "clips/%s_%06d.avi", std::string(split_name(split)).c_str(),
+                index);
   return name;
 }
 
@@ -45,7 +49,8 @@ ClipRequest request_for(const DatasetOptions& o, int index) {
   return r;
 }
 
-json manifest_entry(const ClipPlan& plan, const std::string& video, const std::vector<PersonBox>& boxes) {
+json manifest_entry(const ClipPlan& plan, const std::string& video,
+                    const std::vector<PersonBox>& boxes) {
   json boxes_json = json::array(), clipped = json::array();
   for (const PersonBox& b : boxes) {
     if (b.visible) {
@@ -82,11 +87,12 @@ json manifest_entry(const ClipPlan& plan, const std::string& video, const std::v
           {"speed", round2(plan.speed)},
           {"repetitions", plan.repetitions},
           {"facing_deg", round2(plan.facing_offset_deg)},
-          {"camera", {{"height_m", round2(cam.position.y())},
-                      {"pitch_deg", round2(cam.pitch_rad * 180.0 / 3.141592653589793)},
-                      {"hfov_deg", plan.request.intrinsics.horizontal_fov_deg},
-                      {"width", plan.request.intrinsics.width_px},
-                      {"height", plan.request.intrinsics.height_px}}},
+          {"camera",
+           {{"height_m", round2(cam.position.y())},
+            {"pitch_deg", round2(cam.pitch_rad * 180.0 / 3.141592653589793)},
+            {"hfov_deg", plan.request.intrinsics.horizontal_fov_deg},
+            {"width", plan.request.intrinsics.width_px},
+            {"height", plan.request.intrinsics.height_px}}},
           {"split", std::string(split_name(plan.request.split))},
           {"fps", plan.request.fps},
           {"frames", plan.frames},
@@ -102,35 +108,42 @@ json manifest_entry(const ClipPlan& plan, const std::string& video, const std::v
 
 Status validate_dataset_options(const DatasetOptions& o) {
   if (o.clips < 1) return Error{"--clips must be at least 1 (got " + std::to_string(o.clips) + ")"};
-  if (!(o.min_distance_m > 0)) return Error{"--min-distance must be > 0 m (got " + std::to_string(o.min_distance_m) + ")"};
+  if (!(o.min_distance_m > 0))
+    return Error{"--min-distance must be > 0 m (got " + std::to_string(o.min_distance_m) + ")"};
   if (o.min_distance_m > o.max_distance_m) {
-    return Error{"--min-distance " + std::to_string(o.min_distance_m) + " m is above --max-distance " +
-                 std::to_string(o.max_distance_m) + " m"};
+    return Error{"--min-distance " + std::to_string(o.min_distance_m) +
+                 " m is above --max-distance " + std::to_string(o.max_distance_m) + " m"};
   }
-  if (o.max_distance_m > 80) return Error{"--max-distance must be at most 80 m (got " + std::to_string(o.max_distance_m) + ")"};
+  if (o.max_distance_m > 80)
+    return Error{"--max-distance must be at most 80 m (got " + std::to_string(o.max_distance_m) +
+                 ")"};
   if (o.sequence_length != 0 && (o.sequence_length < 3 || o.sequence_length > 5)) {
     return Error{"--sequence must be 3, 4 or 5 (got " + std::to_string(o.sequence_length) + ")"};
   }
-  if (o.sequence_length != 0 && o.gesture) return Error{"--gesture cannot be combined with --sequence"};
+  if (o.sequence_length != 0 && o.gesture)
+    return Error{"--gesture cannot be combined with --sequence"};
   if (o.threads < 1) return Error{"--threads must be at least 1"};
   if (o.jpeg_quality < 1 || o.jpeg_quality > 100) return Error{"--jpeg-quality must be in 1..100"};
   if (!(o.fps > 0)) return Error{"--fps must be > 0"};
   if (o.frames < 1) return Error{"--frames must be at least 1"};
-  if (o.intrinsics.width_px < 16 || o.intrinsics.height_px < 16 || o.intrinsics.horizontal_fov_deg <= 1 ||
-      o.intrinsics.horizontal_fov_deg >= 170) {
+  if (o.intrinsics.width_px < 16 || o.intrinsics.height_px < 16 ||
+      o.intrinsics.horizontal_fov_deg <= 1 || o.intrinsics.horizontal_fov_deg >= 170) {
     return Error{"--width/--height must be >= 16 px and --hfov in (1, 170) degrees"};
   }
   if (o.lighting && o.environment && is_indoor(*o.environment) &&
       (*o.lighting == Lighting::kBrightSunlight || *o.lighting == Lighting::kOvercast)) {
-    return Error{"--lighting " + std::string(lighting_name(*o.lighting)) + " needs an outdoor --environment, not " +
+    return Error{"--lighting " + std::string(lighting_name(*o.lighting)) +
+                 " needs an outdoor --environment, not " +
                  std::string(environment_name(*o.environment))};
   }
   if (o.out.empty()) return Error{"--out is required"};
   std::error_code ec;
   if (fs::exists(o.out, ec)) {
-    if (!fs::is_directory(o.out, ec)) return Error{"--out " + o.out.string() + ": exists and is not a folder"};
+    if (!fs::is_directory(o.out, ec))
+      return Error{"--out " + o.out.string() + ": exists and is not a folder"};
     if (!o.force && !fs::is_empty(o.out, ec)) {
-      return Error{"--out " + o.out.string() + ": folder is not empty (use --force to write into it)"};
+      return Error{"--out " + o.out.string() +
+                   ": folder is not empty (use --force to write into it)"};
     }
   } else {
     // Can the folder be made? Walk up to the first existing ancestor and require a writable folder.
@@ -187,24 +200,22 @@ Result<DatasetSummary> write_dataset(const DatasetOptions& o, const ProgressCall
       const std::string name = video_name(o.split, i);
       const fs::path path = o.out / name;
       const auto& in = plan.request.intrinsics;
-      cv::VideoWriter writer(path.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                             plan.request.fps, cv::Size(in.width_px, in.height_px),
-                             {cv::VIDEOWRITER_PROP_QUALITY, o.jpeg_quality});
-      if (!writer.isOpened()) {
+      auto writer =
+          MjpegAviWriter::open(path, in.width_px, in.height_px, plan.request.fps, o.jpeg_quality);
+      if (!writer) {
         std::lock_guard lock(mutex);
-        failure = Error{path.string() + ": cannot open the video writer"};
+        failure = writer.error();
         return;
       }
       std::vector<PersonBox> boxes;
       const Status status = render_clip(plan, [&](int, const RenderedFrame& frame) {
-        writer.write(frame.image);
         boxes.push_back(frame.boxes.at(0));
-        return Status::success();
+        return (*writer)->write(frame.image);
       });
-      writer.release();
-      if (!status) {
+      const Status closed = (*writer)->close();
+      if (!status || !closed) {
         std::lock_guard lock(mutex);
-        failure = Error{path.string() + ": " + status.error().message};
+        failure = !status ? status.error() : closed.error();
         return;
       }
       bytes[i] = static_cast<long long>(fs::file_size(path, ec));
@@ -236,7 +247,8 @@ Result<DatasetSummary> write_dataset(const DatasetOptions& o, const ProgressCall
   summary.clips = static_cast<int>(plans.size());
   for (const auto& p : plans) summary.frames += p.frames;
   for (long long b : bytes) summary.bytes += b;
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   summary.manifest = manifest;
   return summary;
 }
@@ -278,10 +290,12 @@ Status write_preview(const fs::path& png, const PreviewOptions& options) {
         // The person at native pixels, enlarged with nearest neighbour: what the sensor has.
         const double pad = 0.15 * box.height;
         cv::Rect crop(static_cast<int>(box.x - pad), static_cast<int>(box.y - pad),
-                      static_cast<int>(box.width + 2 * pad), static_cast<int>(box.height + 2 * pad));
+                      static_cast<int>(box.width + 2 * pad),
+                      static_cast<int>(box.height + 2 * pad));
         crop &= cv::Rect(0, 0, frame.image.cols, frame.image.rows);
         const int inset_h = cell_h / 2;
-        const int inset_w = std::max(1, std::min(cell_w / 2, crop.width * inset_h / std::max(crop.height, 1)));
+        const int inset_w =
+            std::max(1, std::min(cell_w / 2, crop.width * inset_h / std::max(crop.height, 1)));
         cv::Mat inset;
         cv::resize(frame.image(crop), inset, cv::Size(inset_w, inset_h), 0, 0, cv::INTER_NEAREST);
         const cv::Rect at(cell.x + cell_w - inset_w - 2, cell.y + 2, inset_w, inset_h);
@@ -289,15 +303,17 @@ Status write_preview(const fs::path& png, const PreviewOptions& options) {
         cv::rectangle(sheet, at, cv::Scalar(255, 255, 255), 1);
       }
       char text[96];
-      std::snprintf(text, sizeof(text), "%s  %.0f m  %s", std::string(gesture_name(r.gesture.value())).c_str(),
-                    options.distances_m[col], std::string(environment_name(plan->environment)).c_str());
-      cv::putText(sheet, text, {cell.x + 4, cell.y - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(235, 235, 235), 1,
-                  cv::LINE_AA);
+      std::snprintf(text, sizeof(text), "%s  %.0f m  %s",
+                    std::string(gesture_name(r.gesture.value())).c_str(), options.distances_m[col],
+                    std::string(environment_name(plan->environment)).c_str());
+      cv::putText(sheet, text, {cell.x + 4, cell.y - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
+                  cv::Scalar(235, 235, 235), 1, cv::LINE_AA);
     }
   }
   std::error_code ec;
   if (png.has_parent_path()) fs::create_directories(png.parent_path(), ec);
-  if (!cv::imwrite(png.string(), sheet)) return Error{"--preview " + png.string() + ": cannot write the PNG"};
+  if (!cv::imwrite(png.string(), sheet))
+    return Error{"--preview " + png.string() + ": cannot write the PNG"};
   return Status::success();
 }
 

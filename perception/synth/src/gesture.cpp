@@ -3,7 +3,7 @@
 namespace digfleet::synth {
 namespace {
 constexpr std::array<std::string_view, kGestureCount> kNames = {
-    "go-back",  "go-up",    "go-down",   "move-right", "move-left",   "turn-around", "beckoning",
+    "go-back",   "go-up",    "go-down",   "move-right",  "move-left", "turn-around", "beckoning",
     "follow-me", "pointing", "thumbs-up", "thumbs-down", "stop",      "null"};
 }  // namespace
 
@@ -13,7 +13,9 @@ std::array<Gesture, kGestureCount> all_gestures() {
   return gestures;
 }
 
-std::string_view gesture_name(Gesture gesture) { return kNames.at(static_cast<int>(gesture)); }
+std::string_view gesture_name(Gesture gesture) {
+  return kNames.at(static_cast<int>(gesture));
+}
 
 std::optional<Gesture> parse_gesture(std::string_view name) {
   for (int id = 0; id < kGestureCount; ++id) {

@@ -76,7 +76,8 @@ IdleOffsets idle_offsets(const GestureStyle& style, double t) {
                      0.6 * style.sway_m * std::sin(2 * kPi * sway_hz * 0.7 * t + phase_sway_z)};
   idle.chest_rise = style.breathing_m * std::sin(2 * kPi * breath_hz * t + phase_breath);
   // Weight shifts: slow and mostly held on one leg, then the other.
-  idle.pelvis_shift = style.weight_shift_m * std::tanh(2.5 * std::sin(2 * kPi * 0.08 * t + phase_shift));
+  idle.pelvis_shift =
+      style.weight_shift_m * std::tanh(2.5 * std::sin(2 * kPi * 0.08 * t + phase_shift));
   idle.head_yaw = 0.08 * std::sin(2 * kPi * 0.11 * t + phase_sway);
   return idle;
 }
@@ -85,28 +86,44 @@ IdleOffsets idle_offsets(const GestureStyle& style, double t) {
 
 std::string_view null_activity_name(NullActivity activity) {
   switch (activity) {
-    case NullActivity::kStanding: return "standing";
-    case NullActivity::kWalkingAcross: return "walking-across";
-    case NullActivity::kLookingAround: return "looking-around";
-    case NullActivity::kScratchingHead: return "scratching-head";
-    case NullActivity::kAdjustingClothing: return "adjusting-clothing";
-    case NullActivity::kTalking: return "talking";
-    case NullActivity::kWavingToSomeoneElse: return "waving-to-someone-else";
+    case NullActivity::kStanding:
+      return "standing";
+    case NullActivity::kWalkingAcross:
+      return "walking-across";
+    case NullActivity::kLookingAround:
+      return "looking-around";
+    case NullActivity::kScratchingHead:
+      return "scratching-head";
+    case NullActivity::kAdjustingClothing:
+      return "adjusting-clothing";
+    case NullActivity::kTalking:
+      return "talking";
+    case NullActivity::kWavingToSomeoneElse:
+      return "waving-to-someone-else";
   }
   return "standing";
 }
 
 double gesture_period_s(Gesture gesture) {
   switch (gesture) {
-    case Gesture::kGoBack: return 0.7;
-    case Gesture::kGoUp: return 0.9;
-    case Gesture::kGoDown: return 0.9;
-    case Gesture::kMoveRight: return 0.9;
-    case Gesture::kMoveLeft: return 0.9;
-    case Gesture::kTurnAround: return 0.8;
-    case Gesture::kBeckoning: return 0.55;
-    case Gesture::kFollowMe: return 0.5;
-    default: return 1.0;  // static gestures and null: no cycle
+    case Gesture::kGoBack:
+      return 0.7;
+    case Gesture::kGoUp:
+      return 0.9;
+    case Gesture::kGoDown:
+      return 0.9;
+    case Gesture::kMoveRight:
+      return 0.9;
+    case Gesture::kMoveLeft:
+      return 0.9;
+    case Gesture::kTurnAround:
+      return 0.8;
+    case Gesture::kBeckoning:
+      return 0.55;
+    case Gesture::kFollowMe:
+      return 0.5;
+    default:
+      return 1.0;  // static gestures and null: no cycle
   }
 }
 
@@ -150,7 +167,8 @@ GestureStyle random_gesture_style(Gesture gesture, const PerformerTraits& traits
   };
   if (gesture != Gesture::kNull) {
     while (style.repetitions > 1 && duration() > clip_duration_s - 2 * margin) --style.repetitions;
-    while (is_static_gesture(gesture) && duration() > clip_duration_s - 2 * margin) style.hold_s *= 0.8;
+    while (is_static_gesture(gesture) && duration() > clip_duration_s - 2 * margin)
+      style.hold_s *= 0.8;
     while (duration() > clip_duration_s - 2 * margin) style.speed *= 1.05;  // rare: slow and long
     style.start_s = rng.uniform(margin, clip_duration_s - margin - duration());
   }
@@ -241,7 +259,8 @@ ArmTarget active_target(Gesture gesture, const GestureStyle& style, const Skelet
     }
     case Gesture::kPointing: {
       const double az = style.pointing_azimuth_rad, el = style.pointing_elevation_rad;
-      const Vec3 direction{sx * std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el)};
+      const Vec3 direction{sx * std::sin(az) * std::cos(el), std::sin(el),
+                           std::cos(az) * std::cos(el)};
       t.wrist = shoulder + 0.98 * L * direction;
       t.finger_direction = direction;
       t.palm_normal = -up;
@@ -271,7 +290,8 @@ ArmTarget active_target(Gesture gesture, const GestureStyle& style, const Skelet
       t.pole = {sx * 1.0, 0.2, 0.1};
       break;
     }
-    case Gesture::kNull: break;
+    case Gesture::kNull:
+      break;
   }
   t.palm_normal = orthonormalized(t.palm_normal, t.finger_direction);
   return t;
@@ -328,7 +348,8 @@ bool null_arm_target(const GestureStyle& style, const Skeleton& s, const BodyPos
       out.pole = {sx, -1, 0};
       break;
     }
-    default: return false;
+    default:
+      return false;
   }
   out.palm_normal = orthonormalized(out.palm_normal, out.finger_direction);
   return true;
@@ -352,7 +373,8 @@ void apply_gait(const Skeleton& s, double speed_mps, double t, BodyPose& pose, V
     const Vec3 h = pose.joints[hip];
     pose.joints[knee] = h + s.thigh_m * Vec3{0, -std::cos(thigh_angle), std::sin(thigh_angle)};
     const double shin_angle = thigh_angle - knee_bend;
-    pose.joints[ankle] = pose.joints[knee] + s.shin_m * Vec3{0, -std::cos(shin_angle), std::sin(shin_angle)};
+    pose.joints[ankle] =
+        pose.joints[knee] + s.shin_m * Vec3{0, -std::cos(shin_angle), std::sin(shin_angle)};
     pose.joints[toe] = pose.joints[ankle] + Vec3{sx * 0.01, -0.03, s.foot_m * 0.8};
     // Arms swing opposite to the leg on the same side.
     const double arm_angle = -0.35 * std::sin(leg_phase);
@@ -366,7 +388,8 @@ void apply_gait(const Skeleton& s, double speed_mps, double t, BodyPose& pose, V
   // The body bobs twice per stride.
   const double bob = 0.02 * std::cos(2 * phase);
   for (int j = 0; j < kJointCount; ++j) {
-    if (j == kAnkleL || j == kAnkleR || j == kToeL || j == kToeR || j == kKneeL || j == kKneeR) continue;
+    if (j == kAnkleL || j == kAnkleR || j == kToeL || j == kToeR || j == kKneeL || j == kKneeR)
+      continue;
     pose.joints[j].y() += bob;
   }
 }

@@ -41,12 +41,24 @@ Rgb random_cloth(Rng& rng) {
   const double x = c * (1 - std::abs(std::fmod(hue, 2.0) - 1));
   double r = 0, g = 0, b = 0;
   switch (static_cast<int>(hue)) {
-    case 0: r = c, g = x; break;
-    case 1: r = x, g = c; break;
-    case 2: g = c, b = x; break;
-    case 3: g = x, b = c; break;
-    case 4: r = x, b = c; break;
-    default: r = c, b = x; break;
+    case 0:
+      r = c, g = x;
+      break;
+    case 1:
+      r = x, g = c;
+      break;
+    case 2:
+      g = c, b = x;
+      break;
+    case 3:
+      g = x, b = c;
+      break;
+    case 4:
+      r = x, b = c;
+      break;
+    default:
+      r = c, b = x;
+      break;
   }
   const double m = value - c;
   return {static_cast<float>(r + m), static_cast<float>(g + m), static_cast<float>(b + m)};
@@ -54,7 +66,9 @@ Rgb random_cloth(Rng& rng) {
 
 }  // namespace
 
-std::string_view side_name(Side side) { return side == Side::kLeft ? "left" : "right"; }
+std::string_view side_name(Side side) {
+  return side == Side::kLeft ? "left" : "right";
+}
 
 PerformerTraits performer_traits(int performer_id) {
   Rng rng(derive_seed(0x5EEDull, static_cast<std::uint64_t>(performer_id)));
@@ -80,7 +94,8 @@ PerformerTraits performer_traits(int performer_id) {
                                    : ClothingPattern::kSpeckle;
   t.pattern_period_m = rng.uniform(0.04, 0.14);
   t.bottom = random_cloth(rng);
-  t.shoes = lerp(Rgb{0.03f, 0.03f, 0.03f}, random_cloth(rng), static_cast<float>(rng.uniform(0, 0.6)));
+  t.shoes =
+      lerp(Rgb{0.03f, 0.03f, 0.03f}, random_cloth(rng), static_cast<float>(rng.uniform(0, 0.6)));
   t.dominant_arm = rng.bernoulli(0.12) ? Side::kLeft : Side::kRight;  // ~10% are left-handed
   return t;
 }
@@ -108,9 +123,15 @@ Skeleton make_skeleton(const PerformerTraits& traits) {
   return s;
 }
 
-Joint shoulder_joint(Side side) { return side == Side::kLeft ? kShoulderL : kShoulderR; }
-Joint elbow_joint(Side side) { return side == Side::kLeft ? kElbowL : kElbowR; }
-Joint wrist_joint(Side side) { return side == Side::kLeft ? kWristL : kWristR; }
+Joint shoulder_joint(Side side) {
+  return side == Side::kLeft ? kShoulderL : kShoulderR;
+}
+Joint elbow_joint(Side side) {
+  return side == Side::kLeft ? kElbowL : kElbowR;
+}
+Joint wrist_joint(Side side) {
+  return side == Side::kLeft ? kWristL : kWristR;
+}
 
 TwoBoneSolution solve_two_bone(const Vec3& shoulder, const Vec3& target, double upper_m,
                                double lower_m, const Vec3& pole) {
@@ -122,9 +143,8 @@ TwoBoneSolution solve_two_bone(const Vec3& shoulder, const Vec3& target, double 
   reach = std::clamp(reach, min_reach, max_reach);
   const Vec3 wrist = shoulder + axis * reach;
   // Law of cosines: the angle at the shoulder between the shoulder-wrist line and the upper arm.
-  const double cos_alpha =
-      std::clamp((upper_m * upper_m + reach * reach - lower_m * lower_m) / (2 * upper_m * reach),
-                 -1.0, 1.0);
+  const double cos_alpha = std::clamp(
+      (upper_m * upper_m + reach * reach - lower_m * lower_m) / (2 * upper_m * reach), -1.0, 1.0);
   Vec3 bend = pole - axis * pole.dot(axis);
   if (bend.norm() < 1e-9) bend = axis.unitOrthogonal();
   bend.normalize();

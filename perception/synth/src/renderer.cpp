@@ -16,8 +16,8 @@ namespace digfleet::synth {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kNear = 0.05;           // near clipping distance (m)
-constexpr double kSensorWidthMm = 4.8;   // a 1/3" sensor, typical of robot cameras
+constexpr double kNear = 0.05;          // near clipping distance (m)
+constexpr double kSensorWidthMm = 4.8;  // a 1/3" sensor, typical of robot cameras
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 // ---------------------------------------------------------------------------------------------
@@ -29,7 +29,8 @@ struct Hit {
   const SurfaceStyle* style = nullptr;
 };
 
-bool intersect_box(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double& t_hit, Vec3& n) {
+bool intersect_box(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double& t_hit,
+                   Vec3& n) {
   double t0 = 0, t1 = std::numeric_limits<double>::infinity();
   int axis = -1;
   double sign = 1;
@@ -52,7 +53,8 @@ bool intersect_box(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi,
   return true;
 }
 
-bool intersect_sphere(const Vec3& o, const Vec3& d, const Vec3& c, double r, double& t_hit, Vec3& n) {
+bool intersect_sphere(const Vec3& o, const Vec3& d, const Vec3& c, double r, double& t_hit,
+                      Vec3& n) {
   const Vec3 oc = o - c;
   const double b = oc.dot(d), cc = oc.squaredNorm() - r * r;
   const double disc = b * b - cc;
@@ -64,7 +66,8 @@ bool intersect_sphere(const Vec3& o, const Vec3& d, const Vec3& c, double r, dou
   return true;
 }
 
-bool intersect_cylinder(const Vec3& o, const Vec3& d, const SceneObject& obj, double& t_hit, Vec3& n) {
+bool intersect_cylinder(const Vec3& o, const Vec3& d, const SceneObject& obj, double& t_hit,
+                        Vec3& n) {
   const double dx = d.x(), dz = d.z();
   const double ox = o.x() - obj.centre.x(), oz = o.z() - obj.centre.z();
   const double a = dx * dx + dz * dz;
@@ -83,9 +86,12 @@ bool intersect_cylinder(const Vec3& o, const Vec3& d, const SceneObject& obj, do
 
 bool intersect_object(const Vec3& o, const Vec3& d, const SceneObject& obj, double& t, Vec3& n) {
   switch (obj.shape) {
-    case SceneObject::Shape::kBox: return intersect_box(o, d, obj.min, obj.max, t, n);
-    case SceneObject::Shape::kSphere: return intersect_sphere(o, d, obj.centre, obj.radius_m, t, n);
-    case SceneObject::Shape::kCylinder: return intersect_cylinder(o, d, obj, t, n);
+    case SceneObject::Shape::kBox:
+      return intersect_box(o, d, obj.min, obj.max, t, n);
+    case SceneObject::Shape::kSphere:
+      return intersect_sphere(o, d, obj.centre, obj.radius_m, t, n);
+    case SceneObject::Shape::kCylinder:
+      return intersect_cylinder(o, d, obj, t, n);
   }
   return false;
 }
@@ -109,7 +115,8 @@ ScreenRect screen_rect(const Camera& camera, const Vec3& lo, const Vec3& hi) {
   const int w = camera.intrinsics().width_px, h = camera.intrinsics().height_px;
   double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
   for (int corner = 0; corner < 8; ++corner) {
-    const Vec3 p{corner & 1 ? hi.x() : lo.x(), corner & 2 ? hi.y() : lo.y(), corner & 4 ? hi.z() : lo.z()};
+    const Vec3 p{corner & 1 ? hi.x() : lo.x(), corner & 2 ? hi.y() : lo.y(),
+                 corner & 4 ? hi.z() : lo.z()};
     const Vec3 c = camera.to_camera(p);
     if (c.z() < kNear) return {0, 0, w, h};  // straddles the camera plane: test everywhere
     const auto px = camera.project(c);
@@ -130,7 +137,8 @@ Rgb sky_colour(const LightRig& light, const Vec3& d, std::int32_t seed, bool clo
   if (light.hard_shadows) {
     const double sun = std::max(0.0, d.dot(light.key_direction));
     const double glow = std::pow(sun, 200.0) * 3.0 + std::pow(sun, 8.0) * 0.25;
-    c = {c.r + static_cast<float>(glow), c.g + static_cast<float>(glow * 0.95), c.b + static_cast<float>(glow * 0.85)};
+    c = {c.r + static_cast<float>(glow), c.g + static_cast<float>(glow * 0.95),
+         c.b + static_cast<float>(glow * 0.85)};
   }
   if (up > 0.01) {
     const double cloud = texture::value_noise(d.x() / up * 1.5, d.z() / up * 1.5, seed);
@@ -157,12 +165,13 @@ struct Layer {
 struct ProjectedPrimitive {
   Eigen::Vector2d a, b;  // image pixels
   double ra_px, rb_px;
-  double za, zb;         // camera depth (m)
+  double za, zb;  // camera depth (m)
   double ra_m, rb_m;
   const Primitive* source;
 };
 
-std::vector<ProjectedPrimitive> project_primitives(const Camera& camera, const std::vector<Primitive>& prims) {
+std::vector<ProjectedPrimitive> project_primitives(const Camera& camera,
+                                                   const std::vector<Primitive>& prims) {
   std::vector<ProjectedPrimitive> out;
   out.reserve(prims.size());
   const double f = camera.focal_px();
@@ -174,15 +183,20 @@ std::vector<ProjectedPrimitive> project_primitives(const Camera& camera, const s
       const double s = (kNear - a.z()) / (b.z() - a.z());
       const Vec3 m = a + (b - a) * s;
       const double rm = ra + (rb - ra) * s;
-      if (a.z() < kNear) a = m, ra = rm; else b = m, rb = rm;
+      if (a.z() < kNear)
+        a = m, ra = rm;
+      else
+        b = m, rb = rm;
     }
-    out.push_back({camera.project(a), camera.project(b), ra * f / a.z(), rb * f / b.z(), a.z(), b.z(), ra, rb, &p});
+    out.push_back({camera.project(a), camera.project(b), ra * f / a.z(), rb * f / b.z(), a.z(),
+                   b.z(), ra, rb, &p});
   }
   return out;
 }
 
 // Image-space bounds of projected primitives; false when nothing projects.
-bool projected_bounds(const std::vector<ProjectedPrimitive>& prims, double& u0, double& v0, double& u1, double& v1) {
+bool projected_bounds(const std::vector<ProjectedPrimitive>& prims, double& u0, double& v0,
+                      double& u1, double& v1) {
   u0 = v0 = 1e18;
   u1 = v1 = -1e18;
   for (const auto& p : prims) {
@@ -204,14 +218,22 @@ Rgb shade(const Primitive& p, const Rgb& albedo, const Vec3& n, const Shading& s
   const LightRig& l = *s.rig;
   const double wrap = 0.8 + 0.2 * (-n.z());  // a little view-dependent darkening at silhouettes
   (void)p;
-  return {static_cast<float>(albedo.r * (l.ambient * l.ambient_colour.r + l.key_intensity * l.key_colour.r * diffuse) * wrap),
-          static_cast<float>(albedo.g * (l.ambient * l.ambient_colour.g + l.key_intensity * l.key_colour.g * diffuse) * wrap),
-          static_cast<float>(albedo.b * (l.ambient * l.ambient_colour.b + l.key_intensity * l.key_colour.b * diffuse) * wrap)};
+  return {
+      static_cast<float>(
+          albedo.r * (l.ambient * l.ambient_colour.r + l.key_intensity * l.key_colour.r * diffuse) *
+          wrap),
+      static_cast<float>(
+          albedo.g * (l.ambient * l.ambient_colour.g + l.key_intensity * l.key_colour.g * diffuse) *
+          wrap),
+      static_cast<float>(
+          albedo.b * (l.ambient * l.ambient_colour.b + l.key_intensity * l.key_colour.b * diffuse) *
+          wrap)};
 }
 
 Rgb primitive_albedo(const Primitive& p, double y_world, double arc_m) {
   switch (p.pattern) {
-    case ClothingPattern::kPlain: return p.albedo;
+    case ClothingPattern::kPlain:
+      return p.albedo;
     case ClothingPattern::kStripes: {
       const double f = y_world / p.period_m - std::floor(y_world / p.period_m);
       return f < 0.5 ? p.albedo : p.secondary;
@@ -244,13 +266,16 @@ class LayerRasterizer {
       const Eigen::Vector2d b = (p.b - Eigen::Vector2d(ox, oy)) * ss;
       const double ra = p.ra_px * ss, rb = p.rb_px * ss;
       const int i0 = std::max(0, static_cast<int>(std::floor(std::min(a.x() - ra, b.x() - rb))));
-      const int i1 = std::min(sw, static_cast<int>(std::ceil(std::max(a.x() + ra, b.x() + rb))) + 1);
+      const int i1 =
+          std::min(sw, static_cast<int>(std::ceil(std::max(a.x() + ra, b.x() + rb))) + 1);
       const int j0 = std::max(0, static_cast<int>(std::floor(std::min(a.y() - ra, b.y() - rb))));
-      const int j1 = std::min(sh, static_cast<int>(std::ceil(std::max(a.y() + ra, b.y() + rb))) + 1);
+      const int j1 =
+          std::min(sh, static_cast<int>(std::ceil(std::max(a.y() + ra, b.y() + rb))) + 1);
       if (i0 >= i1 || j0 >= j1) continue;
       const Eigen::Vector2d ab = b - a;
       const double len2 = std::max(ab.squaredNorm(), 1e-12);
-      const Eigen::Vector2d axis = ab.squaredNorm() > 1e-12 ? Eigen::Vector2d(ab.normalized()) : Eigen::Vector2d(1, 0);
+      const Eigen::Vector2d axis =
+          ab.squaredNorm() > 1e-12 ? Eigen::Vector2d(ab.normalized()) : Eigen::Vector2d(1, 0);
       const Primitive& src = *p.source;
       for (int j = j0; j < j1; ++j) {
         const double py = j + 0.5;
@@ -342,9 +367,9 @@ struct Distractor {
 
 struct MovingProp {
   Vec3 start;
-  Vec3 velocity;    // m/s
+  Vec3 velocity;  // m/s
   double radius_m;
-  double bounce_hz; // a ball bounces; 0 for sliding objects
+  double bounce_hz;  // a ball bounces; 0 for sliding objects
   Rgb colour;
 };
 
@@ -361,9 +386,12 @@ double facing_yaw(const Vec3& position, const Vec3& camera_position) {
   return std::atan2(d.x(), d.z());
 }
 
-double fog_transmission(double beta_per_m, double distance_m) { return std::exp(-beta_per_m * distance_m); }
+double fog_transmission(double beta_per_m, double distance_m) {
+  return std::exp(-beta_per_m * distance_m);
+}
 
-double fogged_intensity(double scene_radiance, double airlight, double beta_per_m, double distance_m) {
+double fogged_intensity(double scene_radiance, double airlight, double beta_per_m,
+                        double distance_m) {
   const double t = fog_transmission(beta_per_m, distance_m);
   return scene_radiance * t + airlight * (1 - t);
 }
@@ -395,18 +423,21 @@ struct FrameRenderer::Impl {
   LayerRasterizer rasterizer;
   Layer layer;
   double focal_length_mm = 0, pixel_pitch_mm = 0;
+  cv::Mat levels;  // per-frame scratch of the sensor stage: 12-bit levels
 
   void cast_background();
   void spawn_clutter();
   double lighting_gain(double t) const;
   Camera frame_camera(double t) const;
-  void draw_shadow(cv::Mat& frame, const Camera& cam, const Vec3& centre, double radius, double strength) const;
-  bool render_layer(cv::Mat& frame, const Camera& cam, const std::vector<std::vector<Primitive>>& subframes,
-                    double distance_m, const std::vector<Primitive>* box_source, PersonBox* box);
+  void draw_shadow(cv::Mat& frame, const Camera& cam, const Vec3& centre, double radius,
+                   double strength) const;
+  bool render_layer(cv::Mat& frame, const Camera& cam,
+                    const std::vector<std::vector<Primitive>>& subframes, double distance_m,
+                    const std::vector<Primitive>* box_source, PersonBox* box);
 };
 
-FrameRenderer::FrameRenderer(Scene scene, const Camera& camera, Conditions conditions, std::uint64_t seed,
-                             RendererOptions options)
+FrameRenderer::FrameRenderer(Scene scene, const Camera& camera, Conditions conditions,
+                             std::uint64_t seed, RendererOptions options)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.scene = std::move(scene);
@@ -414,7 +445,8 @@ FrameRenderer::FrameRenderer(Scene scene, const Camera& camera, Conditions condi
   m.conditions = conditions;
   m.seed = seed;
   m.options = options;
-  m.degradation = options.degradation_override.value_or(degradation_parameters(conditions.degradation));
+  m.degradation =
+      options.degradation_override.value_or(degradation_parameters(conditions.degradation));
   m.sensor = sensor_parameters(conditions.sensor);
   const double half_fov = 0.5 * camera.intrinsics().horizontal_fov_deg * kPi / 180.0;
   m.focal_length_mm = 0.5 * kSensorWidthMm / std::tan(half_fov);
@@ -425,17 +457,22 @@ FrameRenderer::FrameRenderer(Scene scene, const Camera& camera, Conditions condi
 
 FrameRenderer::~FrameRenderer() = default;
 
-const Camera& FrameRenderer::camera() const { return impl_->camera; }
-const Scene& FrameRenderer::scene() const { return impl_->scene; }
+const Camera& FrameRenderer::camera() const {
+  return impl_->camera;
+}
+const Scene& FrameRenderer::scene() const {
+  return impl_->scene;
+}
 
 void FrameRenderer::set_camera(const Camera& camera) {
   const CameraPose& a = impl_->camera.pose();
   const CameraPose& b = camera.pose();
-  const bool same = a.position == b.position && a.yaw_rad == b.yaw_rad && a.pitch_rad == b.pitch_rad &&
-                    a.roll_rad == b.roll_rad &&
-                    camera.intrinsics().width_px == impl_->camera.intrinsics().width_px &&
-                    camera.intrinsics().height_px == impl_->camera.intrinsics().height_px &&
-                    camera.intrinsics().horizontal_fov_deg == impl_->camera.intrinsics().horizontal_fov_deg;
+  const bool same =
+      a.position == b.position && a.yaw_rad == b.yaw_rad && a.pitch_rad == b.pitch_rad &&
+      a.roll_rad == b.roll_rad &&
+      camera.intrinsics().width_px == impl_->camera.intrinsics().width_px &&
+      camera.intrinsics().height_px == impl_->camera.intrinsics().height_px &&
+      camera.intrinsics().horizontal_fov_deg == impl_->camera.intrinsics().horizontal_fov_deg;
   impl_->camera = camera;
   if (!same) impl_->cast_background();
 }
@@ -462,7 +499,8 @@ void FrameRenderer::Impl::cast_background() {
     for (int x = 0; x < w; ++x) {
       const Vec3 d = camera.ray_direction(x + 0.5, y + 0.5);
       Hit hit;
-      auto consider_plane = [&](int axis, double value, const SurfaceStyle* style, double normal_sign) {
+      auto consider_plane = [&](int axis, double value, const SurfaceStyle* style,
+                                double normal_sign) {
         if (std::abs(d[axis]) < 1e-12) return;
         const double t = (value - o[axis]) / d[axis];
         if (t > 1e-6 && t < hit.t) {
@@ -509,14 +547,18 @@ void FrameRenderer::Impl::cast_background() {
             }
           }
         }
-        c = {static_cast<float>(albedo.r * (light.ambient * light.ambient_colour.r + light.key_intensity * light.key_colour.r * diffuse)),
-             static_cast<float>(albedo.g * (light.ambient * light.ambient_colour.g + light.key_intensity * light.key_colour.g * diffuse)),
-             static_cast<float>(albedo.b * (light.ambient * light.ambient_colour.b + light.key_intensity * light.key_colour.b * diffuse))};
+        c = {static_cast<float>(albedo.r * (light.ambient * light.ambient_colour.r +
+                                            light.key_intensity * light.key_colour.r * diffuse)),
+             static_cast<float>(albedo.g * (light.ambient * light.ambient_colour.g +
+                                            light.key_intensity * light.key_colour.g * diffuse)),
+             static_cast<float>(albedo.b * (light.ambient * light.ambient_colour.b +
+                                            light.key_intensity * light.key_colour.b * diffuse))};
         drow[x] = static_cast<float>(hit.t);
       }
       // Fog: Beer-Lambert by the distance along the ray; the sky is all airlight.
       if (degradation.fog_beta_per_m > 0) {
-        const double tr = drow[x] == kInf ? 0.0 : fog_transmission(degradation.fog_beta_per_m, drow[x]);
+        const double tr =
+            drow[x] == kInf ? 0.0 : fog_transmission(degradation.fog_beta_per_m, drow[x]);
         c = {static_cast<float>(c.r * tr + light.airlight.r * (1 - tr)),
              static_cast<float>(c.g * tr + light.airlight.g * (1 - tr)),
              static_cast<float>(c.b * tr + light.airlight.b * (1 - tr))};
@@ -528,25 +570,30 @@ void FrameRenderer::Impl::cast_background() {
   if (degradation.focus_distance_m > 0) {
     const std::array<double, 4> sigmas = {0.5, 1.0, 2.0, 4.0};
     std::array<cv::Mat, 4> blurred;
-    for (std::size_t i = 0; i < sigmas.size(); ++i) cv::GaussianBlur(background, blurred[i], cv::Size(), sigmas[i]);
+    for (std::size_t i = 0; i < sigmas.size(); ++i)
+      cv::GaussianBlur(background, blurred[i], cv::Size(), sigmas[i]);
     cv::Mat sharp = background.clone();
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
         const float dist = depth.at<float>(y, x);
         const double coc = circle_of_confusion_px(focal_length_mm, degradation.aperture_f_number,
-                                                  degradation.focus_distance_m, dist == kInf ? 1e4 : dist,
-                                                  pixel_pitch_mm);
+                                                  degradation.focus_distance_m,
+                                                  dist == kInf ? 1e4 : dist, pixel_pitch_mm);
         const double sigma = coc / 2.0;  // Gaussian approximating a disc of diameter coc (generous)
         if (sigma < 0.25) continue;
         cv::Vec3f lo = sharp.at<cv::Vec3f>(y, x), hi = lo;
         double lo_s = 0, hi_s = 0;
         for (std::size_t i = 0; i < sigmas.size(); ++i) {
           if (sigmas[i] <= sigma) lo = blurred[i].at<cv::Vec3f>(y, x), lo_s = sigmas[i];
-          if (sigmas[i] >= sigma) { hi = blurred[i].at<cv::Vec3f>(y, x), hi_s = sigmas[i]; break; }
+          if (sigmas[i] >= sigma) {
+            hi = blurred[i].at<cv::Vec3f>(y, x), hi_s = sigmas[i];
+            break;
+          }
           hi = blurred[i].at<cv::Vec3f>(y, x), hi_s = sigmas[i];
         }
         const double wgt = hi_s > lo_s ? std::clamp((sigma - lo_s) / (hi_s - lo_s), 0.0, 1.0) : 0.0;
-        background.at<cv::Vec3f>(y, x) = lo * static_cast<float>(1 - wgt) + hi * static_cast<float>(wgt);
+        background.at<cv::Vec3f>(y, x) =
+            lo * static_cast<float>(1 - wgt) + hi * static_cast<float>(wgt);
       }
     }
   }
@@ -566,13 +613,16 @@ void FrameRenderer::Impl::spawn_clutter() {
     d.actor.traits = performer_traits(900000 + rng.uniform_int(0, 99999));
     d.actor.skeleton = make_skeleton(d.actor.traits);
     const double depth_m = rng.uniform(4.0, 35.0);
-    const double half_view = depth_m * std::tan(0.5 * camera.intrinsics().horizontal_fov_deg * kPi / 180.0);
+    const double half_view =
+        depth_m * std::tan(0.5 * camera.intrinsics().horizontal_fov_deg * kPi / 180.0);
     GestureStyle style = random_gesture_style(Gesture::kNull, d.actor.traits, rng, 4.0);
     const bool walking = i == 0 || rng.bernoulli(0.5);
     style.null_activity = walking ? NullActivity::kWalkingAcross
-                                  : (rng.bernoulli(0.5) ? NullActivity::kTalking : NullActivity::kWavingToSomeoneElse);
+                                  : (rng.bernoulli(0.5) ? NullActivity::kTalking
+                                                        : NullActivity::kWavingToSomeoneElse);
     const double side = rng.bernoulli(0.5) ? 1.0 : -1.0;
-    const double lateral = walking ? side * (half_view + 1.0) : side * rng.uniform(0.4, 0.9) * half_view;
+    const double lateral =
+        walking ? side * (half_view + 1.0) : side * rng.uniform(0.4, 0.9) * half_view;
     Vec3 position = cam + forward * depth_m + right * lateral;
     position.y() = 0;
     d.actor.placement.position = position;
@@ -584,14 +634,16 @@ void FrameRenderer::Impl::spawn_clutter() {
   for (int i = 0; i < objects; ++i) {
     MovingProp p;
     const double depth_m = rng.uniform(3.0, 30.0);
-    const double half_view = depth_m * std::tan(0.5 * camera.intrinsics().horizontal_fov_deg * kPi / 180.0);
+    const double half_view =
+        depth_m * std::tan(0.5 * camera.intrinsics().horizontal_fov_deg * kPi / 180.0);
     const double side = rng.bernoulli(0.5) ? 1.0 : -1.0;
     p.start = cam + forward * depth_m + right * (side * rng.uniform(0.3, 1.1) * half_view);
     p.velocity = -side * right * rng.uniform(0.6, 3.5) + forward * rng.uniform(-0.5, 0.5);
     p.radius_m = rng.uniform(0.1, 0.35);
     p.bounce_hz = rng.bernoulli(0.5) ? rng.uniform(0.8, 2.0) : 0.0;
     p.start.y() = p.radius_m;
-    p.colour = {static_cast<float>(rng.uniform(0.05, 0.9)), static_cast<float>(rng.uniform(0.05, 0.9)),
+    p.colour = {static_cast<float>(rng.uniform(0.05, 0.9)),
+                static_cast<float>(rng.uniform(0.05, 0.9)),
                 static_cast<float>(rng.uniform(0.05, 0.9))};
     props.push_back(p);
   }
@@ -601,13 +653,16 @@ void FrameRenderer::Impl::spawn_clutter() {
     for (int i = 0; i < blobs; ++i) {
       FoliageBlob b;
       const bool top = rng.bernoulli(0.6);
-      b.x = top ? rng.uniform(0, w) : (rng.bernoulli(0.5) ? rng.uniform(-20, 30) : rng.uniform(w - 30, w + 20));
+      b.x = top ? rng.uniform(0, w)
+                : (rng.bernoulli(0.5) ? rng.uniform(-20, 30) : rng.uniform(w - 30, w + 20));
       b.y = top ? rng.uniform(-30, 20) : rng.uniform(0, h * 0.6);
       b.rx = rng.uniform(25, 80), b.ry = rng.uniform(15, 50), b.angle_deg = rng.uniform(0, 180);
-      b.sway_px = rng.uniform(2, 10), b.sway_hz = rng.uniform(0.3, 1.2), b.phase = rng.uniform(0, 2 * kPi);
+      b.sway_px = rng.uniform(2, 10), b.sway_hz = rng.uniform(0.3, 1.2),
+      b.phase = rng.uniform(0, 2 * kPi);
       const bool indoor = is_indoor(scene.environment);
-      b.colour = indoor ? Rgb{0.15f, 0.2f, 0.1f} : Rgb{static_cast<float>(rng.uniform(0.03, 0.1)),
-                                                      static_cast<float>(rng.uniform(0.08, 0.2)), 0.03f};
+      b.colour = indoor ? Rgb{0.15f, 0.2f, 0.1f}
+                        : Rgb{static_cast<float>(rng.uniform(0.03, 0.1)),
+                              static_cast<float>(rng.uniform(0.08, 0.2)), 0.03f};
       foliage.push_back(b);
     }
   }
@@ -617,7 +672,8 @@ double FrameRenderer::Impl::lighting_gain(double t) const {
   double gain = scene.light.exposure;
   if (flicker_amplitude > 0) {
     // Mains flicker at 100 Hz sampled at the frame rate aliases into a slow, irregular beat.
-    gain *= 1.0 + flicker_amplitude * std::sin(2 * kPi * 100.0 * t + static_cast<double>(seed % 1000));
+    gain *=
+        1.0 + flicker_amplitude * std::sin(2 * kPi * 100.0 * t + static_cast<double>(seed % 1000));
   }
   if (conditions.lighting == Lighting::kSuddenChange) {
     // Events in 2 s bins: a light switched or a cloud passing, then auto-exposure recovers.
@@ -650,8 +706,8 @@ Camera FrameRenderer::Impl::frame_camera(double t) const {
   return Camera(camera.intrinsics(), pose);
 }
 
-void FrameRenderer::Impl::draw_shadow(cv::Mat& frame, const Camera& cam, const Vec3& centre, double radius,
-                                      double strength) const {
+void FrameRenderer::Impl::draw_shadow(cv::Mat& frame, const Camera& cam, const Vec3& centre,
+                                      double radius, double strength) const {
   // A soft elliptical shadow on the floor, stretched away from the key light.
   const LightRig& light = scene.light;
   Vec3 away{-light.key_direction.x(), 0, -light.key_direction.z()};
@@ -669,11 +725,14 @@ void FrameRenderer::Impl::draw_shadow(cv::Mat& frame, const Camera& cam, const V
     const Vec3 q = cam.to_camera(p);
     if (q.z() < kNear) return;
     const auto px = cam.project(q);
-    u0 = std::min(u0, px.x()), u1 = std::max(u1, px.x()), v0 = std::min(v0, px.y()), v1 = std::max(v1, px.y());
+    u0 = std::min(u0, px.x()), u1 = std::max(u1, px.x()), v0 = std::min(v0, px.y()),
+    v1 = std::max(v1, px.y());
   }
   const int w = frame.cols, h = frame.rows;
-  const int x0 = std::clamp(static_cast<int>(u0), 0, w), x1 = std::clamp(static_cast<int>(u1) + 1, 0, w);
-  const int y0 = std::clamp(static_cast<int>(v0), 0, h), y1 = std::clamp(static_cast<int>(v1) + 1, 0, h);
+  const int x0 = std::clamp(static_cast<int>(u0), 0, w),
+            x1 = std::clamp(static_cast<int>(u1) + 1, 0, w);
+  const int y0 = std::clamp(static_cast<int>(v0), 0, h),
+            y1 = std::clamp(static_cast<int>(v1) + 1, 0, h);
   const Vec3 o = cam.pose().position;
   const Vec3 side{away.z(), 0, -away.x()};
   for (int y = y0; y < y1; ++y) {
@@ -688,15 +747,17 @@ void FrameRenderer::Impl::draw_shadow(cv::Mat& frame, const Camera& cam, const V
       const double a = p.dot(away) / along, b = p.dot(side) / across;
       const double e = a * a + b * b;
       if (e >= 1.0) continue;
-      const double k = 1.0 - strength * (light.hard_shadows ? (e < 0.6 ? 1.0 : (1 - e) / 0.4) : (1 - e) * (1 - e));
+      const double k = 1.0 - strength * (light.hard_shadows ? (e < 0.6 ? 1.0 : (1 - e) / 0.4)
+                                                            : (1 - e) * (1 - e));
       row[x] *= static_cast<float>(k);
     }
   }
 }
 
 bool FrameRenderer::Impl::render_layer(cv::Mat& frame, const Camera& cam,
-                                       const std::vector<std::vector<Primitive>>& subframes, double distance_m,
-                                       const std::vector<Primitive>* box_source, PersonBox* box) {
+                                       const std::vector<std::vector<Primitive>>& subframes,
+                                       double distance_m, const std::vector<Primitive>* box_source,
+                                       PersonBox* box) {
   const int w = frame.cols, h = frame.rows;
   // Bounds over every sub-frame, so motion blur is not cut.
   std::vector<std::vector<ProjectedPrimitive>> projected;
@@ -718,14 +779,17 @@ bool FrameRenderer::Impl::render_layer(cv::Mat& frame, const Camera& cam,
     if (projected_bounds(exact, a, b, c, d) && c > 0 && a < w && d > 0 && b < h) {
       box->visible = true;
       box->clipped = a < 0 || b < 0 || c > w || d > h;
-      const double x0 = std::clamp(a, 0.0, static_cast<double>(w)), x1 = std::clamp(c, 0.0, static_cast<double>(w));
-      const double y0 = std::clamp(b, 0.0, static_cast<double>(h)), y1 = std::clamp(d, 0.0, static_cast<double>(h));
+      const double x0 = std::clamp(a, 0.0, static_cast<double>(w)),
+                   x1 = std::clamp(c, 0.0, static_cast<double>(w));
+      const double y0 = std::clamp(b, 0.0, static_cast<double>(h)),
+                   y1 = std::clamp(d, 0.0, static_cast<double>(h));
       box->x = x0, box->y = y0, box->width = x1 - x0, box->height = y1 - y0;
     }
   }
   if (u1 < u0) return false;
   const double coc = circle_of_confusion_px(focal_length_mm, degradation.aperture_f_number,
-                                            degradation.focus_distance_m, std::max(distance_m, 0.2), pixel_pitch_mm);
+                                            degradation.focus_distance_m, std::max(distance_m, 0.2),
+                                            pixel_pitch_mm);
   const double blur_sigma = coc / 2.0;
   const int pad = blur_sigma > 0.25 ? static_cast<int>(std::ceil(3 * blur_sigma)) + 1 : 1;
   const int x0 = std::clamp(static_cast<int>(std::floor(u0)) - pad, 0, w);
@@ -733,8 +797,9 @@ bool FrameRenderer::Impl::render_layer(cv::Mat& frame, const Camera& cam,
   const int y0 = std::clamp(static_cast<int>(std::floor(v0)) - pad, 0, h);
   const int y1 = std::clamp(static_cast<int>(std::ceil(v1)) + pad, 0, h);
   if (x0 >= x1 || y0 >= y1) return false;
-  const int ss = std::clamp(static_cast<int>(std::ceil(options.target_supersampled_height_px / std::max(height_px, 1.0))),
-                            options.min_supersample, options.max_supersample);
+  const int ss = std::clamp(
+      static_cast<int>(std::ceil(options.target_supersampled_height_px / std::max(height_px, 1.0))),
+      options.min_supersample, options.max_supersample);
   layer.reset(x0, y0, x1 - x0, y1 - y0);
   const Shading shading{cam.direction_to_camera(scene.light.key_direction), &scene.light};
   const double weight = 1.0 / static_cast<double>(subframes.size());
@@ -770,11 +835,14 @@ RenderedFrame FrameRenderer::render(std::span<const Actor> actors, double t, int
   cv::Mat frame;
   if (m.conditions.camera_shake) {
     // The static background moves with the camera: shift it by the image motion of a far point.
-    const Vec3 far = m.camera.pose().position + m.camera.ray_direction(m.camera.intrinsics().cx(), m.camera.intrinsics().cy()) * 50.0;
+    const Vec3 far =
+        m.camera.pose().position +
+        m.camera.ray_direction(m.camera.intrinsics().cx(), m.camera.intrinsics().cy()) * 50.0;
     const auto p0 = m.camera.project(m.camera.to_camera(far));
     const auto p1 = cam.project(cam.to_camera(far));
     const cv::Matx23d shift(1, 0, p1.x() - p0.x(), 0, 1, p1.y() - p0.y());
-    cv::warpAffine(m.background, frame, shift, m.background.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::warpAffine(m.background, frame, shift, m.background.size(), cv::INTER_LINEAR,
+                   cv::BORDER_REPLICATE);
   } else {
     frame = m.background.clone();
   }
@@ -788,18 +856,25 @@ RenderedFrame FrameRenderer::render(std::span<const Actor> actors, double t, int
   };
   std::vector<Item> items;
   const Vec3 cam_pos = m.camera.pose().position;
-  auto horizontal_distance = [&](const Vec3& p) { return std::hypot(p.x() - cam_pos.x(), p.z() - cam_pos.z()); };
-  auto world_root = [](const Actor& a, const ActorPose& pose) { return actor_world_point(a, pose, pose.body.joints[kPelvis]); };
+  auto horizontal_distance = [&](const Vec3& p) {
+    return std::hypot(p.x() - cam_pos.x(), p.z() - cam_pos.z());
+  };
+  auto world_root = [](const Actor& a, const ActorPose& pose) {
+    return actor_world_point(a, pose, pose.body.joints[kPelvis]);
+  };
   for (std::size_t i = 0; i < actors.size(); ++i) {
     const ActorPose pose = actors[i].motion->at(t);
-    items.push_back({&actors[i], nullptr, static_cast<int>(i), horizontal_distance(world_root(actors[i], pose))});
+    items.push_back({&actors[i], nullptr, static_cast<int>(i),
+                     horizontal_distance(world_root(actors[i], pose))});
   }
   for (const auto& d : m.distractors) {
     const ActorPose pose = d.actor.motion->at(t);
     items.push_back({&d.actor, nullptr, -1, horizontal_distance(world_root(d.actor, pose))});
   }
-  for (const auto& p : m.props) items.push_back({nullptr, &p, -1, horizontal_distance(p.start + p.velocity * t)});
-  std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.distance > b.distance; });
+  for (const auto& p : m.props)
+    items.push_back({nullptr, &p, -1, horizontal_distance(p.start + p.velocity * t)});
+  std::stable_sort(items.begin(), items.end(),
+                   [](const Item& a, const Item& b) { return a.distance > b.distance; });
 
   RenderedFrame out;
   out.boxes.resize(actors.size());
@@ -823,52 +898,58 @@ RenderedFrame FrameRenderer::render(std::span<const Actor> actors, double t, int
       exact = actor_primitives(*item.actor, item.actor->motion->at(t));
       const ActorPose pose = item.actor->motion->at(t);
       const Vec3 ground = world_root(*item.actor, pose);
-      const double strength = m.scene.light.hard_shadows ? 0.55 : (m.scene.light.contrast < 1 ? 0.2 : 0.35);
-      m.draw_shadow(frame, cam, {ground.x(), 0, ground.z()}, 0.32 * item.actor->skeleton.height_m / 1.7, strength);
+      const double strength =
+          m.scene.light.hard_shadows ? 0.55 : (m.scene.light.contrast < 1 ? 0.2 : 0.35);
+      m.draw_shadow(frame, cam, {ground.x(), 0, ground.z()},
+                    0.32 * item.actor->skeleton.height_m / 1.7, strength);
     }
     PersonBox* box = item.box_index >= 0 ? &out.boxes[item.box_index] : nullptr;
-    m.render_layer(frame, cam, layers, item.distance, item.actor != nullptr ? &exact : nullptr, box);
+    m.render_layer(frame, cam, layers, item.distance, item.actor != nullptr ? &exact : nullptr,
+                   box);
   }
 
   for (const FoliageBlob& b : m.foliage) {
     const double sway = b.sway_px * std::sin(2 * kPi * b.sway_hz * t + b.phase);
     cv::ellipse(frame, cv::Point(static_cast<int>(b.x + sway), static_cast<int>(b.y + 0.3 * sway)),
-                cv::Size(static_cast<int>(b.rx), static_cast<int>(b.ry)), b.angle_deg + sway, 0, 360,
-                cv::Scalar(b.colour.r, b.colour.g, b.colour.b), cv::FILLED);
+                cv::Size(static_cast<int>(b.rx), static_cast<int>(b.ry)), b.angle_deg + sway, 0,
+                360, cv::Scalar(b.colour.r, b.colour.g, b.colour.b), cv::FILLED);
   }
 
-  if (m.degradation.gaussian_sigma_px > 0) cv::GaussianBlur(frame, frame, cv::Size(), m.degradation.gaussian_sigma_px);
+  if (m.degradation.gaussian_sigma_px > 0)
+    cv::GaussianBlur(frame, frame, cv::Size(), m.degradation.gaussian_sigma_px);
 
-  // Exposure and contrast as one affine map, then sensor noise (shot + read) with its standard
-  // deviation looked up by signal level, then gamma, written as BGR.
+  // Exposure and contrast as one affine map; sensor noise with variance read^2 + shot * signal
+  // (OpenCV's vectorized arithmetic over the whole frame); 12-bit quantization; gamma by table.
   const double gain = m.lighting_gain(t);
   const double contrast = m.scene.light.contrast;
-  const float scale = static_cast<float>(gain * contrast);
-  const float offset = static_cast<float>(0.18 * (1.0 - contrast));
   const auto& noise = noise_table();
   const auto& srgb = srgb_table();
-  std::array<float, 4096> sigma{};
-  for (int i = 0; i < 4096; ++i) {
-    sigma[i] = static_cast<float>(std::sqrt(m.sensor.read_noise * m.sensor.read_noise + m.sensor.shot_gain * i / 4095.0));
-  }
   Rng rng(derive_seed(m.seed, 0x0015Eull + static_cast<std::uint64_t>(frame_index)));
-  std::size_t cursor = rng.next_u64() % (noise.size() / 2);
-  out.image.create(frame.rows, frame.cols, CV_8UC3);
-  const int row_values = frame.cols * 3;
-  for (int y = 0; y < frame.rows; ++y) {
-    const float* src = frame.ptr<float>(y);
-    std::uint8_t* dst = out.image.ptr<std::uint8_t>(y);
-    if (cursor + row_values >= noise.size()) cursor = rng.next_u64() % (noise.size() / 2);
+  const std::size_t values = static_cast<std::size_t>(frame.rows) * frame.cols * 3;
+  const std::size_t cursor = rng.next_u64() % (noise.size() - values);
+  // One fused pass the compiler vectorizes (this file is built with -fno-math-errno).
+  const float scale = static_cast<float>(gain * contrast);
+  const float offset = static_cast<float>(0.18 * (1.0 - contrast));
+  const float read2 = static_cast<float>(m.sensor.read_noise * m.sensor.read_noise);
+  const float shot = static_cast<float>(m.sensor.shot_gain);
+  m.levels.create(1, static_cast<int>(values), CV_16U);
+  {
+    const float* src = frame.ptr<float>();
     const float* n = noise.data() + cursor;
-    cursor += row_values;
-    for (int x = 0; x < row_values; x += 3) {
-      for (int ch = 0; ch < 3; ++ch) {
-        const float v = std::max(src[x + ch] * scale + offset, 0.0f);
-        const int clean = std::min(static_cast<int>(v * 4095.0f + 0.5f), 4095);
-        const float noisy = v + sigma[clean] * n[x + ch];
-        dst[x + 2 - ch] = srgb[std::clamp(static_cast<int>(noisy * 4095.0f + 0.5f), 0, 4095)];
-      }
+    std::uint16_t* lv = m.levels.ptr<std::uint16_t>();
+    for (std::size_t i = 0; i < values; ++i) {
+      const float v = std::max(src[i] * scale + offset, 0.0f);
+      const float noisy = v + std::sqrt(read2 + shot * v) * n[i];
+      lv[i] = static_cast<std::uint16_t>(std::clamp(noisy * 4095.0f + 0.5f, 0.0f, 4095.0f));
     }
+  }
+  out.image.create(frame.rows, frame.cols, CV_8UC3);
+  const std::uint16_t* level = m.levels.ptr<std::uint16_t>();
+  std::uint8_t* dst = out.image.ptr<std::uint8_t>();
+  for (std::size_t i = 0; i < values; i += 3) {  // RGB levels -> BGR bytes
+    dst[i] = srgb[level[i + 2]];
+    dst[i + 1] = srgb[level[i + 1]];
+    dst[i + 2] = srgb[level[i]];
   }
   if (m.sensor.jpeg_quality > 0) {
     std::vector<std::uint8_t> bytes;

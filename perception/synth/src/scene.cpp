@@ -17,14 +17,17 @@ constexpr std::array<std::string_view, kLevelCount> kLevelNames = {"none", "mild
                                                                    "severe"};
 
 template <typename Enum, std::size_t N>
-std::optional<Enum> parse_name(const std::array<std::string_view, N>& names, std::string_view name) {
+std::optional<Enum> parse_name(const std::array<std::string_view, N>& names,
+                               std::string_view name) {
   for (std::size_t i = 0; i < N; ++i) {
     if (names[i] == name) return static_cast<Enum>(i);
   }
   return std::nullopt;
 }
 
-Rgb grey(double v) { return {static_cast<float>(v), static_cast<float>(v), static_cast<float>(v)}; }
+Rgb grey(double v) {
+  return {static_cast<float>(v), static_cast<float>(v), static_cast<float>(v)};
+}
 Rgb tint(Rng& rng, Rgb base, double spread) {
   auto jitter = [&](float c) {
     return static_cast<float>(std::clamp(c * (1 + rng.uniform(-spread, spread)), 0.0, 1.0));
@@ -72,10 +75,11 @@ bool blocks_view(const SceneRequest& r, double x0, double x1, double z0, double 
 
 void add_tree(Scene& scene, Rng& rng, double x, double z) {
   const double trunk_h = rng.uniform(1.6, 3.0);
-  SurfaceStyle bark{Material::kBark, tint(rng, {0.22f, 0.16f, 0.1f}, 0.2), {0.1f, 0.07f, 0.05f}, 0.2};
+  SurfaceStyle bark{
+      Material::kBark, tint(rng, {0.22f, 0.16f, 0.1f}, 0.2), {0.1f, 0.07f, 0.05f}, 0.2};
   scene.objects.push_back(cylinder({x, 0, z}, rng.uniform(0.12, 0.25), trunk_h, bark));
-  SurfaceStyle leaves{Material::kFoliage, tint(rng, {0.12f, 0.28f, 0.08f}, 0.35),
-                      {0.05f, 0.14f, 0.04f}, 0.3};
+  SurfaceStyle leaves{
+      Material::kFoliage, tint(rng, {0.12f, 0.28f, 0.08f}, 0.35), {0.05f, 0.14f, 0.04f}, 0.3};
   const double r = rng.uniform(1.0, 2.0);
   scene.objects.push_back(sphere({x, trunk_h + r * 0.7, z}, r, leaves));
 }
@@ -83,32 +87,45 @@ void add_tree(Scene& scene, Rng& rng, double x, double z) {
 void add_car(Scene& scene, Rng& rng, double x, double z, bool along_z) {
   const double length = rng.uniform(3.8, 4.8), width = rng.uniform(1.7, 1.9);
   const double lx = along_z ? width : length, lz = along_z ? length : width;
-  SurfaceStyle body{Material::kCarBody, tint(rng, grey(rng.uniform(0.05, 0.8)), 0.6),
-                    {0.05f, 0.05f, 0.06f}, 1.0};
+  SurfaceStyle body{
+      Material::kCarBody, tint(rng, grey(rng.uniform(0.05, 0.8)), 0.6), {0.05f, 0.05f, 0.06f}, 1.0};
   if (rng.bernoulli(0.5)) body.base = tint(rng, {0.6f, 0.1f, 0.08f}, 0.5);
-  scene.objects.push_back(box({x - lx / 2, 0.15, z - lz / 2}, {x + lx / 2, 0.95, z + lz / 2}, body));
+  scene.objects.push_back(
+      box({x - lx / 2, 0.15, z - lz / 2}, {x + lx / 2, 0.95, z + lz / 2}, body));
   SurfaceStyle glass{Material::kGlass, {0.08f, 0.1f, 0.13f}, {0.3f, 0.35f, 0.4f}, 1.0};
-  scene.objects.push_back(box({x - lx * 0.4, 0.95, z - lz * 0.35}, {x + lx * 0.4, 1.45, z + lz * 0.3}, glass));
+  scene.objects.push_back(
+      box({x - lx * 0.4, 0.95, z - lz * 0.35}, {x + lx * 0.4, 1.45, z + lz * 0.3}, glass));
 }
 
 }  // namespace
 
-std::string_view environment_name(Environment e) { return kEnvironmentNames.at(static_cast<int>(e)); }
+std::string_view environment_name(Environment e) {
+  return kEnvironmentNames.at(static_cast<int>(e));
+}
 std::optional<Environment> parse_environment(std::string_view name) {
   return parse_name<Environment>(kEnvironmentNames, name);
 }
-bool is_indoor(Environment e) { return e == Environment::kIndoorRoom || e == Environment::kCorridor; }
-std::string_view lighting_name(Lighting l) { return kLightingNames.at(static_cast<int>(l)); }
+bool is_indoor(Environment e) {
+  return e == Environment::kIndoorRoom || e == Environment::kCorridor;
+}
+std::string_view lighting_name(Lighting l) {
+  return kLightingNames.at(static_cast<int>(l));
+}
 std::optional<Lighting> parse_lighting(std::string_view name) {
   return parse_name<Lighting>(kLightingNames, name);
 }
-std::string_view level_name(Level l) { return kLevelNames.at(static_cast<int>(l)); }
-std::optional<Level> parse_level(std::string_view name) { return parse_name<Level>(kLevelNames, name); }
+std::string_view level_name(Level l) {
+  return kLevelNames.at(static_cast<int>(l));
+}
+std::optional<Level> parse_level(std::string_view name) {
+  return parse_name<Level>(kLevelNames, name);
+}
 
 DegradationParameters degradation_parameters(Level level) {
   DegradationParameters p;
   switch (level) {
-    case Level::kNone: break;
+    case Level::kNone:
+      break;
     case Level::kMild:  // haze: visibility ~ 300 m
       p = {3.912 / 300.0, 0.6, 6.0, 2.0, 2, 0.5};
       break;
@@ -124,10 +141,14 @@ DegradationParameters degradation_parameters(Level level) {
 
 SensorParameters sensor_parameters(Level level) {
   switch (level) {
-    case Level::kNone: return {0.002, 0.0002, 0};
-    case Level::kMild: return {0.006, 0.001, 60};
-    case Level::kModerate: return {0.012, 0.003, 35};
-    case Level::kSevere: return {0.025, 0.008, 18};
+    case Level::kNone:
+      return {0.002, 0.0002, 0};
+    case Level::kMild:
+      return {0.006, 0.001, 60};
+    case Level::kModerate:
+      return {0.012, 0.003, 35};
+    case Level::kSevere:
+      return {0.025, 0.008, 18};
   }
   return {};
 }
@@ -148,13 +169,15 @@ LightRig make_light_rig(Environment environment, Lighting lighting, std::uint64_
       light.key_intensity = rng.uniform(0.45, 0.65);
       light.ambient = rng.uniform(0.45, 0.6);
       const double warmth = rng.uniform(0, 1);
-      light.key_colour = {1.0f, static_cast<float>(0.95 - 0.08 * warmth), static_cast<float>(0.9 - 0.2 * warmth)};
+      light.key_colour = {1.0f, static_cast<float>(0.95 - 0.08 * warmth),
+                          static_cast<float>(0.9 - 0.2 * warmth)};
       light.ambient_colour = {0.95f, 0.95f, 0.95f};
       light.airlight = {0.7f, 0.7f, 0.7f};
       break;
     }
     case Lighting::kBrightSunlight: {
-      const double elevation = rng.uniform(0.45, 1.1), azimuth = rng.uniform(0, 2 * std::numbers::pi);
+      const double elevation = rng.uniform(0.45, 1.1),
+                   azimuth = rng.uniform(0, 2 * std::numbers::pi);
       light.key_direction = {std::cos(elevation) * std::sin(azimuth), std::sin(elevation),
                              std::cos(elevation) * std::cos(azimuth)};
       light.key_intensity = rng.uniform(1.1, 1.4);
@@ -202,14 +225,16 @@ Scene make_scene(const SceneRequest& request) {
       scene.depth_m = far + rng.uniform(3.0, 12.0);
       scene.ceiling_height_m = rng.uniform(2.6, corridor ? 3.2 : 4.5);
       const double floor_kind = rng.uniform();
-      scene.ground = floor_kind < 0.5
-                         ? SurfaceStyle{Material::kFloorTiles, tint(rng, grey(rng.uniform(0.3, 0.7)), 0.15),
-                                        grey(rng.uniform(0.15, 0.4)), rng.uniform(0.3, 0.8)}
-                     : floor_kind < 0.75
-                         ? SurfaceStyle{Material::kCarpet, tint(rng, {0.3f, 0.25f, 0.22f}, 0.5),
-                                        grey(0.1), 0.05}
-                         : SurfaceStyle{Material::kWood, tint(rng, {0.45f, 0.3f, 0.18f}, 0.3),
-                                        {0.3f, 0.2f, 0.12f}, rng.uniform(0.12, 0.25)};
+      scene.ground =
+          floor_kind < 0.5
+              ? SurfaceStyle{Material::kFloorTiles, tint(rng, grey(rng.uniform(0.3, 0.7)), 0.15),
+                             grey(rng.uniform(0.15, 0.4)), rng.uniform(0.3, 0.8)}
+          : floor_kind < 0.75 ? SurfaceStyle{Material::kCarpet,
+                                             tint(rng, {0.3f, 0.25f, 0.22f}, 0.5), grey(0.1), 0.05}
+                              : SurfaceStyle{Material::kWood,
+                                             tint(rng, {0.45f, 0.3f, 0.18f}, 0.3),
+                                             {0.3f, 0.2f, 0.12f},
+                                             rng.uniform(0.12, 0.25)};
       scene.walls = {Material::kWallPaint, tint(rng, grey(rng.uniform(0.5, 0.85)), 0.2),
                      tint(rng, grey(0.35), 0.4), rng.uniform(3.0, 8.0)};
       scene.ceiling = {Material::kWallPaint, grey(0.85), grey(0.95), 1.2};
@@ -217,24 +242,34 @@ Scene make_scene(const SceneRequest& request) {
       const int items = corridor ? rng.uniform_int(3, 8) : rng.uniform_int(5, 14);
       for (int i = 0; i < items; ++i) {
         const double z = rng.uniform(2.0, scene.depth_m - 1.0);
-        const double w = rng.uniform(0.4, 1.8), d = rng.uniform(0.4, 1.2), h = rng.uniform(0.5, 2.0);
+        const double w = rng.uniform(0.4, 1.8), d = rng.uniform(0.4, 1.2),
+                     h = rng.uniform(0.5, 2.0);
         const bool left = rng.bernoulli(0.5);
         const double x0 = left ? scene.half_width_m - d : -scene.half_width_m;
         if (blocks_view(request, x0, x0 + d, z, z + w)) continue;
-        SurfaceStyle style = rng.bernoulli(0.5)
-                                 ? SurfaceStyle{Material::kWood, tint(rng, {0.4f, 0.27f, 0.15f}, 0.4), {0.25f, 0.16f, 0.1f}, 0.15}
-                                 : SurfaceStyle{Material::kConcrete, tint(rng, grey(rng.uniform(0.2, 0.8)), 0.5), grey(0.3), 0.5};
+        SurfaceStyle style =
+            rng.bernoulli(0.5)
+                ? SurfaceStyle{Material::kWood,
+                               tint(rng, {0.4f, 0.27f, 0.15f}, 0.4),
+                               {0.25f, 0.16f, 0.1f},
+                               0.15}
+                : SurfaceStyle{Material::kConcrete, tint(rng, grey(rng.uniform(0.2, 0.8)), 0.5),
+                               grey(0.3), 0.5};
         scene.objects.push_back(box({x0, 0, z}, {x0 + d, h, z + w}, style));
       }
       break;
     }
     case Environment::kStreet: {
-      scene.ground = {Material::kAsphalt, tint(rng, grey(rng.uniform(0.12, 0.22)), 0.1), grey(0.8), 6.0};
-      const double street_half = std::max(rng.uniform(4.0, 8.0), std::abs(request.clear_line_x) + 2.0);
-      SurfaceStyle walk{Material::kSidewalk, tint(rng, grey(rng.uniform(0.4, 0.6)), 0.1), grey(0.3), rng.uniform(0.6, 1.2)};
+      scene.ground = {Material::kAsphalt, tint(rng, grey(rng.uniform(0.12, 0.22)), 0.1), grey(0.8),
+                      6.0};
+      const double street_half =
+          std::max(rng.uniform(4.0, 8.0), std::abs(request.clear_line_x) + 2.0);
+      SurfaceStyle walk{Material::kSidewalk, tint(rng, grey(rng.uniform(0.4, 0.6)), 0.1), grey(0.3),
+                        rng.uniform(0.6, 1.2)};
       for (double side : {-1.0, 1.0}) {
         scene.objects.push_back(box({side > 0 ? street_half : -street_half - 3.0, 0, -5},
-                                    {side > 0 ? street_half + 3.0 : -street_half, 0.15, 150}, walk));
+                                    {side > 0 ? street_half + 3.0 : -street_half, 0.15, 150},
+                                    walk));
         double z = rng.uniform(-2, 6);
         while (z < 150) {
           const double length = rng.uniform(8, 25), height = rng.uniform(6, 30);
@@ -242,18 +277,21 @@ Scene make_scene(const SceneRequest& request) {
           SurfaceStyle facade{Material::kFacade, tint(rng, {0.55f, 0.45f, 0.38f}, 0.5),
                               tint(rng, {0.15f, 0.18f, 0.22f}, 0.4), rng.uniform(2.5, 3.8)};
           scene.objects.push_back(box({side > 0 ? x_face : x_face - 15, 0, z},
-                                      {side > 0 ? x_face + 15 : x_face, height, z + length}, facade));
+                                      {side > 0 ? x_face + 15 : x_face, height, z + length},
+                                      facade));
           z += length + rng.uniform(0, 4);
         }
         for (int c = 0; c < rng.uniform_int(1, 5); ++c) {
           const double cz = rng.uniform(4, 60), cx = side * (street_half - 1.1);
-          if (!blocks_view(request, cx - 1, cx + 1, cz - 2.5, cz + 2.5)) add_car(scene, rng, cx, cz, true);
+          if (!blocks_view(request, cx - 1, cx + 1, cz - 2.5, cz + 2.5))
+            add_car(scene, rng, cx, cz, true);
         }
       }
       break;
     }
     case Environment::kPark: {
-      scene.ground = {Material::kGrass, tint(rng, {0.16f, 0.3f, 0.09f}, 0.3), {0.25f, 0.35f, 0.12f}, 0.5};
+      scene.ground = {
+          Material::kGrass, tint(rng, {0.16f, 0.3f, 0.09f}, 0.3), {0.25f, 0.35f, 0.12f}, 0.5};
       const int trees = rng.uniform_int(8, 25);
       for (int i = 0; i < trees; ++i) {
         const double x = rng.uniform(-40, 40), z = rng.uniform(3, 90);
@@ -261,14 +299,17 @@ Scene make_scene(const SceneRequest& request) {
         add_tree(scene, rng, x, z);
       }
       // A tree line on the horizon.
-      for (double x = -120; x < 120; x += rng.uniform(6, 14)) add_tree(scene, rng, x, rng.uniform(100, 130));
-      SurfaceStyle path{Material::kSidewalk, tint(rng, {0.5f, 0.45f, 0.38f}, 0.2), grey(0.35), 100.0};
+      for (double x = -120; x < 120; x += rng.uniform(6, 14))
+        add_tree(scene, rng, x, rng.uniform(100, 130));
+      SurfaceStyle path{Material::kSidewalk, tint(rng, {0.5f, 0.45f, 0.38f}, 0.2), grey(0.35),
+                        100.0};
       const double px = rng.uniform(-6, 6);
       scene.objects.push_back(box({px - 1.2, 0, -5}, {px + 1.2, 0.02, 140}, path));
       break;
     }
     case Environment::kParkingLot: {
-      scene.ground = {Material::kAsphalt, tint(rng, grey(rng.uniform(0.15, 0.28)), 0.1), grey(0.85), rng.uniform(2.4, 2.8)};
+      scene.ground = {Material::kAsphalt, tint(rng, grey(rng.uniform(0.15, 0.28)), 0.1), grey(0.85),
+                      rng.uniform(2.4, 2.8)};
       for (int row = 0; row < 6; ++row) {
         const double z = 6 + row * rng.uniform(8, 12);
         for (int stall = -8; stall <= 8; ++stall) {
@@ -279,8 +320,10 @@ Scene make_scene(const SceneRequest& request) {
         }
       }
       for (double x = -80; x < 80; x += rng.uniform(12, 30)) {
-        SurfaceStyle facade{Material::kFacade, tint(rng, grey(0.55), 0.4), grey(0.15), rng.uniform(2.8, 3.6)};
-        scene.objects.push_back(box({x, 0, 75}, {x + rng.uniform(10, 28), rng.uniform(5, 18), 90}, facade));
+        SurfaceStyle facade{Material::kFacade, tint(rng, grey(0.55), 0.4), grey(0.15),
+                            rng.uniform(2.8, 3.6)};
+        scene.objects.push_back(
+            box({x, 0, 75}, {x + rng.uniform(10, 28), rng.uniform(5, 18), 90}, facade));
       }
       SurfaceStyle pole{Material::kConcrete, grey(0.5), grey(0.4), 1.0};
       for (int i = 0; i < rng.uniform_int(2, 6); ++i) {

@@ -11,7 +11,8 @@
 namespace digfleet::synth::texture {
 
 inline std::uint32_t hash3(std::int32_t x, std::int32_t y, std::int32_t z) {
-  std::uint32_t h = static_cast<std::uint32_t>(x) * 0x8DA6B343u ^ static_cast<std::uint32_t>(y) * 0xD8163841u ^
+  std::uint32_t h = static_cast<std::uint32_t>(x) * 0x8DA6B343u ^
+                    static_cast<std::uint32_t>(y) * 0xD8163841u ^
                     static_cast<std::uint32_t>(z) * 0xCB1AB31Fu;
   h ^= h >> 13;
   h *= 0x85EBCA6Bu;

@@ -17,10 +17,10 @@ enum class BvhChannel { kXposition, kYposition, kZposition, kXrotation, kYrotati
 
 struct BvhJoint {
   std::string name;
-  int parent = -1;                              // index into BvhClip::joints; -1 for the root
-  Eigen::Vector3d offset{0, 0, 0};              // from the parent joint, file units
+  int parent = -1;                  // index into BvhClip::joints; -1 for the root
+  Eigen::Vector3d offset{0, 0, 0};  // from the parent joint, file units
   std::vector<BvhChannel> channels;
-  int first_channel = 0;                        // index of its first value in a frame
+  int first_channel = 0;  // index of its first value in a frame
   bool has_end_site = false;
   Eigen::Vector3d end_site_offset{0, 0, 0};
 };

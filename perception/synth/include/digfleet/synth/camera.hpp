@@ -36,7 +36,9 @@ class Camera {
   double focal_px() const { return focal_px_; }
 
   Vec3 to_camera(const Vec3& world) const { return rotation_ * (world - pose_.position); }
-  Vec3 direction_to_camera(const Vec3& world_direction) const { return rotation_ * world_direction; }
+  Vec3 direction_to_camera(const Vec3& world_direction) const {
+    return rotation_ * world_direction;
+  }
   // Pixel of a camera-frame point (z > 0).
   Eigen::Vector2d project(const Vec3& camera_point) const {
     return {intrinsics_.cx() + focal_px_ * camera_point.x() / camera_point.z(),

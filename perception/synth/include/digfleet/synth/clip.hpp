@@ -35,14 +35,14 @@ class MocapLibrary {
 
 // What to draw from: fixed choices override the random ones.
 struct ClipRequest {
-  std::uint64_t seed = 1;        // dataset seed
-  int index = 0;                 // clip index within the dataset
+  std::uint64_t seed = 1;  // dataset seed
+  int index = 0;           // clip index within the dataset
   Split split = Split::kTrain;
   double min_distance_m = 2.0;
   double max_distance_m = 30.0;
-  int sequence_length = 0;       // 0: an isolated 4 s clip; 3..5: a sequence of that many gestures
-  std::optional<Gesture> gesture;            // isolated clips: default balances classes by index
-  std::optional<double> distance_m;          // default: stratified over [min, max] by index
+  int sequence_length = 0;  // 0: an isolated 4 s clip; 3..5: a sequence of that many gestures
+  std::optional<Gesture> gesture;    // isolated clips: default balances classes by index
+  std::optional<double> distance_m;  // default: stratified over [min, max] by index
   std::optional<Environment> environment;
   std::optional<Lighting> lighting;
   std::optional<Level> clutter;
@@ -51,7 +51,7 @@ struct ClipRequest {
   std::optional<NullActivity> null_activity;
   CameraIntrinsics intrinsics;
   double fps = 21.0;
-  int frames = 84;               // isolated clips; sequences are as long as their gestures
+  int frames = 84;  // isolated clips; sequences are as long as their gestures
 };
 
 struct Segment {
@@ -66,8 +66,8 @@ struct ClipPlan {
   ClipRequest request;
   std::uint64_t clip_seed = 0;
   std::uint64_t scene_seed = 0;
-  std::string label;     // class name, or the sequence's names joined by ','
-  int label_id = -1;     // class id; -1 for sequences
+  std::string label;  // class name, or the sequence's names joined by ','
+  int label_id = -1;  // class id; -1 for sequences
   double distance_m = 0;
   Environment environment = Environment::kIndoorRoom;
   Conditions conditions;

@@ -11,14 +11,14 @@
 namespace digfleet::synth {
 
 struct DatasetOptions {
-  std::filesystem::path out;        // output folder; must be empty or absent unless force
+  std::filesystem::path out;  // output folder; must be empty or absent unless force
   int clips = 26;
   std::uint64_t seed = 1;
   Split split = Split::kTrain;
   double min_distance_m = 2.0;
   double max_distance_m = 30.0;
-  int sequence_length = 0;          // 0: isolated clips; 3..5: sequences of that many gestures
-  bool force = false;               // write into a non-empty folder, replacing our own files
+  int sequence_length = 0;  // 0: isolated clips; 3..5: sequences of that many gestures
+  bool force = false;       // write into a non-empty folder, replacing our own files
   std::optional<Environment> environment;
   std::optional<Lighting> lighting;
   std::optional<Level> clutter;
@@ -27,7 +27,7 @@ struct DatasetOptions {
   std::optional<Gesture> gesture;   // only this class (isolated clips)
   std::filesystem::path mocap_dir;  // BVH walking captures for null clips; empty: procedural gait
   int threads = 1;                  // clips rendered in parallel; output does not depend on it
-  int jpeg_quality = 95;            // of the MJPEG video stream
+  int jpeg_quality = 80;            // of the MJPEG video stream (libjpeg scale)
   CameraIntrinsics intrinsics;
   double fps = 21.0;
   int frames = 84;
@@ -39,13 +39,14 @@ Status validate_dataset_options(const DatasetOptions& options);
 struct DatasetSummary {
   int clips = 0;
   long long frames = 0;
-  long long bytes = 0;           // video bytes written
-  double seconds = 0;            // wall-clock time
+  long long bytes = 0;  // video bytes written
+  double seconds = 0;   // wall-clock time
   std::filesystem::path manifest;
 };
 
 using ProgressCallback = std::function<void(int done, int total)>;
-Result<DatasetSummary> write_dataset(const DatasetOptions& options, const ProgressCallback& progress = {});
+Result<DatasetSummary> write_dataset(const DatasetOptions& options,
+                                     const ProgressCallback& progress = {});
 
 // A contact sheet: every class (rows) at several distances (columns), each cell the full frame
 // with an enlarged crop of the person at native pixels, so a person can look at it.

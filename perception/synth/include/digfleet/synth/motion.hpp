@@ -54,12 +54,12 @@ struct GestureStyle {
   double pointing_azimuth_rad = 0.5;    // pointing: from +z towards the arm's side
   double pointing_elevation_rad = 0.0;  // pointing: above the horizontal
   NullActivity null_activity = NullActivity::kStanding;
-  double sway_m = 0.008;                // idle sway amplitude of the upper body (metres)
-  double breathing_m = 0.004;           // chest rise amplitude (metres)
-  double weight_shift_m = 0.02;         // slow lateral pelvis shift amplitude (metres)
-  double walking_speed_mps = 1.2;       // null walking-across pace
-  std::uint64_t idle_seed = 0;          // phases of sway, breathing, weight shifts
-  bool idle_motion = true;              // false: no sway, breathing or weight shift (tests)
+  double sway_m = 0.008;           // idle sway amplitude of the upper body (metres)
+  double breathing_m = 0.004;      // chest rise amplitude (metres)
+  double weight_shift_m = 0.02;    // slow lateral pelvis shift amplitude (metres)
+  double walking_speed_mps = 1.2;  // null walking-across pace
+  std::uint64_t idle_seed = 0;     // phases of sway, breathing, weight shifts
+  bool idle_motion = true;         // false: no sway, breathing or weight shift (tests)
 };
 
 // Phases of a gesture (seconds from clip start): the arm rises, the gesture is exhibited over

@@ -16,8 +16,12 @@ using Vec3 = Eigen::Vector3d;
 
 enum class Side : int { kLeft = 0, kRight = 1 };
 // +1 for the left side (+x), -1 for the right side.
-constexpr double lateral_sign(Side side) { return side == Side::kLeft ? 1.0 : -1.0; }
-constexpr Side opposite(Side side) { return side == Side::kLeft ? Side::kRight : Side::kLeft; }
+constexpr double lateral_sign(Side side) {
+  return side == Side::kLeft ? 1.0 : -1.0;
+}
+constexpr Side opposite(Side side) {
+  return side == Side::kLeft ? Side::kRight : Side::kLeft;
+}
 std::string_view side_name(Side side);  // "left" / "right"
 
 // Linear RGB in [0, 1].
@@ -29,18 +33,18 @@ enum class ClothingPattern { kPlain, kStripes, kChecks, kSpeckle };
 
 struct PerformerTraits {
   int id = 0;
-  double height_m = 1.72;           // floor to top of head, 1.50..1.95
-  double shoulder_width_m = 0.41;   // between the shoulder joints' outer edges
-  double arm_scale = 1.0;           // arm length relative to the standard proportion
-  double leg_scale = 1.0;           // leg length relative to the standard proportion
-  double girth = 1.0;               // limb and torso radius scale
+  double height_m = 1.72;          // floor to top of head, 1.50..1.95
+  double shoulder_width_m = 0.41;  // between the shoulder joints' outer edges
+  double arm_scale = 1.0;          // arm length relative to the standard proportion
+  double leg_scale = 1.0;          // leg length relative to the standard proportion
+  double girth = 1.0;              // limb and torso radius scale
   Rgb skin{0.6f, 0.45f, 0.35f};
   Rgb hair{0.1f, 0.07f, 0.05f};
-  Rgb top{0.2f, 0.3f, 0.6f};        // shirt or jacket
+  Rgb top{0.2f, 0.3f, 0.6f};  // shirt or jacket
   Rgb top_secondary{0.8f, 0.8f, 0.8f};
   ClothingPattern top_pattern = ClothingPattern::kPlain;
-  double pattern_period_m = 0.08;   // stripe or check period on the top
-  Rgb bottom{0.15f, 0.15f, 0.2f};   // trousers or skirt
+  double pattern_period_m = 0.08;  // stripe or check period on the top
+  Rgb bottom{0.15f, 0.15f, 0.2f};  // trousers or skirt
   Rgb shoes{0.05f, 0.05f, 0.05f};
   Side dominant_arm = Side::kRight;
 };
@@ -52,7 +56,7 @@ enum Joint : int {
   kPelvis,
   kChest,  // top of the spine, between the shoulders
   kNeck,
-  kHead,   // centre of the head
+  kHead,  // centre of the head
   kShoulderL,
   kElbowL,
   kWristL,
@@ -98,7 +102,7 @@ struct HandPose {
   Vec3 finger_direction{0, -1, 0};  // wrist towards the extended fingertips (unit)
   Vec3 palm_normal{1, 0, 0};        // the direction the palm faces (unit, orthogonal to fingers)
   HandShape shape = HandShape::kOpen;
-  double flex = 0.0;                // finger curl for kFlexing: 0 extended .. 1 curled
+  double flex = 0.0;  // finger curl for kFlexing: 0 extended .. 1 curled
 };
 
 struct BodyPose {

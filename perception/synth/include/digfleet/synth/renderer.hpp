@@ -39,8 +39,8 @@ struct Actor {
 
 // An actor's ground-truth box in the image (pixels, top-left origin).
 struct PersonBox {
-  bool visible = false;   // some of the body projects inside the image, in front of the camera
-  bool clipped = false;   // the full box extends past the image border and was cut to it
+  bool visible = false;  // some of the body projects inside the image, in front of the camera
+  bool clipped = false;  // the full box extends past the image border and was cut to it
   double x = 0, y = 0, width = 0, height = 0;
   double distance_m = 0;  // horizontal distance from the camera to the actor
 };
@@ -51,10 +51,10 @@ struct RenderedFrame {
 };
 
 struct RendererOptions {
-  int min_supersample = 2;                    // per axis
-  int max_supersample = 6;                    // per axis
-  double target_supersampled_height_px = 160; // a person is rasterized at least this tall
-  double frame_period_s = 1.0 / 21.0;         // for motion blur and flicker
+  int min_supersample = 2;                     // per axis
+  int max_supersample = 6;                     // per axis
+  double target_supersampled_height_px = 160;  // a person is rasterized at least this tall
+  double frame_period_s = 1.0 / 21.0;          // for motion blur and flicker
   // Replaces the physical parameters of conditions.degradation (tests, calibration sweeps).
   std::optional<DegradationParameters> degradation_override;
 };
@@ -83,7 +83,8 @@ class FrameRenderer {
 // Beer-Lambert transmission and the observed intensity through fog (pure):
 // I = J e^(-beta d) + A (1 - e^(-beta d)).
 double fog_transmission(double beta_per_m, double distance_m);
-double fogged_intensity(double scene_radiance, double airlight, double beta_per_m, double distance_m);
+double fogged_intensity(double scene_radiance, double airlight, double beta_per_m,
+                        double distance_m);
 
 // Thin-lens circle of confusion diameter on the sensor, in pixels, for a point at distance d
 // when the lens (focal length f, f-number N) is focused at d_f; pixel pitch in millimetres.

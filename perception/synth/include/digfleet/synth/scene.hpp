@@ -40,12 +40,12 @@ struct Conditions {
 
 // Physical parameters each level implies. Pure functions of the level.
 struct DegradationParameters {
-  double fog_beta_per_m = 0.0;       // extinction coefficient; visibility ~ 3.912 / beta
-  double gaussian_sigma_px = 0.0;    // optical blur of the whole frame
-  double focus_distance_m = 0.0;     // thin-lens focus; 0 = in focus everywhere
+  double fog_beta_per_m = 0.0;     // extinction coefficient; visibility ~ 3.912 / beta
+  double gaussian_sigma_px = 0.0;  // optical blur of the whole frame
+  double focus_distance_m = 0.0;   // thin-lens focus; 0 = in focus everywhere
   double aperture_f_number = 2.0;
-  int motion_blur_subframes = 1;     // sub-frame samples averaged over the exposure
-  double exposure_fraction = 0.5;    // exposure time / frame period
+  int motion_blur_subframes = 1;   // sub-frame samples averaged over the exposure
+  double exposure_fraction = 0.5;  // exposure time / frame period
 };
 DegradationParameters degradation_parameters(Level level);
 
@@ -96,11 +96,11 @@ struct LightRig {
   Rgb key_colour{1.0f, 0.97f, 0.92f};
   Rgb ambient_colour{0.9f, 0.93f, 1.0f};
   double exposure = 1.0;
-  double contrast = 1.0;               // < 1 compresses towards mid-grey (overcast)
-  bool hard_shadows = false;           // cast shadows on the ground (sunlight)
+  double contrast = 1.0;      // < 1 compresses towards mid-grey (overcast)
+  bool hard_shadows = false;  // cast shadows on the ground (sunlight)
   Rgb sky_zenith{0.3f, 0.5f, 0.85f};
   Rgb sky_horizon{0.7f, 0.8f, 0.9f};
-  Rgb airlight{0.75f, 0.78f, 0.82f};   // the colour fog tends to (A in Beer-Lambert)
+  Rgb airlight{0.75f, 0.78f, 0.82f};  // the colour fog tends to (A in Beer-Lambert)
 };
 
 // A generated scene: ground and (indoors) walls and ceiling as planes, objects, light.
@@ -108,7 +108,7 @@ struct Scene {
   Environment environment = Environment::kIndoorRoom;
   std::uint64_t seed = 0;
   SurfaceStyle ground;
-  bool has_walls = false;        // indoors: walls at x = +-half_width, back wall at z = depth
+  bool has_walls = false;  // indoors: walls at x = +-half_width, back wall at z = depth
   double half_width_m = 5.0;
   double depth_m = 40.0;
   double ceiling_height_m = 3.0;
