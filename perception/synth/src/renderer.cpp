@@ -277,9 +277,21 @@ class LayerRasterizer {
       const Eigen::Vector2d axis =
           ab.squaredNorm() > 1e-12 ? Eigen::Vector2d(ab.normalized()) : Eigen::Vector2d(1, 0);
       const Primitive& src = *p.source;
+      // Per row, only the span within r_max of the axis line: |n . (p - a)| <= r_max, with n
+      // the unit normal of the axis. Cuts the work for diagonal limbs several-fold.
+      const double r_max = std::max(ra, rb) + 1.0;
+      const Eigen::Vector2d normal(-axis.y(), axis.x());
+      const double c = normal.dot(a);
       for (int j = j0; j < j1; ++j) {
         const double py = j + 0.5;
-        for (int i = i0; i < i1; ++i) {
+        int span0 = i0, span1 = i1;
+        if (std::abs(normal.x()) > 1e-6) {
+          const double xa = (c - r_max - normal.y() * py) / normal.x() - 0.5;
+          const double xb = (c + r_max - normal.y() * py) / normal.x() - 0.5;
+          span0 = std::max(i0, static_cast<int>(std::floor(std::min(xa, xb))));
+          span1 = std::min(i1, static_cast<int>(std::ceil(std::max(xa, xb))) + 1);
+        }
+        for (int i = span0; i < span1; ++i) {
           const double px = i + 0.5;
           const Eigen::Vector2d ap(px - a.x(), py - a.y());
           const double t = std::clamp(ap.dot(ab) / len2, 0.0, 1.0);
