@@ -33,6 +33,7 @@ find_package(spdlog REQUIRED)
 # (see the folder's README.md) but no sources yet: they are added as their issues land.
 add_subdirectory(core)
 add_subdirectory(perception/synth)
+add_subdirectory(interpreter)
 
 add_subdirectory(app)
 

@@ -11,5 +11,7 @@ using Action = std::function<int()>;
 
 // Adds `synth` to the app; the returned action runs it once the command line is parsed.
 Action add_synth_command(CLI::App& app);
+Action add_interpret_command(CLI::App& app);
+Action add_grammar_command(CLI::App& app);  // `grammar check FILE`
 
 }  // namespace digfleet::app
