@@ -12,10 +12,16 @@ endif()
 option(DIGFLEET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DIGFLEET_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(DIGFLEET_BUILD_BENCH "Build the benchmark programs in bench/" ON)
+option(DIGFLEET_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Werror)
 if(DIGFLEET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(DIGFLEET_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan bench format clean
+.PHONY: all deps build test demo asan fuzz bench format clean
 
 all: build
 
@@ -20,6 +20,15 @@ build: deps
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	$(MAKE) fuzz
+
+# libFuzzer (clang) on the grammar parser, compiler and matcher, for a bounded time.
+FUZZ_SECONDS ?= 30
+fuzz: deps
+	CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDIGFLEET_FUZZ=ON -DDIGFLEET_BUILD_BENCH=OFF
+	cmake --build build-fuzz -j $(JOBS) --target fuzz_interpreter
+	mkdir -p build-fuzz/corpus && cp interpreter/grammars/*.gram build-fuzz/corpus/
+	build-fuzz/tests/interpreter/fuzz_interpreter -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 build-fuzz/corpus
 
 # Until the end-to-end scenarios land, the main job is the generator: a small dataset (every
 # class twice, 2..30 m) and a contact sheet of every class at 3, 10, 20 and 30 m.
@@ -41,4 +50,4 @@ format:
 	find core perception app bench tests -name '*.hpp' -o -name '*.cpp' | xargs clang-format -i
 
 clean:
-	rm -rf $(BUILD) build-asan $(DEMO_OUT)
+	rm -rf $(BUILD) build-asan build-fuzz $(DEMO_OUT)

@@ -47,7 +47,8 @@ int run_interpret(const InterpretArguments& a) {
   const auto names = split(a.tokens);
   const auto time_texts = split(a.times);
   if (!a.times.empty() && time_texts.size() != names.size()) {
-    std::cerr << "digfleet interpret: --times has " << time_texts.size() << " values for " << names.size() << " tokens\n";
+    std::cerr << "digfleet interpret: --times has " << time_texts.size() << " values for "
+              << names.size() << " tokens\n";
     return 2;
   }
   interpreter::Matcher matcher(*grammar);
@@ -55,7 +56,8 @@ int run_interpret(const InterpretArguments& a) {
   for (std::size_t i = 0; i < names.size(); ++i) {
     const auto id = interpreter::gesture_id(names[i]);
     if (!id) {
-      std::cerr << "digfleet interpret: --tokens: unknown gesture '" << names[i] << "' (token " << i + 1 << ")\n";
+      std::cerr << "digfleet interpret: --tokens: unknown gesture '" << names[i] << "' (token "
+                << i + 1 << ")\n";
       return 2;
     }
     double t = static_cast<double>(i);  // one token a second unless --times says otherwise
@@ -79,7 +81,9 @@ int run_interpret(const InterpretArguments& a) {
                           {"time_s", c.time_s}});
     }
     for (const auto& e : out.events) {
-      events.push_back({{"kind", std::string(interpreter::event_kind_name(e.kind))}, {"time_s", e.time_s}, {"message", e.message}});
+      events.push_back({{"kind", std::string(interpreter::event_kind_name(e.kind))},
+                        {"time_s", e.time_s},
+                        {"message", e.message}});
     }
   }
   const json result = {{"commands", commands}, {"events", events}};
@@ -101,8 +105,11 @@ Action add_interpret_command(CLI::App& app) {
   auto args = std::make_shared<InterpretArguments>();
   CLI::App* cmd = app.add_subcommand("interpret", "Run a gesture grammar on a list of tokens");
   cmd->add_option("--grammar", args->grammar, "Grammar file (.gram)")->required();
-  cmd->add_option("--tokens", args->tokens, "Comma-separated gesture names, e.g. beckoning,thumbs-up")->required();
-  cmd->add_option("--times", args->times, "Comma-separated token times in seconds (default 0, 1, 2, ...)");
+  cmd->add_option("--tokens", args->tokens,
+                  "Comma-separated gesture names, e.g. beckoning,thumbs-up")
+      ->required();
+  cmd->add_option("--times", args->times,
+                  "Comma-separated token times in seconds (default 0, 1, 2, ...)");
   cmd->add_option("--json", args->json_out, "Also write the result to this JSON file");
   return [args] { return run_interpret(*args); };
 }
@@ -111,7 +118,8 @@ Action add_grammar_command(CLI::App& app) {
   auto file = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand("grammar", "Grammar tools");
   cmd->require_subcommand(1);
-  CLI::App* check = cmd->add_subcommand("check", "Validate a grammar file: exit 0, or the error with file:line:column");
+  CLI::App* check = cmd->add_subcommand(
+      "check", "Validate a grammar file: exit 0, or the error with file:line:column");
   check->add_option("FILE", *file, "Grammar file (.gram)")->required();
   return [file] {
     auto grammar = interpreter::load_compiled_grammar(*file);
@@ -119,8 +127,8 @@ Action add_grammar_command(CLI::App& app) {
       std::cerr << grammar.error().message << '\n';
       return 1;
     }
-    std::cout << *file << ": ok, " << (*grammar)->grammar().rules.size() << " rules, " << (*grammar)->state_count()
-              << " automaton states\n";
+    std::cout << *file << ": ok, " << (*grammar)->grammar().rules.size() << " rules, "
+              << (*grammar)->state_count() << " automaton states\n";
     return 0;
   };
 }

@@ -11,7 +11,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("digfleet ") + DIGFLEET_VERSION);
   app.require_subcommand(1);
   std::map<const CLI::App*, digfleet::app::Action> actions;
-  const auto add = [&](const char* name, digfleet::app::Action action) { actions[app.get_subcommand(name)] = action; };
+  const auto add = [&](const char* name, digfleet::app::Action action) {
+    actions[app.get_subcommand(name)] = action;
+  };
   add("synth", digfleet::app::add_synth_command(app));
   add("interpret", digfleet::app::add_interpret_command(app));
   add("grammar", digfleet::app::add_grammar_command(app));

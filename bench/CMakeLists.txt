@@ -2,3 +2,7 @@
 add_executable(bench_synth bench_synth.cpp)
 target_link_libraries(bench_synth PRIVATE digfleet_synth benchmark::benchmark)
 target_compile_definitions(bench_synth PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_SHARED_DIR}")
+
+add_executable(bench_interpreter bench_interpreter.cpp)
+target_link_libraries(bench_interpreter PRIVATE digfleet_interpreter benchmark::benchmark)
+target_compile_definitions(bench_interpreter PRIVATE DIGFLEET_GRAMMAR_DIR="${CMAKE_SOURCE_DIR}/interpreter/grammars")

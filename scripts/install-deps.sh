@@ -5,6 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config clang-format
+  clang libclang-rt-14-dev  # libFuzzer for the fuzz targets
   libopencv-dev            # video I/O, drawing, DIS optical flow, HOG, DNN
   libeigen3-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev

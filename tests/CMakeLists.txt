@@ -1,4 +1,5 @@
 # One GoogleTest executable per module; CTest runs each test case separately.
 set(DIGFLEET_SHARED_DIR_ABS "${DIGFLEET_SHARED_DIR}")
 add_subdirectory(synth)
+add_subdirectory(interpreter)
 add_subdirectory(app)

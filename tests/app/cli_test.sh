@@ -43,5 +43,16 @@ expect synth_writes 0 'wrote 2 clips' -- "$digfleet" synth --out "$work/ok" --cl
 lines=$(wc -l <"$work/ok/manifest.jsonl")
 [ "$lines" -eq 2 ] || { echo "FAIL manifest has $lines lines"; failures=$((failures + 1)); }
 
+grammars="$(dirname "$0")/../../interpreter/grammars"
+expect grammar_check_ok 0 'assistive.gram: ok, 14 rules' -- "$digfleet" grammar check "$grammars/assistive.gram"
+printf 'come = beckoning wave -> approach()\n' >"$work/bad.gram"
+expect grammar_check_bad 1 "bad.gram:1:18: unknown gesture 'wave'" -- "$digfleet" grammar check "$work/bad.gram"
+expect grammar_check_missing 1 'cannot open grammar file' -- "$digfleet" grammar check "$work/none.gram"
+expect interpret_command 0 '"action": "approach"' -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,go-up,thumbs-up --json "$work/cmd.json"
+grep -q '"distance"' "$work/cmd.json" || { echo "FAIL interpret --json not written"; failures=$((failures + 1)); }
+expect interpret_stop 0 '"action": "stop"' -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,stop
+expect interpret_unknown_token 2 "unknown gesture 'wave' \(token 2\)" -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,wave
+expect interpret_timeout 0 '"kind": "timed-out"' -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,thumbs-up --times 0,9
+
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]
