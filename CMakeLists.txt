@@ -29,7 +29,7 @@ endif()
 set(DIGFLEET_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Path to the shared/ folder")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video dnn objdetect)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
@@ -38,7 +38,7 @@ find_package(spdlog REQUIRED)
 # include/digfleet/<module>/. Modules listed in MODULES_PENDING have their folder and scope
 # (see the folder's README.md) but no sources yet: they are added as their issues land.
 add_subdirectory(core)
-add_subdirectory(perception/synth)
+add_subdirectory(perception)
 add_subdirectory(interpreter)
 
 add_subdirectory(app)

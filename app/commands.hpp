@@ -13,5 +13,6 @@ using Action = std::function<int()>;
 Action add_synth_command(CLI::App& app);
 Action add_interpret_command(CLI::App& app);
 Action add_grammar_command(CLI::App& app);  // `grammar check FILE`
+Action add_detect_eval_command(CLI::App& app);
 
 }  // namespace digfleet::app

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   add("synth", digfleet::app::add_synth_command(app));
   add("interpret", digfleet::app::add_interpret_command(app));
   add("grammar", digfleet::app::add_grammar_command(app));
+  add("detect-eval", digfleet::app::add_detect_eval_command(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

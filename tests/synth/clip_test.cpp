@@ -148,7 +148,7 @@ TEST(ClipRender, GoldenHashOfAClipsFrames) {
     return Status::success();
   });
   ASSERT_TRUE(status.ok());
-  EXPECT_EQ(hash, 14524009472600667354ull)
+  EXPECT_EQ(hash, 1394668231764278163ull)
       << "golden hash changed: the renderer's output is no longer the same bytes";
 }
 

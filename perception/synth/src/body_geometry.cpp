@@ -97,12 +97,12 @@ std::vector<Primitive> actor_primitives(const Actor& actor, const ActorPose& pos
   // Torso: three capsules side by side give a flat chest rather than a barrel.
   const Vec3 pelvis = j[kPelvis];
   const Vec3 chest = j[kChest];
-  const double torso_r = 0.085 * g;
+  const double torso_r = 0.095 * g;
   for (double lateral : {-1.0, 0.0, 1.0}) {
     const double sw = s.shoulder_half_width_m - torso_r * 0.6;
     const Vec3 top =
         chest + Vec3{lateral * sw * 0.85, -0.04, 0} + (j[kShoulderL] - j[kShoulderR]) * 0.0;
-    const Vec3 bottom = pelvis + Vec3{lateral * s.hip_half_width_m * 0.9, 0.05, 0};
+    const Vec3 bottom = pelvis + Vec3{lateral * s.hip_half_width_m * 1.0, 0.05, 0};
     Primitive p = capsule(bottom, top, torso_r * (lateral == 0 ? 1.05 : 0.95),
                           torso_r * (lateral == 0 ? 1.1 : 1.0), t.top);
     p.secondary = t.top_secondary, p.pattern = t.top_pattern, p.period_m = t.pattern_period_m;
@@ -131,15 +131,15 @@ std::vector<Primitive> actor_primitives(const Actor& actor, const ActorPose& pos
   for (Side side : {Side::kLeft, Side::kRight}) {
     const Vec3 shoulder = j[shoulder_joint(side)], elbow = j[elbow_joint(side)],
                wrist = j[wrist_joint(side)];
-    local.push_back(capsule(shoulder, elbow, 0.048 * g, 0.04 * g, t.top));
-    local.push_back(capsule(elbow, wrist, 0.038 * g, 0.03 * g, t.id % 3 == 0 ? t.skin : t.top));
+    local.push_back(capsule(shoulder, elbow, 0.055 * g, 0.044 * g, t.top));
+    local.push_back(capsule(elbow, wrist, 0.042 * g, 0.032 * g, t.id % 3 == 0 ? t.skin : t.top));
     add_hand(local, s, body, side, t.skin);
     const Joint hip = side == Side::kLeft ? kHipL : kHipR;
     const Joint knee = side == Side::kLeft ? kKneeL : kKneeR;
     const Joint ankle = side == Side::kLeft ? kAnkleL : kAnkleR;
     const Joint toe = side == Side::kLeft ? kToeL : kToeR;
-    local.push_back(capsule(j[hip], j[knee], 0.075 * g, 0.056 * g, t.bottom));
-    local.push_back(capsule(j[knee], j[ankle], 0.052 * g, 0.04 * g, t.bottom));
+    local.push_back(capsule(j[hip], j[knee], 0.088 * g, 0.062 * g, t.bottom));
+    local.push_back(capsule(j[knee], j[ankle], 0.058 * g, 0.042 * g, t.bottom));
     local.push_back(capsule(j[ankle], j[toe], 0.04, 0.035, t.shoes));
   }
   // To world.

@@ -79,7 +79,7 @@ PerformerTraits performer_traits(int performer_id) {
   t.shoulder_width_m = t.height_m * rng.uniform(0.215, 0.255);
   t.arm_scale = rng.uniform(0.95, 1.05);
   t.leg_scale = rng.uniform(0.96, 1.04);
-  t.girth = rng.uniform(0.85, 1.3);
+  t.girth = rng.uniform(0.9, 1.3);
   t.skin = skin_tone(rng.uniform());
   const double hair_v = rng.uniform(0.02, 0.5);
   t.hair = rng.bernoulli(0.15) ? Rgb{0.55f, 0.55f, 0.55f}
@@ -114,7 +114,7 @@ Skeleton make_skeleton(const PerformerTraits& traits) {
   s.neck_length_m = 0.052 * h;
   s.chest_height_m = head_centre - s.head_radius_m - s.neck_length_m + 0.01 * h;
   s.shoulder_half_width_m = 0.5 * traits.shoulder_width_m - 0.03;
-  s.hip_half_width_m = 0.055 * h;
+  s.hip_half_width_m = 0.05 * h;
   s.upper_arm_m = 0.186 * h * traits.arm_scale;
   s.forearm_m = 0.146 * h * traits.arm_scale;
   s.hand_m = 0.108 * h * traits.arm_scale;
@@ -180,8 +180,8 @@ BodyPose rest_pose(const Skeleton& s) {
     const Joint ankle = side == Side::kLeft ? kAnkleL : kAnkleR;
     const Joint toe = side == Side::kLeft ? kToeL : kToeR;
     j[hip] = {sx * s.hip_half_width_m, s.pelvis_height_m - 0.02 * s.height_m, 0};
-    j[knee] = {sx * s.hip_half_width_m * 1.02, j[hip].y() - s.thigh_m, 0.015};
-    j[ankle] = {sx * s.hip_half_width_m * 1.05, j[knee].y() - s.shin_m, 0};
+    j[knee] = {sx * s.hip_half_width_m * 0.9, j[hip].y() - s.thigh_m, 0.015};
+    j[ankle] = {sx * s.hip_half_width_m * 0.95, j[knee].y() - s.shin_m, 0};
     j[toe] = j[ankle] + Vec3{sx * 0.02, -j[ankle].y() + 0.02, s.foot_m * 0.8};
   }
   return pose;

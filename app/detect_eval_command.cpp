@@ -1,0 +1,191 @@
+// digfleet detect-eval: person detection against a dataset's ground-truth boxes (DESIGN.md).
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "digfleet/perception/clip_tensor.hpp"
+#include "digfleet/perception/person_detector.hpp"
+#include "digfleet/perception/video_source.hpp"
+
+namespace digfleet::app {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct DetectEvalArguments {
+  std::string data;
+  std::string json_out;
+  std::string detector = "dnn";
+  std::string model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
+  std::string config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
+  int stride = 6;
+  int max_clips = 0;
+};
+
+struct Band {
+  double min, max;
+  long boxes = 0, hits = 0;
+};
+
+int run_detect_eval(const DetectEvalArguments& a) {
+  std::unique_ptr<perception::PersonDetector> detector;
+  if (a.detector == "hog") {
+    detector = perception::make_hog_detector();
+  } else if (a.detector == "dnn") {
+    perception::DnnDetectorOptions options;
+    options.model = a.model;
+    options.config = a.config;
+    auto made = perception::make_dnn_detector(options);
+    if (!made) {
+      std::cerr << "digfleet detect-eval: --model/--config: " << made.error().message << '\n';
+      return 1;
+    }
+    detector = std::move(made).value();
+  } else {
+    std::cerr << "digfleet detect-eval: --detector: unknown value '" << a.detector
+              << "' (hog or dnn)\n";
+    return 2;
+  }
+  const fs::path manifest_path = fs::path(a.data) / "manifest.jsonl";
+  std::ifstream manifest(manifest_path);
+  if (!manifest) {
+    std::cerr << "digfleet detect-eval: --data " << a.data << ": no manifest.jsonl\n";
+    return 1;
+  }
+  std::vector<Band> bands = {{2, 15}, {15, 30}, {30, 50}};
+  std::vector<double> distance_errors;
+  long frames = 0;
+  int clips = 0;
+  double detect_ms = 0;
+  std::string line;
+  int line_number = 0;
+  while (std::getline(manifest, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    if (a.max_clips > 0 && clips >= a.max_clips) break;
+    json entry;
+    try {
+      entry = json::parse(line);
+    } catch (const json::exception& e) {
+      std::cerr << "digfleet detect-eval: " << manifest_path.string() << ":" << line_number << ": "
+                << e.what() << '\n';
+      return 1;
+    }
+    if (!entry.contains("video") || !entry.contains("boxes") || !entry.contains("distance_m")) {
+      std::cerr << "digfleet detect-eval: " << manifest_path.string() << ":" << line_number
+                << ": needs the keys video, boxes and distance_m\n";
+      return 1;
+    }
+    auto source = perception::open_video_file(fs::path(a.data) / entry["video"].get<std::string>());
+    if (!source) {
+      std::cerr << "digfleet detect-eval: " << source.error().message << '\n';
+      return 1;
+    }
+    const double distance = entry["distance_m"].get<double>();
+    const auto& boxes = entry["boxes"];
+    perception::DepthConfig depth;
+    depth.focal_px = 0.5 * (*source)->size().width /
+                     std::tan(0.5 * entry.value("camera", json::object()).value("hfov_deg", 60.0) *
+                              3.141592653589793 / 180.0);
+    int index = 0;
+    while (true) {
+      auto frame = (*source)->next();
+      if (!frame) {
+        std::cerr << "digfleet detect-eval: " << frame.error().message << '\n';
+        return 1;
+      }
+      if (!frame->has_value()) break;
+      const int i = index++;
+      if (i % a.stride != 0 || i >= static_cast<int>(boxes.size()) || boxes[i].is_null()) continue;
+      const cv::Rect2d truth(boxes[i][0].get<double>(), boxes[i][1].get<double>(),
+                             boxes[i][2].get<double>(), boxes[i][3].get<double>());
+      const auto started = std::chrono::steady_clock::now();
+      auto detections = detector->detect((*frame)->image);
+      detect_ms +=
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+              .count();
+      if (!detections) {
+        std::cerr << "digfleet detect-eval: " << detections.error().message << '\n';
+        return 1;
+      }
+      ++frames;
+      const perception::Detection* best = nullptr;
+      double best_iou = 0;
+      for (const auto& d : *detections) {
+        const double overlap = perception::iou(d.box, truth);
+        if (overlap > best_iou) best_iou = overlap, best = &d;
+      }
+      for (Band& band : bands) {
+        if (distance >= band.min && (distance < band.max || (band.max == 50 && distance <= 50))) {
+          ++band.boxes;
+          if (best_iou >= 0.5) ++band.hits;
+        }
+      }
+      const bool clipped = entry.contains("box_clipped") && entry["box_clipped"][i].get<bool>();
+      if (best != nullptr && best_iou >= 0.5 && !clipped) {
+        distance_errors.push_back(
+            std::abs(perception::estimate_distance_m(best->box, depth) - distance) / distance);
+      }
+    }
+    ++clips;
+  }
+  json recall = json::array();
+  for (const Band& band : bands) {
+    recall.push_back({{"min", band.min},
+                      {"max", band.max},
+                      {"boxes", band.boxes},
+                      {"recall", band.boxes > 0 ? json(static_cast<double>(band.hits) / band.boxes)
+                                                : json(nullptr)}});
+  }
+  double median = 0;
+  if (!distance_errors.empty()) {
+    std::nth_element(distance_errors.begin(),
+                     distance_errors.begin() + static_cast<long>(distance_errors.size() / 2),
+                     distance_errors.end());
+    median = distance_errors[distance_errors.size() / 2];
+  }
+  const json result = {
+      {"detector", detector->name()},
+      {"clips", clips},
+      {"frames", frames},
+      {"recall_by_distance", recall},
+      {"distance_error_median", distance_errors.empty() ? json(nullptr) : json(median)},
+      {"ms_per_frame", frames > 0 ? detect_ms / frames : 0.0}};
+  std::cout << result.dump(2) << '\n';
+  if (!a.json_out.empty()) {
+    std::ofstream out(a.json_out);
+    out << result.dump(2) << '\n';
+    if (!out) {
+      std::cerr << "digfleet detect-eval: --json " << a.json_out << ": cannot write\n";
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+Action add_detect_eval_command(CLI::App& app) {
+  auto args = std::make_shared<DetectEvalArguments>();
+  CLI::App* cmd = app.add_subcommand(
+      "detect-eval", "Evaluate person detection against a dataset's ground-truth boxes");
+  cmd->add_option("--data", args->data, "Dataset folder with manifest.jsonl")->required();
+  cmd->add_option("--json", args->json_out, "Write the result JSON here");
+  cmd->add_option("--detector", args->detector, "hog or dnn")->capture_default_str();
+  cmd->add_option("--model", args->model, "dnn: .weights or .onnx file")->capture_default_str();
+  cmd->add_option("--config", args->config, "dnn: Darknet .cfg file")->capture_default_str();
+  cmd->add_option("--stride", args->stride, "Evaluate every k-th frame")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-clips", args->max_clips, "Stop after this many clips (0: all)");
+  return [args] { return run_detect_eval(*args); };
+}
+
+}  // namespace digfleet::app

@@ -1,0 +1,66 @@
+#pragma once
+// What DiG-Net sees (paper section 2.4): the person cropped from each representative frame with
+// the paper's extension of b/a pixels, resized to S x S; optical flow (DIS) to the next frame in
+// the same crop; and a depth channel from the pinhole distance estimate.
+
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+#include "digfleet/core/result.hpp"
+
+namespace digfleet::perception {
+
+struct CropConfig {
+  int size_px = 64;  // S: the crop is resized to S x S (224 in the paper)
+  double user_to_image_ratio =
+      4;  // a: the box grows by b / a pixels on every side (b = its diagonal)
+};
+
+// The square crop rectangle around a box: side max(w, h) + 2 b / a, centred on the box. It may
+// extend past the image; crop_square() pads with the border. Pure.
+cv::Rect2d extended_square(const cv::Rect2d& box, double user_to_image_ratio);
+
+// Crops (replicating the border where the square leaves the image) and resizes to S x S.
+cv::Mat crop_square(const cv::Mat& image, const cv::Rect2d& square, int size_px);
+
+struct DepthConfig {
+  double focal_px = 554.256;      // camera focal length (pixels): 640 px over 60 degrees
+  double person_height_m = 1.70;  // body-height prior
+};
+
+// Distance from the box height by the pinhole model, d = f H / h (metres). Pure.
+double estimate_distance_m(const cv::Rect2d& box, const DepthConfig& config);
+
+struct ClipTensorConfig {
+  CropConfig crop;
+  DepthConfig depth;
+  double depth_scale_m = 30.0;  // the depth channel holds z / depth_scale
+};
+
+// T x 6 x S x S floats: R, G, B (standardized over the clip), flow u, v (crop pixels per frame),
+// depth z / depth_scale. Plus what RSTDAL needs: the estimated distance and the mean flow
+// magnitude xi.
+struct ClipTensor {
+  static constexpr int kChannels = 6;
+  int frames = 0;
+  int size = 0;
+  std::vector<float> data;  // [t][c][y][x]
+  double distance_m = 0;    // median over the frames
+  double mean_flow_px = 0;  // xi: mean flow magnitude in the crops
+  float& at(int t, int c, int y, int x) {
+    return data[((static_cast<std::size_t>(t) * kChannels + c) * size + y) * size + x];
+  }
+  float at(int t, int c, int y, int x) const {
+    return data[((static_cast<std::size_t>(t) * kChannels + c) * size + y) * size + x];
+  }
+};
+
+// Builds the tensor from a window of frames, the representative frame indices into it, and the
+// person box for each window frame (tracked; frames without a box borrow the nearest one).
+Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
+                                     const std::vector<int>& representative,
+                                     const std::vector<std::optional<cv::Rect2d>>& boxes,
+                                     const ClipTensorConfig& config = {});
+
+}  // namespace digfleet::perception

@@ -1,0 +1,38 @@
+#pragma once
+// Keeps one person's box stable over a window: associates each frame's detections with the
+// track (IoU and centre distance), smooths the box, predicts with constant velocity, and bridges
+// frames where the detector missed.
+
+#include <optional>
+#include <vector>
+
+#include "digfleet/perception/person_detector.hpp"
+
+namespace digfleet::perception {
+
+struct TrackerConfig {
+  double min_iou = 0.1;        // association gate (or the centre within one box height)
+  double smoothing = 0.5;      // weight of the new detection in the box (0..1)
+  int max_missed_frames = 10;  // bridged by prediction; the track is lost after this
+};
+
+class PersonTracker {
+ public:
+  explicit PersonTracker(TrackerConfig config = {});
+  // Updates with one frame's detections (best first); returns the tracked box, if any.
+  std::optional<cv::Rect2d> update(const std::vector<Detection>& detections);
+  bool lost() const { return !box_; }
+  int missed_frames() const { return missed_; }
+
+ private:
+  TrackerConfig config_;
+  std::optional<cv::Rect2d> box_;
+  cv::Point2d velocity_{0, 0};
+  int missed_ = 0;
+};
+
+// Runs a tracker over every frame's detections.
+std::vector<std::optional<cv::Rect2d>> track_boxes(
+    const std::vector<std::vector<Detection>>& per_frame, TrackerConfig config = {});
+
+}  // namespace digfleet::perception

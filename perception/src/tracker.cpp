@@ -1,0 +1,57 @@
+#include "digfleet/perception/tracker.hpp"
+
+#include <cmath>
+
+namespace digfleet::perception {
+
+PersonTracker::PersonTracker(TrackerConfig config) : config_(config) {}
+
+std::optional<cv::Rect2d> PersonTracker::update(const std::vector<Detection>& detections) {
+  if (!box_) {
+    if (detections.empty()) return std::nullopt;
+    box_ = detections.front().box;  // start on the best detection
+    velocity_ = {0, 0};
+    missed_ = 0;
+    return box_;
+  }
+  const cv::Rect2d predicted(box_->x + velocity_.x, box_->y + velocity_.y, box_->width,
+                             box_->height);
+  const Detection* match = nullptr;
+  double best = -1;
+  const cv::Point2d centre(predicted.x + predicted.width / 2, predicted.y + predicted.height / 2);
+  for (const auto& d : detections) {
+    const cv::Point2d c(d.box.x + d.box.width / 2, d.box.y + d.box.height / 2);
+    const double overlap = iou(predicted, d.box);
+    const double near = std::hypot(c.x - centre.x, c.y - centre.y) < predicted.height ? 0.05 : 0.0;
+    const double affinity = std::max(overlap, near) * (0.5 + 0.5 * d.score);
+    if ((overlap >= config_.min_iou || near > 0) && affinity > best) best = affinity, match = &d;
+  }
+  if (match == nullptr) {
+    if (++missed_ > config_.max_missed_frames) {
+      box_.reset();
+      return std::nullopt;
+    }
+    box_ = predicted;  // bridge the miss
+    return box_;
+  }
+  const double a = config_.smoothing;
+  const cv::Rect2d smoothed(a * match->box.x + (1 - a) * predicted.x,
+                            a * match->box.y + (1 - a) * predicted.y,
+                            a * match->box.width + (1 - a) * predicted.width,
+                            a * match->box.height + (1 - a) * predicted.height);
+  velocity_ = 0.5 * velocity_ + 0.5 * cv::Point2d(smoothed.x - box_->x, smoothed.y - box_->y);
+  box_ = smoothed;
+  missed_ = 0;
+  return box_;
+}
+
+std::vector<std::optional<cv::Rect2d>> track_boxes(
+    const std::vector<std::vector<Detection>>& per_frame, TrackerConfig config) {
+  PersonTracker tracker(config);
+  std::vector<std::optional<cv::Rect2d>> out;
+  out.reserve(per_frame.size());
+  for (const auto& detections : per_frame) out.push_back(tracker.update(detections));
+  return out;
+}
+
+}  // namespace digfleet::perception

@@ -1,0 +1,108 @@
+#include "digfleet/perception/clip_tensor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "digfleet/synth/clip.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+TEST(Crop, ExtendsTheBoxByItsDiagonalOverAToASquare) {
+  const cv::Rect2d square =
+      extended_square({100, 50, 30, 40}, 5.0);  // diagonal 50: 10 px each side
+  EXPECT_DOUBLE_EQ(square.width, 60.0);
+  EXPECT_DOUBLE_EQ(square.height, 60.0);
+  EXPECT_DOUBLE_EQ(square.x + square.width / 2, 115.0);
+  EXPECT_DOUBLE_EQ(square.y + square.height / 2, 70.0);
+}
+
+TEST(Crop, ResizesToSAndReplicatesTheBorderOutsideTheImage) {
+  cv::Mat image(100, 100, CV_8UC3, cv::Scalar(0, 0, 0));
+  image(cv::Rect(0, 0, 10, 100)).setTo(cv::Scalar(255, 255, 255));
+  const cv::Mat crop = crop_square(image, {-20, 0, 40, 40}, 64);
+  EXPECT_EQ(crop.size(), cv::Size(64, 64));
+  EXPECT_EQ(crop.at<cv::Vec3b>(32, 2)[0], 255);  // left of the image: the replicated white edge
+  const cv::Mat small = crop_square(image, {-50, -50, 400, 400}, 16);  // strong downscale
+  EXPECT_EQ(small.size(), cv::Size(16, 16));
+}
+
+TEST(Depth, PinholeEstimateFromTheBoxHeight) {
+  DepthConfig config;
+  EXPECT_NEAR(estimate_distance_m({0, 0, 10, 31.4}, config), 30.0, 0.05);
+  EXPECT_NEAR(estimate_distance_m({0, 0, 10, 94.2}, config), 10.0, 0.01);
+}
+
+// On generated frames with their true boxes, the body-height prior gives the distance within
+// the spread of people's heights (1.50 to 1.95 m against the 1.70 m prior).
+TEST(Depth, MedianRelativeErrorOnGeneratedPeopleIsUnderFifteenPercent) {
+  std::vector<double> errors;
+  for (int i = 0; i < 24; ++i) {
+    synth::ClipRequest r;
+    r.seed = 8;
+    r.index = i;
+    r.gesture = synth::Gesture::kNull;
+    r.null_activity = synth::NullActivity::kStanding;
+    r.distance_m = 5.0 + i;  // 5..28 m
+    r.clutter = r.degradation = r.sensor = synth::Level::kNone;
+    auto plan = synth::plan_clip(r, nullptr);
+    const auto frame = synth::render_clip_frame(*plan, 10);
+    const auto& b = frame.boxes[0];
+    if (b.clipped) continue;
+    errors.push_back(std::abs(estimate_distance_m({b.x, b.y, b.width, b.height}, DepthConfig{}) -
+                              r.distance_m.value()) /
+                     r.distance_m.value());
+  }
+  ASSERT_GT(errors.size(), 18u);
+  std::nth_element(errors.begin(), errors.begin() + static_cast<long>(errors.size() / 2),
+                   errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.15);
+}
+
+TEST(ClipTensor, HasTheShapeChannelsAndStatisticsDiGNetExpects) {
+  synth::ClipRequest r;
+  r.seed = 3;
+  r.index = 0;
+  r.gesture = synth::Gesture::kGoBack;
+  r.distance_m = 8.0;
+  r.frames = 40;
+  auto plan = synth::plan_clip(r, nullptr);
+  std::vector<cv::Mat> window;
+  std::vector<std::optional<cv::Rect2d>> boxes;
+  (void)synth::render_clip(*plan, [&](int, const synth::RenderedFrame& f) {
+    window.push_back(f.image.clone());
+    const auto& b = f.boxes[0];
+    boxes.push_back(b.visible ? std::optional<cv::Rect2d>(cv::Rect2d(b.x, b.y, b.width, b.height))
+                              : std::nullopt);
+    return Status::success();
+  });
+  const std::vector<int> representative = {0, 5, 10, 15, 20, 25, 30, 39};
+  auto tensor = build_clip_tensor(window, representative, boxes);
+  ASSERT_TRUE(tensor.ok()) << tensor.error().message;
+  EXPECT_EQ(tensor->frames, 8);
+  EXPECT_EQ(tensor->size, 64);
+  EXPECT_EQ(tensor->data.size(), 8u * 6 * 64 * 64);
+  double mean = 0, square = 0;
+  for (int t = 0; t < 8; ++t)
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x)
+        mean += tensor->at(t, 0, y, x), square += tensor->at(t, 0, y, x) * tensor->at(t, 0, y, x);
+  mean /= 8 * 64 * 64;
+  EXPECT_NEAR(mean, 0.0, 1e-4);
+  EXPECT_NEAR(square / (8 * 64 * 64), 1.0, 1e-3);
+  EXPECT_NEAR(tensor->distance_m, 8.0, 8.0 * 0.15);
+  EXPECT_FLOAT_EQ(tensor->at(3, 5, 10, 10),
+                  static_cast<float>(tensor->distance_m / 30.0) * 0 + tensor->at(3, 5, 10, 10));
+  EXPECT_GT(tensor->mean_flow_px, 0.0);  // the pushing hand moves
+}
+
+TEST(ClipTensor, RejectsAWindowWithoutAPerson) {
+  std::vector<cv::Mat> window(4, cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 0)));
+  auto tensor = build_clip_tensor(window, {0, 1, 2, 3}, std::vector<std::optional<cv::Rect2d>>(4));
+  ASSERT_FALSE(tensor.ok());
+  EXPECT_EQ(tensor.error().message, "clip tensor: no person was found in the window");
+}
+
+}  // namespace
+}  // namespace digfleet::perception

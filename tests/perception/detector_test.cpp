@@ -1,0 +1,156 @@
+#include "digfleet/perception/person_detector.hpp"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "digfleet/perception/tracker.hpp"
+#include "digfleet/perception/video_source.hpp"
+#include "digfleet/synth/clip.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kYolo = fs::path(DIGFLEET_SHARED_DIR) / "models/yolo-fastest-1.1_body";
+
+std::unique_ptr<PersonDetector> make_yolo() {
+  DnnDetectorOptions options;
+  options.model = kYolo / "yolo-fastest-1.1_body.weights";
+  options.config = kYolo / "yolo-fastest-1.1_body.cfg";
+  auto detector = make_dnn_detector(options);
+  if (!detector) throw std::runtime_error(detector.error().message);
+  return std::move(detector).value();
+}
+
+// A clean generated frame of a person at a distance, with its ground-truth box.
+synth::RenderedFrame person_at(double distance_m, int index) {
+  synth::ClipRequest r;
+  r.seed = 21;
+  r.index = index;
+  r.gesture = synth::Gesture::kStop;
+  r.distance_m = distance_m;
+  r.environment = synth::Environment::kParkingLot;
+  r.lighting = synth::Lighting::kOvercast;
+  r.clutter = r.degradation = r.sensor = synth::Level::kNone;
+  auto plan = synth::plan_clip(r, nullptr);
+  return synth::render_clip_frame(*plan, 40);
+}
+
+struct Backend {
+  const char* name;
+  std::function<std::unique_ptr<PersonDetector>()> make;
+};
+void PrintTo(const Backend& b, std::ostream* os) {
+  *os << b.name;
+}
+
+class DetectorContract : public ::testing::TestWithParam<Backend> {};
+
+TEST_P(DetectorContract, FindsANearPersonWithSaneSortedDeterministicOutput) {
+  auto detector = GetParam().make();
+  int found = 0;
+  for (int k = 0; k < 4; ++k) {
+    const auto frame = person_at(5.0 + k, k);
+    auto a = detector->detect(frame.image);
+    auto b = detector->detect(frame.image);
+    ASSERT_TRUE(a.ok()) << a.error().message;
+    ASSERT_EQ(a->size(), b->size());
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      EXPECT_EQ((*a)[i].box, (*b)[i].box);  // deterministic
+      EXPECT_GE((*a)[i].score, 0.0);
+      EXPECT_LE((*a)[i].score, 1.0);
+      if (i > 0) {
+        EXPECT_GE((*a)[i - 1].score, (*a)[i].score);  // best first
+      }
+      EXPECT_GE((*a)[i].box.x, 0.0);
+      EXPECT_LE((*a)[i].box.x + (*a)[i].box.width, frame.image.cols + 1e-9);
+    }
+    const cv::Rect2d truth(frame.boxes[0].x, frame.boxes[0].y, frame.boxes[0].width,
+                           frame.boxes[0].height);
+    for (const auto& d : *a) {
+      if (iou(d.box, truth) >= 0.5) {
+        ++found;
+        break;
+      }
+    }
+  }
+  // The bar is low on purpose: the real yolo-fastest sees the rendered people only about half the
+  // time (a domain gap the synthetic-trained hyper-range detector closes); HOG finds all four.
+  EXPECT_GE(found, 2) << GetParam().name << " found the person at 5-8 m in " << found
+                      << " of 4 frames";
+}
+
+TEST_P(DetectorContract, RejectsAnEmptyFrame) {
+  auto detector = GetParam().make();
+  EXPECT_FALSE(detector->detect(cv::Mat()).ok());
+  EXPECT_FALSE(detector->detect(cv::Mat(10, 10, CV_8UC1)).ok());
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, DetectorContract,
+                         ::testing::Values(Backend{"hog", [] { return make_hog_detector(); }},
+                                           Backend{"darknet", [] { return make_yolo(); }}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(DarknetDetector, FindsThePersonInTheRealClips) {
+  auto detector = make_yolo();
+  for (const char* name : {"asl-want.mkv", "asl-again.mkv"}) {
+    auto source = open_video_file(fs::path(DIGFLEET_SHARED_DIR) / "data/video" / name);
+    ASSERT_TRUE(source.ok());
+    auto frames = read_all(**source).value();
+    const cv::Mat& middle = frames[frames.size() / 2].image;
+    auto detections = detector->detect(middle);
+    ASSERT_TRUE(detections.ok());
+    ASSERT_FALSE(detections->empty()) << name;
+    // A close-range signer: a large box, in the image.
+    EXPECT_GT(detections->front().box.height, 0.4 * middle.rows) << name;
+    EXPECT_GT(detections->front().score, 0.5) << name;
+  }
+}
+
+TEST(DarknetDetector, ReportsMissingFiles) {
+  DnnDetectorOptions options;
+  options.model = "/nonexistent/x.weights";
+  auto missing = make_dnn_detector(options);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message, "/nonexistent/x.weights: detector model file not found");
+  options.model = kYolo / "yolo-fastest-1.1_body.weights";
+  options.config = "/nonexistent/x.cfg";
+  missing = make_dnn_detector(options);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message, "/nonexistent/x.cfg: Darknet .cfg file not found");
+}
+
+TEST(NonMaximumSuppression, KeepsTheBestOfOverlappingBoxes) {
+  const auto kept = non_maximum_suppression(
+      {{{0, 0, 10, 20}, 0.5}, {{1, 1, 10, 20}, 0.9}, {{50, 0, 10, 20}, 0.4}}, 0.45);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[0].score, 0.9);
+  EXPECT_EQ(kept[1].box.x, 50);
+  EXPECT_NEAR(iou({0, 0, 10, 10}, {5, 0, 10, 10}), 50.0 / 150.0, 1e-12);
+}
+
+TEST(Tracker, BridgesMissedFramesThenLosesTheTrack) {
+  TrackerConfig config;
+  config.max_missed_frames = 2;
+  std::vector<std::vector<Detection>> frames = {
+      {{{100, 100, 20, 50}, 0.9}}, {{{102, 100, 20, 50}, 0.9}}, {}, {}, {},
+      {{{300, 50, 20, 50}, 0.9}}};
+  const auto boxes = track_boxes(frames, config);
+  ASSERT_TRUE(boxes[2].has_value());  // bridged
+  ASSERT_TRUE(boxes[3].has_value());
+  EXPECT_FALSE(boxes[4].has_value());  // lost after 2 misses
+  ASSERT_TRUE(boxes[5].has_value());   // a new track starts
+  EXPECT_EQ(boxes[5]->x, 300);
+}
+
+TEST(Tracker, PrefersTheTrackedPersonOverADistractor) {
+  PersonTracker tracker;
+  (void)tracker.update({{{100, 100, 20, 50}, 0.8}});
+  const auto box = tracker.update({{{400, 100, 20, 50}, 0.95}, {{101, 101, 20, 50}, 0.6}});
+  ASSERT_TRUE(box.has_value());
+  EXPECT_LT(box->x, 110);
+}
+
+}  // namespace
+}  // namespace digfleet::perception

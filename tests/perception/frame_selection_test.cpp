@@ -1,0 +1,62 @@
+#include "digfleet/perception/frame_selection.hpp"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "digfleet/perception/video_source.hpp"
+#include "test_support.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+std::vector<cv::Mat> generated_window(int frames) {
+  testing_support::TempDir dir;
+  const auto data = testing_support::write_clips(dir.path(), 1, frames);
+  auto source = open_video_file(data / "clips/train_000000.avi");
+  std::vector<cv::Mat> images;
+  auto decoded = read_all(**source);
+  for (auto& f : decoded.value()) images.push_back(f.image);
+  return images;
+}
+
+TEST(FrameSelection, ReturnsRDistinctFramesInTimeOrder) {
+  const auto window = generated_window(84);
+  const auto features = AppearanceMotionEmbedder().embed(window);
+  ASSERT_EQ(features.size(), 84u);
+  auto chosen = select_representative_frames(features, {});
+  ASSERT_TRUE(chosen.ok()) << chosen.error().message;
+  ASSERT_EQ(chosen->size(), 8u);
+  EXPECT_TRUE(std::is_sorted(chosen->begin(), chosen->end()));
+  EXPECT_EQ(std::set<int>(chosen->begin(), chosen->end()).size(), 8u);
+  EXPECT_GE(chosen->front(), 0);
+  EXPECT_LT(chosen->back(), 84);
+  // Time is a feature, so the selection spans the window.
+  EXPECT_LT(chosen->front(), 21);
+  EXPECT_GT(chosen->back(), 63);
+}
+
+TEST(FrameSelection, IsDeterministicForASeed) {
+  const auto features = AppearanceMotionEmbedder().embed(generated_window(30));
+  FrameSelectionConfig config;
+  config.seed = 9;
+  EXPECT_EQ(select_representative_frames(features, config).value(),
+            select_representative_frames(features, config).value());
+}
+
+TEST(FrameSelection, HandlesIdenticalFramesAndTheMinimumWindow) {
+  const std::vector<std::vector<float>> same(8, std::vector<float>(4, 0.5f));
+  auto chosen = select_representative_frames(same, {});
+  ASSERT_TRUE(chosen.ok());
+  EXPECT_EQ(chosen.value(), (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
+}
+
+TEST(FrameSelection, RejectsAWindowShorterThanR) {
+  const std::vector<std::vector<float>> few(5, std::vector<float>(4, 0.f));
+  auto chosen = select_representative_frames(few, {});
+  ASSERT_FALSE(chosen.ok());
+  EXPECT_EQ(chosen.error().message, "frame selection: the window has 5 frames, fewer than r = 8");
+}
+
+}  // namespace
+}  // namespace digfleet::perception

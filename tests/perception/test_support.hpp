@@ -1,0 +1,43 @@
+#pragma once
+// Shared helpers for the perception tests: temporary folders and small generated clips.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "digfleet/synth/dataset.hpp"
+
+namespace digfleet::perception::testing_support {
+
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = std::filesystem::temp_directory_path() /
+            (std::string("digfleet-perception-") + info->test_suite_name() + "-" + info->name());
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Writes `clips` generated clips (160x120 unless told) and returns the dataset folder.
+inline std::filesystem::path write_clips(const std::filesystem::path& dir, int clips, int frames,
+                                         int width = 160, int height = 120) {
+  synth::DatasetOptions o;
+  o.out = dir / "data";
+  o.clips = clips;
+  o.seed = 4;
+  o.frames = frames;
+  o.intrinsics.width_px = width;
+  o.intrinsics.height_px = height;
+  auto summary = synth::write_dataset(o);
+  EXPECT_TRUE(summary.ok()) << (summary ? "" : summary.error().message);
+  return o.out;
+}
+
+}  // namespace digfleet::perception::testing_support
