@@ -1,7 +1,9 @@
 // digfleet interpret: runs a grammar on a token list. digfleet grammar check: validates a grammar.
 
+#include <cmath>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -27,13 +29,15 @@ struct InterpretArguments {
   std::string json_out;
 };
 
+// Comma-separated items, trimmed; an empty item stays (as "") so that it can be reported.
 std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> out;
-  std::stringstream in(text);
+  if (text.empty()) return out;
+  std::stringstream in(text + ",");
   std::string item;
   while (std::getline(in, item, ',')) {
     const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
-    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
+    out.push_back(b == std::string::npos ? std::string() : item.substr(b, e - b + 1));
   }
   return out;
 }
@@ -52,6 +56,7 @@ int run_interpret(const InterpretArguments& a) {
     return 2;
   }
   interpreter::Matcher matcher(*grammar);
+  double previous_time = -std::numeric_limits<double>::infinity();
   json commands = json::array(), events = json::array();
   for (std::size_t i = 0; i < names.size(); ++i) {
     const auto id = interpreter::gesture_id(names[i]);
@@ -63,11 +68,20 @@ int run_interpret(const InterpretArguments& a) {
     double t = static_cast<double>(i);  // one token a second unless --times says otherwise
     if (!a.times.empty()) {
       try {
-        t = std::stod(time_texts[i]);
+        std::size_t used = 0;
+        t = std::stod(time_texts[i], &used);
+        if (used != time_texts[i].size() || !std::isfinite(t)) throw std::invalid_argument("bad");
       } catch (const std::exception&) {
-        std::cerr << "digfleet interpret: --times: '" << time_texts[i] << "' is not a number\n";
+        std::cerr << "digfleet interpret: --times: '" << time_texts[i]
+                  << "' is not a finite number\n";
         return 2;
       }
+      if (t < previous_time) {
+        std::cerr << "digfleet interpret: --times must not decrease ('" << time_texts[i]
+                  << "' after '" << time_texts[i - 1] << "')\n";
+        return 2;
+      }
+      previous_time = t;
     }
     const auto out = matcher.push({*id, t, t, 1.0});
     for (const auto& c : out.commands) {

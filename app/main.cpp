@@ -18,6 +18,15 @@ int main(int argc, char** argv) {
   add("interpret", digfleet::app::add_interpret_command(app));
   add("grammar", digfleet::app::add_grammar_command(app));
   add("detect-eval", digfleet::app::add_detect_eval_command(app));
+  // Name an unknown subcommand rather than only saying one is required.
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const auto& [command, action] : actions) known = known || command->get_name() == argv[1];
+    if (!known) {
+      std::cerr << "digfleet: unknown subcommand '" << argv[1] << "' (see digfleet --help)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

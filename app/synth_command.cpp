@@ -1,6 +1,9 @@
 // digfleet synth: writes a synthetic hyper-range gesture dataset (see DESIGN.md).
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cstdio>
 
 #include <filesystem>
 #include <iostream>
@@ -24,11 +27,12 @@ struct SynthArguments {
 
 template <typename T, typename Parse>
 bool parse_choice(const std::string& flag, const std::string& text, Parse parse,
-                  std::optional<T>& out) {
+                  std::optional<T>& out, const char* choices) {
   if (text.empty()) return true;
   const auto value = parse(text);
   if (!value) {
-    std::cerr << "digfleet synth: " << flag << ": unknown value '" << text << "'\n";
+    std::cerr << "digfleet synth: " << flag << ": unknown value '" << text << "' (" << choices
+              << ")\n";
     return false;
   }
   out = *value;
@@ -44,15 +48,33 @@ int run_synth(SynthArguments& a) {
     return 2;
   }
   o.split = *split;
+  constexpr const char* kLevels = "none, mild, moderate or severe";
   if (!parse_choice<synth::Environment>("--environment", a.environment, synth::parse_environment,
-                                        o.environment) ||
-      !parse_choice<synth::Lighting>("--lighting", a.lighting, synth::parse_lighting, o.lighting) ||
-      !parse_choice<synth::Level>("--clutter", a.clutter, synth::parse_level, o.clutter) ||
-      !parse_choice<synth::Level>("--degradation", a.degradation, synth::parse_level,
-                                  o.degradation) ||
-      !parse_choice<synth::Level>("--sensor", a.sensor, synth::parse_level, o.sensor) ||
-      !parse_choice<synth::Gesture>("--gesture", a.gesture, synth::parse_gesture, o.gesture)) {
+                                        o.environment,
+                                        "indoor-room, corridor, street, park or parking-lot") ||
+      !parse_choice<synth::Lighting>(
+          "--lighting", a.lighting, synth::parse_lighting, o.lighting,
+          "indoor-controlled, bright-sunlight, overcast or sudden-change") ||
+      !parse_choice<synth::Level>("--clutter", a.clutter, synth::parse_level, o.clutter, kLevels) ||
+      !parse_choice<synth::Level>("--degradation", a.degradation, synth::parse_level, o.degradation,
+                                  kLevels) ||
+      !parse_choice<synth::Level>("--sensor", a.sensor, synth::parse_level, o.sensor, kLevels) ||
+      !parse_choice<synth::Gesture>("--gesture", a.gesture, synth::parse_gesture, o.gesture,
+                                    "a class name such as go-back or thumbs-up")) {
     return 2;
+  }
+  if (!a.preview.empty()) {
+    // Checked before anything is rendered: a preview that cannot be written must not leave a
+    // dataset.
+    std::error_code ec;
+    std::filesystem::path parent = std::filesystem::absolute(a.preview, ec).parent_path();
+    while (!parent.empty() && !std::filesystem::exists(parent, ec)) parent = parent.parent_path();
+    if (parent.empty() || !std::filesystem::is_directory(parent, ec) ||
+        std::filesystem::is_directory(a.preview, ec)) {
+      std::cerr << "digfleet synth: --preview " << a.preview
+                << ": cannot be written (not under a folder)\n";
+      return 2;
+    }
   }
   if (!a.no_mocap && !a.mocap.empty()) {
     std::error_code ec;
@@ -69,19 +91,25 @@ int run_synth(SynthArguments& a) {
     std::cerr << "digfleet synth: " << status.error().message << '\n';
     return 2;
   }
+  const bool terminal = isatty(fileno(stderr)) != 0;
   auto summary = synth::write_dataset(o, [&](int done, int total) {
     if (!a.quiet && (done == total || done % std::max(1, total / 20) == 0)) {
-      std::cerr << "\rsynth: " << done << "/" << total << " clips" << std::flush;
-      if (done == total) std::cerr << '\n';
+      // A progress bar on a terminal; one line per step in a log.
+      std::cerr << (terminal ? "\r" : "") << "synth: " << done << "/" << total << " clips"
+                << (terminal ? "" : "\n") << std::flush;
+      if (terminal && done == total) std::cerr << '\n';
     }
   });
   if (!summary) {
     std::cerr << "digfleet synth: " << summary.error().message << '\n';
     return 1;
   }
-  spdlog::info("wrote {} clips ({} frames, {:.1f} MB) to {} in {:.1f} s ({:.2f} clips/s)",
-               summary->clips, summary->frames, summary->bytes / 1e6, summary->manifest.string(),
-               summary->seconds, summary->clips / std::max(summary->seconds, 1e-9));
+  if (!a.quiet) {
+    spdlog::info("wrote {} clip{} ({} frames, {:.1f} MB) to {} in {:.1f} s ({:.2f} clips/s)",
+                 summary->clips, summary->clips == 1 ? "" : "s", summary->frames,
+                 summary->bytes / 1e6, summary->manifest.string(), summary->seconds,
+                 summary->clips / std::max(summary->seconds, 1e-9));
+  }
   if (!a.preview.empty()) {
     synth::PreviewOptions preview;
     preview.seed = o.seed;
@@ -90,7 +118,7 @@ int run_synth(SynthArguments& a) {
       std::cerr << "digfleet synth: " << status.error().message << '\n';
       return 1;
     }
-    spdlog::info("preview written to {}", a.preview);
+    if (!a.quiet) spdlog::info("preview written to {}", a.preview);
   }
   return 0;
 }
@@ -105,7 +133,9 @@ Action add_synth_command(CLI::App& app) {
   cmd->add_option("--out", o.out, "Output folder (must be empty unless --force)")->required();
   cmd->add_option("--clips", o.clips, "Number of clips (isolated) or sequences (with --sequence)")
       ->required();
-  cmd->add_option("--seed", o.seed, "Dataset seed; same seed, same bytes")->required();
+  cmd->add_option("--seed", o.seed, "Dataset seed (>= 0); same seed, same bytes")
+      ->required()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--split", args->split, "train, val or test: disjoint performers and scenes")
       ->capture_default_str();
   cmd->add_option("--min-distance", o.min_distance_m, "Nearest performer distance (m)")

@@ -188,6 +188,7 @@ class Parser {
     } else if (key.text == "confirm" || key.text == "cancel" || key.text == "stop") {
       std::optional<int>& slot = key.text == "confirm" ? g.confirm : key.text == "cancel" ? g.cancel : g.stop;
       if (value.kind == Tok::kIdent && value.text == "none") {
+        if (key.text == "stop") return error(value, "the stop gesture cannot be disabled: stop must always pre-empt");
         slot.reset();
       } else {
         auto id = gesture(value);
@@ -303,7 +304,11 @@ class Parser {
           continue;
         }
         const Token close = take();
-        if (close.kind != Tok::kSymbol || close.text != ")") return error(close, "expected '|' or ')', found '" + close.text + "'");
+        if (close.kind != Tok::kSymbol || close.text != ")") {
+          return error(close, "expected '|' or ')', found '" + close.text + "' (the '(' at line " +
+                                  std::to_string(start.line) + ", column " + std::to_string(start.column) +
+                                  " is not closed)");
+        }
         --depth_;
         break;
       }
@@ -355,6 +360,8 @@ Result<Grammar> parse_grammar(const std::string& text, const std::string& file) 
 }
 
 Result<Grammar> load_grammar(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return Error{path.string() + ": is a folder, not a grammar file"};
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{path.string() + ": cannot open grammar file"};
   std::ostringstream text;

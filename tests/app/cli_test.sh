@@ -28,18 +28,22 @@ expect version 0 '^digfleet [0-9]+\.[0-9]+\.[0-9]+$' -- "$digfleet" --version
 expect help 0 'synth' -- "$digfleet" --help
 expect synth_help 0 '--min-distance' -- "$digfleet" synth --help
 expect no_subcommand 106 'subcommand' -- "$digfleet"
+expect unknown_subcommand 2 "unknown subcommand 'frobnicate'" -- "$digfleet" frobnicate
 expect unknown_flag 109 'unrecognized.*--bogus|--bogus' -- "$digfleet" synth --out "$work/x" --clips 1 --seed 1 --bogus
 expect negative_clips 2 '--clips must be at least 1 \(got -2\)' -- "$digfleet" synth --out "$work/neg" --clips -2 --seed 1
 expect min_above_max 2 '--min-distance 40.* is above --max-distance 30' -- "$digfleet" synth --out "$work/d" --clips 1 --seed 1 --min-distance 40
 expect bad_split 2 "--split: unknown value 'dev'" -- "$digfleet" synth --out "$work/s" --clips 1 --seed 1 --split dev
-expect bad_level 2 "--clutter: unknown value 'extreme'" -- "$digfleet" synth --out "$work/c" --clips 1 --seed 1 --clutter extreme
+expect bad_level 2 "--clutter: unknown value 'extreme' \(none, mild, moderate or severe\)" -- "$digfleet" synth --out "$work/c" --clips 1 --seed 1 --clutter extreme
+expect negative_seed 105 '--seed' -- "$digfleet" synth --out "$work/ns" --clips 1 --seed -3
+mkdir -p "$work/afile" && echo x >"$work/afile/f"
+expect preview_under_file 2 '--preview .*cannot be written' -- "$digfleet" synth --out "$work/pv" --clips 1 --seed 1 --preview "$work/afile/f/p.png"
 mkdir -p "$work/full" && echo keep >"$work/full/notes.txt"
 expect non_empty_out 2 'not empty \(use --force' -- "$digfleet" synth --out "$work/full" --clips 1 --seed 1
-for path in "$work/neg" "$work/d" "$work/s" "$work/c" "$work/x"; do
+for path in "$work/neg" "$work/d" "$work/s" "$work/c" "$work/x" "$work/ns" "$work/pv"; do
   if [ -e "$path" ]; then echo "FAIL wrote $path after an error"; failures=$((failures + 1)); fi
 done
 [ "$(cat "$work/full/notes.txt")" = keep ] || { echo "FAIL notes.txt changed"; failures=$((failures + 1)); }
-expect synth_writes 0 'wrote 2 clips' -- "$digfleet" synth --out "$work/ok" --clips 2 --seed 3 --frames 6 --width 160 --height 120 --quiet
+expect synth_writes 0 'wrote 2 clips' -- "$digfleet" synth --out "$work/ok" --clips 2 --seed 3 --frames 6 --width 160 --height 120
 lines=$(wc -l <"$work/ok/manifest.jsonl")
 [ "$lines" -eq 2 ] || { echo "FAIL manifest has $lines lines"; failures=$((failures + 1)); }
 
@@ -52,6 +56,10 @@ expect interpret_command 0 '"action": "approach"' -- "$digfleet" interpret --gra
 grep -q '"distance"' "$work/cmd.json" || { echo "FAIL interpret --json not written"; failures=$((failures + 1)); }
 expect interpret_stop 0 '"action": "stop"' -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,stop
 expect interpret_unknown_token 2 "unknown gesture 'wave' \(token 2\)" -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,wave
+expect interpret_empty_token 2 "unknown gesture '' \(token 2\)" -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,,thumbs-up
+expect interpret_decreasing_times 2 '--times must not decrease' -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,thumbs-up --times 3,1
+expect interpret_nan_time 2 "--times: 'nan' is not a finite number" -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,thumbs-up --times 0,nan
+expect grammar_check_folder 1 'is a folder, not a grammar file' -- "$digfleet" grammar check "$grammars"
 expect interpret_timeout 0 '"kind": "timed-out"' -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,thumbs-up --times 0,9
 
 echo "$passed passed, $failures failed"

@@ -74,7 +74,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadGrammar{"UnknownGesture", "\n\nwave_rule = wave thumbs-up -> x()\n",
                    "test.gram:3:13: unknown gesture 'wave'"},
         BadGrammar{"UnclosedParenthesis", "a = (beckoning | go-up -> x()\n",
-                   "test.gram:1:24: expected '|' or ')', found '->'"},
+                   "test.gram:1:24: expected '|' or ')', found '->' (the '(' at line 1, column 5 "
+                   "is not closed)"},
         BadGrammar{"UnknownUnit", "a = beckoning -> x(d = 3 km)\n",
                    "test.gram:1:26: unknown unit 'km' (m, s, deg, m/s, x)"},
         BadGrammar{"UnknownOption", "option speed = 3\na = beckoning -> x()\n",
@@ -93,6 +94,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadGrammar{
             "UsesStop", "option stop = stop\na = beckoning stop -> x()\n",
             "test.gram:2:15: rule 'a' uses 'stop', which the global stop rule always takes first"},
+        BadGrammar{
+            "UsesStopByDefault", "a = beckoning stop -> x()\n",
+            "test.gram:1:15: rule 'a' uses 'stop', which the global stop rule always takes first"},
+        BadGrammar{
+            "DisablesStop", "option stop = none\na = beckoning -> x()\n",
+            "test.gram:1:15: the stop gesture cannot be disabled: stop must always pre-empt"},
         BadGrammar{"UsesNull", "a = null -> x()\n",
                    "test.gram:1:5: rule 'a' uses 'null', which is never a token"},
         BadGrammar{"EmptySequence", "a = beckoning? -> x()\n",

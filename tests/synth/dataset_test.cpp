@@ -118,22 +118,23 @@ TEST_P(DatasetRejects, WithAClearErrorAndWritesNothing) {
 
 INSTANTIATE_TEST_SUITE_P(
     BadOptions, DatasetRejects,
-    ::testing::Values(
-        BadOptionCase{"NegativeClipCount", [](DatasetOptions& o) { o.clips = -3; },
-                      "--clips must be at least 1 (got -3)"},
-        BadOptionCase{"MinDistanceAboveMax", [](DatasetOptions& o) { o.min_distance_m = 40; },
-                      "--min-distance 40.000000 m is above --max-distance 30.000000 m"},
-        BadOptionCase{"SequenceOfTwo", [](DatasetOptions& o) { o.sequence_length = 2; },
-                      "--sequence must be 3, 4 or 5"},
-        BadOptionCase{"IndoorSunlight",
-                      [](DatasetOptions& o) {
-                        o.environment = Environment::kCorridor;
-                        o.lighting = Lighting::kBrightSunlight;
-                      },
-                      "--lighting bright-sunlight needs an outdoor --environment"},
-        BadOptionCase{"MissingMocapFolder",
-                      [](DatasetOptions& o) { o.mocap_dir = "/nonexistent/mocap"; },
-                      "--mocap /nonexistent/mocap: folder not found"}),
+    ::testing::Values(BadOptionCase{"NegativeClipCount", [](DatasetOptions& o) { o.clips = -3; },
+                                    "--clips must be at least 1 (got -3)"},
+                      BadOptionCase{"MinDistanceAboveMax",
+                                    [](DatasetOptions& o) { o.min_distance_m = 40; },
+                                    "--min-distance 40 m is above --max-distance 30 m"},
+                      BadOptionCase{"SequenceOfTwo",
+                                    [](DatasetOptions& o) { o.sequence_length = 2; },
+                                    "--sequence must be 3, 4 or 5"},
+                      BadOptionCase{"IndoorSunlight",
+                                    [](DatasetOptions& o) {
+                                      o.environment = Environment::kCorridor;
+                                      o.lighting = Lighting::kBrightSunlight;
+                                    },
+                                    "--lighting bright-sunlight needs an outdoor --environment"},
+                      BadOptionCase{"MissingMocapFolder",
+                                    [](DatasetOptions& o) { o.mocap_dir = "/nonexistent/mocap"; },
+                                    "--mocap /nonexistent/mocap: folder not found"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Dataset, RefusesANonEmptyFolderWithoutForceAndKeepsItsFiles) {
@@ -150,10 +151,14 @@ TEST(Dataset, RefusesANonEmptyFolderWithoutForceAndKeepsItsFiles) {
   std::getline(notes, text);
   EXPECT_EQ(text, "keep me");
   o.force = true;
-  o.clips = 1;
+  EXPECT_TRUE(write_dataset(o).ok());
+  EXPECT_TRUE(fs::exists(dir.path() / "clips/train_000002.avi"));
+  o.clips = 1;  // a smaller rewrite leaves no stale clip behind, and the user's file alone
   EXPECT_TRUE(write_dataset(o).ok());
   EXPECT_TRUE(fs::exists(dir.path() / "notes.txt"));
   EXPECT_TRUE(fs::exists(dir.path() / "manifest.jsonl"));
+  EXPECT_TRUE(fs::exists(dir.path() / "clips/train_000000.avi"));
+  EXPECT_FALSE(fs::exists(dir.path() / "clips/train_000002.avi"));
 }
 
 TEST(Dataset, RefusesAnOutputUnderAFile) {

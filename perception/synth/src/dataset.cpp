@@ -1,6 +1,8 @@
 #include "digfleet/synth/dataset.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -20,6 +22,28 @@ using nlohmann::json;
 
 double round2(double v) {
   return std::round(v * 100.0) / 100.0;
+}
+
+// A number for messages: "40" or "2.5", not "40.000000".
+std::string number_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", v);
+  return text;
+}
+
+// Clip videos this writer names: <split>_<6 digits>.avi.
+bool is_our_clip(const fs::path& file) {
+  const std::string name = file.filename().string();
+  for (const char* split : {"train_", "val_", "test_"}) {
+    const std::string prefix = split;
+    if (name.size() == prefix.size() + 10 && name.rfind(prefix, 0) == 0 &&
+        name.substr(name.size() - 4) == ".avi" &&
+        std::all_of(name.begin() + static_cast<long>(prefix.size()), name.end() - 4,
+                    [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; })) {
+      return true;
+    }
+  }
+  return false;
 }
 
 std::string video_name(Split split, int index) {
@@ -109,14 +133,13 @@ json manifest_entry(const ClipPlan& plan, const std::string& video,
 Status validate_dataset_options(const DatasetOptions& o) {
   if (o.clips < 1) return Error{"--clips must be at least 1 (got " + std::to_string(o.clips) + ")"};
   if (!(o.min_distance_m > 0))
-    return Error{"--min-distance must be > 0 m (got " + std::to_string(o.min_distance_m) + ")"};
+    return Error{"--min-distance must be > 0 m (got " + number_text(o.min_distance_m) + ")"};
   if (o.min_distance_m > o.max_distance_m) {
-    return Error{"--min-distance " + std::to_string(o.min_distance_m) +
-                 " m is above --max-distance " + std::to_string(o.max_distance_m) + " m"};
+    return Error{"--min-distance " + number_text(o.min_distance_m) + " m is above --max-distance " +
+                 number_text(o.max_distance_m) + " m"};
   }
   if (o.max_distance_m > 80)
-    return Error{"--max-distance must be at most 80 m (got " + std::to_string(o.max_distance_m) +
-                 ")"};
+    return Error{"--max-distance must be at most 80 m (got " + number_text(o.max_distance_m) + ")"};
   if (o.sequence_length != 0 && (o.sequence_length < 3 || o.sequence_length > 5)) {
     return Error{"--sequence must be 3, 4 or 5 (got " + std::to_string(o.sequence_length) + ")"};
   }
@@ -176,6 +199,16 @@ Result<DatasetSummary> write_dataset(const DatasetOptions& o, const ProgressCall
     plans.push_back(std::move(plan).value());
   }
   std::error_code ec;
+  if (o.force) {
+    // Replace our own earlier output (clip videos and the manifest), so no stale clip outlives
+    // the manifest; every other file in the folder is left alone.
+    for (const auto& entry : fs::directory_iterator(o.out / "clips", ec)) {
+      if (is_our_clip(entry.path())) fs::remove(entry.path(), ec);
+    }
+    ec.clear();
+    fs::remove(o.out / "manifest.jsonl", ec);
+    ec.clear();
+  }
   fs::create_directories(o.out / "clips", ec);
   if (ec) return Error{"--out " + o.out.string() + ": cannot create folder: " + ec.message()};
   const fs::path probe = o.out / ".write-probe";

@@ -6,7 +6,8 @@
 //   option timeout = 6 s                 # between tokens; a half-finished sequence is discarded
 //   option confirm = thumbs-up           # "waiting for confirmation" when only this can follow
 //   option cancel = thumbs-down          # cancels the pending command or the running task
-//   option stop = stop                   # pre-empts everything, clears pending input
+//   option stop = stop                   # pre-empts everything, clears pending input (default;
+//                                        # it may name another gesture but never be 'none')
 //   option stop_target = all
 //   option default_target = nearest      # nearest | all | pointed | a robot name
 //   modifier go-up = 2.0                 # each go-up in a command doubles its distances/speeds
@@ -76,9 +77,10 @@ struct Grammar {
   std::string name;
   std::string file;
   double timeout_s = 6.0;
-  std::optional<int> confirm;  // gesture ids
-  std::optional<int> cancel;
-  std::optional<int> stop;
+  // Gesture ids. Stop and cancel are on by default (safety first); stop cannot be disabled.
+  std::optional<int> confirm;
+  std::optional<int> cancel = 10;  // thumbs-down
+  std::optional<int> stop = 11;    // stop
   Target stop_target{TargetKind::kAll, {}};
   Target default_target{TargetKind::kNearest, {}};
   std::map<int, double> modifiers;  // gesture id -> factor on distances and speeds
