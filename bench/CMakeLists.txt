@@ -6,3 +6,7 @@ target_compile_definitions(bench_synth PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_S
 add_executable(bench_interpreter bench_interpreter.cpp)
 target_link_libraries(bench_interpreter PRIVATE digfleet_interpreter benchmark::benchmark)
 target_compile_definitions(bench_interpreter PRIVATE DIGFLEET_GRAMMAR_DIR="${CMAKE_SOURCE_DIR}/interpreter/grammars")
+
+add_executable(bench_perception bench_perception.cpp)
+target_link_libraries(bench_perception PRIVATE digfleet_perception digfleet_synth benchmark::benchmark)
+target_compile_definitions(bench_perception PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_SHARED_DIR}")

@@ -8,8 +8,11 @@ add_library(digfleet_perception
   src/person_detector.cpp
   src/tracker.cpp
   src/clip_tensor.cpp
+  src/front_end.cpp
+  src/dataset_cache.cpp
 )
 target_include_directories(digfleet_perception PUBLIC include PRIVATE src)
 target_link_libraries(digfleet_perception
   PUBLIC digfleet_core opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video opencv_dnn opencv_objdetect)
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video opencv_dnn opencv_objdetect
+          nlohmann_json::nlohmann_json)

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "digfleet/perception/front_end.hpp"
 #include "digfleet/synth/clip.hpp"
 
 namespace digfleet::perception {
@@ -102,6 +103,110 @@ TEST(ClipTensor, RejectsAWindowWithoutAPerson) {
   auto tensor = build_clip_tensor(window, {0, 1, 2, 3}, std::vector<std::optional<cv::Rect2d>>(4));
   ASSERT_FALSE(tensor.ok());
   EXPECT_EQ(tensor.error().message, "clip tensor: no person was found in the window");
+}
+
+}  // namespace
+}  // namespace digfleet::perception
+
+namespace digfleet::perception {
+namespace {
+
+std::vector<cv::Mat> rendered_window(synth::Gesture gesture, double distance_m, int frames) {
+  synth::ClipRequest r;
+  r.seed = 6;
+  r.index = 1;
+  r.gesture = gesture;
+  r.distance_m = distance_m;
+  r.frames = frames;
+  r.clutter = r.degradation = r.sensor = synth::Level::kNone;
+  auto plan = synth::plan_clip(r, nullptr);
+  std::vector<cv::Mat> window;
+  (void)synth::render_clip(*plan, [&](int, const synth::RenderedFrame& f) {
+    window.push_back(f.image.clone());
+    return Status::success();
+  });
+  return window;
+}
+
+TEST(FrontEnd, BuildsATensorFromRawFramesThroughDetectionAndTracking) {
+  const auto window = rendered_window(synth::Gesture::kGoUp, 6.0, 40);
+  auto detector = make_hog_detector();
+  FrontEndTimings timings;
+  auto tensor = window_to_tensor(window, *detector, AppearanceMotionEmbedder(), {}, &timings);
+  ASSERT_TRUE(tensor.ok()) << tensor.error().message;
+  EXPECT_EQ(tensor->frames, 8);
+  EXPECT_NEAR(tensor->distance_m, 6.0, 6.0 * 0.3);
+  EXPECT_GT(timings.detection_ms, 0.0);
+}
+
+TEST(FrontEnd, StreamingEmitsEveryStrideFramesOnceTheWindowIsFull) {
+  const auto frames = rendered_window(synth::Gesture::kNull, 6.0, 30);
+  StreamingConfig config;
+  config.window_frames = 20;
+  config.stride = 5;
+  StreamingFrontEnd stream(make_hog_detector(), config);
+  std::vector<int> emitted_at;
+  for (int i = 0; i < static_cast<int>(frames.size()); ++i) {
+    if (auto out = stream.push(frames[static_cast<std::size_t>(i)], i / 21.0)) {
+      emitted_at.push_back(i);
+      EXPECT_TRUE(out->tensor.ok()) << out->tensor.error().message;
+    }
+  }
+  EXPECT_EQ(emitted_at, (std::vector<int>{19, 24, 29}));
+}
+
+}  // namespace
+}  // namespace digfleet::perception
+
+#include <fstream>
+
+#include "digfleet/perception/dataset_cache.hpp"
+#include "test_support.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+TEST(DatasetCache, BuildsReadsBackAndResumesAfterAnInterruption) {
+  testing_support::TempDir dir;
+  const auto data = testing_support::write_clips(dir.path(), 3, 16, 320, 240);
+  CacheOptions options;
+  options.data = data;
+  options.threads = 2;
+  auto first = build_cache(options);
+  ASSERT_TRUE(first.ok()) << first.error().message;
+  EXPECT_EQ(first->clips, 3);
+  EXPECT_EQ(first->written, 3);
+  auto clip = read_cached_clip(data / "cache/000001.dgc");
+  ASSERT_TRUE(clip.ok()) << clip.error().message;
+  EXPECT_EQ(clip->label_id, 1);
+  EXPECT_EQ(clip->tensor.frames, 8);
+  EXPECT_EQ(clip->tensor.size, 64);
+  EXPECT_EQ(clip->tensor.data.size(), 8u * 6 * 64 * 64);
+  EXPECT_TRUE(std::filesystem::exists(data / "cache/index.jsonl"));
+  // An interrupted run: one file missing, one cut short. The next run redoes only those.
+  std::filesystem::remove(data / "cache/000000.dgc");
+  std::filesystem::resize_file(data / "cache/000002.dgc", 100);
+  auto second = build_cache(options);
+  ASSERT_TRUE(second.ok());
+  EXPECT_EQ(second->written, 2);
+  EXPECT_EQ(second->reused, 1);
+  auto again = read_cached_clip(data / "cache/000001.dgc");
+  EXPECT_EQ(again->tensor.data, clip->tensor.data);
+}
+
+TEST(DatasetCache, RejectsTruncatedAndForeignFiles) {
+  testing_support::TempDir dir;
+  std::ofstream(dir.path() / "x.dgc") << "not a cache file at all, definitely";
+  auto foreign = read_cached_clip(dir.path() / "x.dgc");
+  ASSERT_FALSE(foreign.ok());
+  EXPECT_NE(foreign.error().message.find("not a DiG-Fleet cached clip"), std::string::npos);
+  EXPECT_FALSE(read_cached_clip(dir.path() / "missing.dgc").ok());
+  CacheOptions options;
+  options.data = dir.path() / "nowhere";
+  auto missing = build_cache(options);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message,
+            "--data " + (dir.path() / "nowhere").string() + ": no manifest.jsonl");
 }
 
 }  // namespace

@@ -1,0 +1,94 @@
+// digfleet preprocess: a dataset's clips to cached clip tensors for training.
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "digfleet/perception/dataset_cache.hpp"
+
+namespace digfleet::app {
+namespace {
+
+struct PreprocessArguments {
+  perception::CacheOptions options;
+  std::string data, out;
+  std::string boxes = "truth";
+  std::string model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
+  std::string config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
+  bool quiet = false;
+};
+
+int run_preprocess(PreprocessArguments& a) {
+  perception::CacheOptions& o = a.options;
+  o.data = a.data;
+  o.out = a.out;
+  if (a.boxes == "truth") {
+    o.boxes = perception::BoxSource::kTruth;
+  } else if (a.boxes == "hog") {
+    o.boxes = perception::BoxSource::kDetector;
+    o.detector = perception::make_hog_detector();
+  } else if (a.boxes == "dnn") {
+    o.boxes = perception::BoxSource::kDetector;
+    perception::DnnDetectorOptions dnn;
+    dnn.model = a.model;
+    dnn.config = a.config;
+    auto detector = perception::make_dnn_detector(dnn);
+    if (!detector) {
+      std::cerr << "digfleet preprocess: --model/--config: " << detector.error().message << '\n';
+      return 1;
+    }
+    o.detector = std::move(detector).value();
+  } else {
+    std::cerr << "digfleet preprocess: --boxes: unknown value '" << a.boxes
+              << "' (truth, hog or dnn)\n";
+    return 2;
+  }
+  const bool terminal = isatty(fileno(stderr)) != 0;
+  auto summary = perception::build_cache(o, [&](int done, int total) {
+    if (!a.quiet && (done == total || done % std::max(1, total / 20) == 0)) {
+      std::cerr << (terminal ? "\r" : "") << "preprocess: " << done << "/" << total << " clips"
+                << (terminal ? "" : "\n") << std::flush;
+      if (terminal && done == total) std::cerr << '\n';
+    }
+  });
+  if (!summary) {
+    std::cerr << "digfleet preprocess: " << summary.error().message << '\n';
+    return 1;
+  }
+  if (!a.quiet) {
+    std::printf("preprocess: %d clips (%d written, %d reused), %.1f MB, %.1f s\n", summary->clips,
+                summary->written, summary->reused, summary->bytes / 1e6, summary->seconds);
+  }
+  return 0;
+}
+
+}  // namespace
+
+Action add_preprocess_command(CLI::App& app) {
+  auto args = std::make_shared<PreprocessArguments>();
+  CLI::App* cmd = app.add_subcommand(
+      "preprocess", "Turn a dataset into cached clip tensors for training (resumable)");
+  cmd->add_option("--data", args->data, "Dataset folder with manifest.jsonl")->required();
+  cmd->add_option("--out", args->out, "Cache folder (default DATA/cache)");
+  cmd->add_option("--boxes", args->boxes, "Person boxes: truth (the generator's), hog or dnn")
+      ->capture_default_str();
+  cmd->add_option("--model", args->model, "dnn: .weights or .onnx file")->capture_default_str();
+  cmd->add_option("--config", args->config, "dnn: Darknet .cfg file")->capture_default_str();
+  cmd->add_option("--threads", args->options.threads, "Clips processed in parallel")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--frames", args->options.front_end.selection.frames,
+                  "r: representative frames per clip")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--size", args->options.front_end.tensor.crop.size_px, "S: crop size in pixels")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 512));
+  cmd->add_flag("--quiet", args->quiet, "No progress output");
+  return [args] { return run_preprocess(*args); };
+}
+
+}  // namespace digfleet::app

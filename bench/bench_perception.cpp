@@ -1,0 +1,74 @@
+// Front-end cost per clip tensor for an 84-frame 640x480 window on one core, split by stage:
+// frame selection (embedding + K-means), person detection on the 8 representative frames (+ the
+// tracker), and crops + DIS flow + depth. Run: build/bench/bench_perception
+
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core.hpp>
+
+#include "digfleet/perception/front_end.hpp"
+#include "digfleet/synth/clip.hpp"
+
+namespace {
+
+using namespace digfleet;
+
+const std::vector<cv::Mat>& window() {
+  static const std::vector<cv::Mat> frames = [] {
+    synth::ClipRequest r;
+    r.seed = 2;
+    r.index = 4;
+    r.distance_m = 12.0;
+    auto plan = synth::plan_clip(r, nullptr);
+    std::vector<cv::Mat> out;
+    (void)synth::render_clip(*plan, [&](int, const synth::RenderedFrame& f) {
+      out.push_back(f.image.clone());
+      return Status::success();
+    });
+    return out;
+  }();
+  return frames;
+}
+
+void run(benchmark::State& state, perception::PersonDetector& detector) {
+  cv::setNumThreads(1);
+  perception::AppearanceMotionEmbedder embedder;
+  perception::FrontEndTimings sum;
+  int n = 0;
+  for (auto _ : state) {
+    perception::FrontEndTimings t;
+    auto tensor = perception::window_to_tensor(window(), detector, embedder, {}, &t);
+    benchmark::DoNotOptimize(tensor.ok());
+    sum.selection_ms += t.selection_ms, sum.detection_ms += t.detection_ms,
+        sum.tensor_ms += t.tensor_ms;
+    ++n;
+  }
+  state.counters["selection_ms"] = sum.selection_ms / n;
+  state.counters["detection_ms"] = sum.detection_ms / n;
+  state.counters["tensor_ms"] = sum.tensor_ms / n;
+}
+
+void BM_FrontEndHog(benchmark::State& state) {
+  auto detector = perception::make_hog_detector();
+  run(state, *detector);
+}
+BENCHMARK(BM_FrontEndHog)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+void BM_FrontEndDarknetTiled(benchmark::State& state) {
+  perception::DnnDetectorOptions options;
+  options.model = std::string(DIGFLEET_SHARED_DIR) +
+                  "/models/yolo-fastest-1.1_body/yolo-fastest-1.1_body.weights";
+  options.config =
+      std::string(DIGFLEET_SHARED_DIR) + "/models/yolo-fastest-1.1_body/yolo-fastest-1.1_body.cfg";
+  auto detector = perception::make_dnn_detector(options);
+  if (!detector) {
+    state.SkipWithError(detector.error().message.c_str());
+    return;
+  }
+  run(state, **detector);
+}
+BENCHMARK(BM_FrontEndDarknetTiled)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

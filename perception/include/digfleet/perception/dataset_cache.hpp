@@ -1,0 +1,46 @@
+#pragma once
+// The training cache behind `digfleet preprocess`: every clip of a dataset turned into its clip
+// tensor once, stored compactly (float16), in parallel, resumable after an interruption.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "digfleet/perception/front_end.hpp"
+
+namespace digfleet::perception {
+
+enum class BoxSource {
+  kTruth,     // the generator's ground-truth boxes (an oracle crop, for training)
+  kDetector,  // the detector given in CacheOptions, through the tracker (as at run time)
+};
+
+struct CacheOptions {
+  std::filesystem::path data;  // dataset folder with manifest.jsonl
+  std::filesystem::path out;   // cache folder (default: data / "cache")
+  BoxSource boxes = BoxSource::kTruth;
+  std::shared_ptr<PersonDetector> detector;  // needed for kDetector; shared by the threads in turn
+  FrontEndConfig front_end;
+  int threads = 1;
+};
+
+struct CacheSummary {
+  int clips = 0;    // in the manifest
+  int written = 0;  // made by this run
+  int reused = 0;   // already complete from an earlier run
+  long long bytes = 0;
+  double seconds = 0;
+};
+
+// One cached clip as read back.
+struct CachedClip {
+  ClipTensor tensor;
+  int label_id = -1;
+  double distance_m = 0;  // ground truth from the manifest
+};
+
+using CacheProgress = std::function<void(int done, int total)>;
+Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgress& progress = {});
+Result<CachedClip> read_cached_clip(const std::filesystem::path& file);
+
+}  // namespace digfleet::perception

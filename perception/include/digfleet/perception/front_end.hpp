@@ -1,0 +1,61 @@
+#pragma once
+// The recognizer's front end, end to end: a window of frames -> representative frames ->
+// person boxes (detector + tracker) -> clip tensor. `StreamingFrontEnd` keeps the last n frames
+// of a live source and emits a clip tensor every `stride` frames, for cameras and for the
+// paper's stability metric over long videos.
+
+#include <deque>
+#include <memory>
+#include <optional>
+
+#include "digfleet/perception/clip_tensor.hpp"
+#include "digfleet/perception/frame_selection.hpp"
+#include "digfleet/perception/person_detector.hpp"
+#include "digfleet/perception/tracker.hpp"
+
+namespace digfleet::perception {
+
+struct FrontEndConfig {
+  FrameSelectionConfig selection;  // r = 8 representative frames
+  ClipTensorConfig tensor;         // S = 64 crops
+  TrackerConfig tracker;
+};
+
+// Stage timings of one clip tensor (milliseconds), for the benchmark.
+struct FrontEndTimings {
+  double selection_ms = 0;
+  double detection_ms = 0;
+  double tensor_ms = 0;  // crops, flow, depth
+};
+
+// Builds one clip tensor from a whole window. The detector runs on the representative frames
+// only; the tracker keeps the box stable across them and bridges misses.
+Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDetector& detector,
+                                    const FrameEmbedder& embedder, const FrontEndConfig& config,
+                                    FrontEndTimings* timings = nullptr);
+
+struct StreamingConfig {
+  int window_frames = 84;  // n
+  int stride = 4;          // a tensor every `stride` frames once the window is full
+  FrontEndConfig front_end;
+};
+
+class StreamingFrontEnd {
+ public:
+  StreamingFrontEnd(std::shared_ptr<PersonDetector> detector, StreamingConfig config = {});
+  struct Output {
+    double time_s = 0;  // time of the window's last frame
+    Result<ClipTensor> tensor;
+  };
+  // Adds a frame; returns a tensor (or the reason there is none, e.g. no person) when one is due.
+  std::optional<Output> push(const cv::Mat& bgr, double time_s);
+
+ private:
+  std::shared_ptr<PersonDetector> detector_;
+  StreamingConfig config_;
+  AppearanceMotionEmbedder embedder_;
+  std::deque<cv::Mat> window_;
+  long frames_seen_ = 0;
+};
+
+}  // namespace digfleet::perception

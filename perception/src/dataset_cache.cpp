@@ -1,0 +1,225 @@
+#include "digfleet/perception/dataset_cache.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "digfleet/perception/video_source.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr char kMagic[4] = {'D', 'G', 'F', 'C'};
+constexpr std::uint32_t kVersion = 1;
+
+struct Header {
+  char magic[4];
+  std::uint32_t version, frames, channels, size;
+  std::int32_t label_id;
+  float distance_m, distance_estimate_m, mean_flow_px;
+};
+
+std::size_t payload_bytes(const Header& h) {
+  return static_cast<std::size_t>(h.frames) * h.channels * h.size * h.size * sizeof(std::uint16_t);
+}
+
+Status write_clip(const fs::path& file, const ClipTensor& t, int label_id, double distance_m) {
+  Header h{};
+  std::memcpy(h.magic, kMagic, 4);
+  h.version = kVersion;
+  h.frames = static_cast<std::uint32_t>(t.frames);
+  h.channels = ClipTensor::kChannels;
+  h.size = static_cast<std::uint32_t>(t.size);
+  h.label_id = label_id;
+  h.distance_m = static_cast<float>(distance_m);
+  h.distance_estimate_m = static_cast<float>(t.distance_m);
+  h.mean_flow_px = static_cast<float>(t.mean_flow_px);
+  cv::Mat values(1, static_cast<int>(t.data.size()), CV_32F, const_cast<float*>(t.data.data()));
+  cv::Mat half;
+  values.convertTo(half, CV_16F);
+  const fs::path partial = file.string() + ".partial";
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(&h), sizeof(h));
+    out.write(reinterpret_cast<const char*>(half.data),
+              static_cast<std::streamsize>(payload_bytes(h)));
+    if (!out) return Error{partial.string() + ": write failed"};
+  }
+  std::error_code ec;
+  fs::rename(partial, file, ec);  // complete files only: an interrupted write leaves a .partial
+  if (ec) return Error{file.string() + ": " + ec.message()};
+  return Status::success();
+}
+
+bool complete(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  Header h{};
+  if (!in.read(reinterpret_cast<char*>(&h), sizeof(h))) return false;
+  std::error_code ec;
+  return std::memcmp(h.magic, kMagic, 4) == 0 && h.version == kVersion &&
+         fs::file_size(file, ec) == sizeof(Header) + payload_bytes(h);
+}
+
+}  // namespace
+
+Result<CachedClip> read_cached_clip(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return Error{file.string() + ": cannot open cached clip"};
+  Header h{};
+  if (!in.read(reinterpret_cast<char*>(&h), sizeof(h)) || std::memcmp(h.magic, kMagic, 4) != 0) {
+    return Error{file.string() + ": not a DiG-Fleet cached clip"};
+  }
+  if (h.version != kVersion)
+    return Error{file.string() + ": cache version " + std::to_string(h.version) + " is not " +
+                 std::to_string(kVersion)};
+  if (h.channels != ClipTensor::kChannels || h.frames == 0 || h.size == 0 || h.frames > 1024 ||
+      h.size > 1024) {
+    return Error{file.string() + ": implausible tensor shape in the header"};
+  }
+  cv::Mat half(1, static_cast<int>(payload_bytes(h) / 2), CV_16F);
+  if (!in.read(reinterpret_cast<char*>(half.data),
+               static_cast<std::streamsize>(payload_bytes(h)))) {
+    return Error{file.string() + ": truncated cached clip"};
+  }
+  cv::Mat values;
+  half.convertTo(values, CV_32F);
+  CachedClip clip;
+  clip.tensor.frames = static_cast<int>(h.frames);
+  clip.tensor.size = static_cast<int>(h.size);
+  clip.tensor.data.assign(values.begin<float>(), values.end<float>());
+  clip.tensor.distance_m = h.distance_estimate_m;
+  clip.tensor.mean_flow_px = h.mean_flow_px;
+  clip.label_id = h.label_id;
+  clip.distance_m = h.distance_m;
+  return clip;
+}
+
+Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgress& progress) {
+  const fs::path manifest_path = options.data / "manifest.jsonl";
+  std::ifstream manifest(manifest_path);
+  if (!manifest) return Error{"--data " + options.data.string() + ": no manifest.jsonl"};
+  if (options.boxes == BoxSource::kDetector && !options.detector)
+    return Error{"preprocess: detector boxes need a detector"};
+  std::vector<json> entries;
+  std::string line;
+  int number = 0;
+  while (std::getline(manifest, line)) {
+    ++number;
+    if (line.empty()) continue;
+    try {
+      entries.push_back(json::parse(line));
+    } catch (const json::exception& e) {
+      return Error{manifest_path.string() + ":" + std::to_string(number) + ": " + e.what()};
+    }
+    const json& e = entries.back();
+    if (!e.contains("video") || !e.contains("label_id") || !e.contains("distance_m") ||
+        !e.contains("boxes")) {
+      return Error{manifest_path.string() + ":" + std::to_string(number) +
+                   ": needs video, label_id, distance_m and boxes"};
+    }
+  }
+  const fs::path out = options.out.empty() ? options.data / "cache" : options.out;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return Error{out.string() + ": cannot create the cache folder: " + ec.message()};
+
+  const auto started = std::chrono::steady_clock::now();
+  CacheSummary summary;
+  summary.clips = static_cast<int>(entries.size());
+  std::atomic<int> next{0}, done{0}, written{0}, reused{0};
+  std::mutex mutex;
+  std::optional<Error> failure;
+  auto worker = [&] {
+    AppearanceMotionEmbedder embedder;
+    while (true) {
+      const int i = next.fetch_add(1);
+      if (i >= static_cast<int>(entries.size())) return;
+      {
+        std::lock_guard lock(mutex);
+        if (failure) return;
+      }
+      const json& e = entries[static_cast<std::size_t>(i)];
+      char name[32];
+      std::snprintf(name, sizeof(name), "%06d.dgc", i);
+      const fs::path file = out / name;
+      auto fail = [&](const std::string& message) {
+        std::lock_guard lock(mutex);
+        if (!failure) failure = Error{message};
+      };
+      if (complete(file)) {
+        ++reused;
+      } else {
+        auto source = open_video_file(options.data / e["video"].get<std::string>());
+        if (!source) return fail(source.error().message);
+        auto frames = read_all(**source);
+        if (!frames) return fail(frames.error().message);
+        std::vector<cv::Mat> window;
+        for (auto& f : *frames) window.push_back(std::move(f.image));
+        Result<ClipTensor> tensor = Error{"unset"};
+        if (options.boxes == BoxSource::kTruth) {
+          std::vector<std::optional<cv::Rect2d>> boxes(window.size());
+          const json& b = e["boxes"];
+          for (std::size_t k = 0; k < window.size() && k < b.size(); ++k) {
+            if (!b[k].is_null())
+              boxes[k] = cv::Rect2d(b[k][0].get<double>(), b[k][1].get<double>(),
+                                    b[k][2].get<double>(), b[k][3].get<double>());
+          }
+          auto representative =
+              select_representative_frames(embedder.embed(window), options.front_end.selection);
+          if (!representative) return fail(file.string() + ": " + representative.error().message);
+          tensor = build_clip_tensor(window, *representative, boxes, options.front_end.tensor);
+        } else {
+          std::lock_guard lock(mutex);  // one detector, used in turn
+          tensor = window_to_tensor(window, *options.detector, embedder, options.front_end);
+        }
+        if (!tensor) return fail(e["video"].get<std::string>() + ": " + tensor.error().message);
+        if (Status s =
+                write_clip(file, *tensor, e["label_id"].get<int>(), e["distance_m"].get<double>());
+            !s) {
+          return fail(s.error().message);
+        }
+        ++written;
+      }
+      const int finished = done.fetch_add(1) + 1;
+      if (progress) {
+        std::lock_guard lock(mutex);
+        progress(finished, summary.clips);
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < std::max(1, std::min(options.threads, summary.clips)); ++t)
+    threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  if (failure) return *failure;
+  // The index: one line per clip with its cache file and the manifest's labels and conditions.
+  std::ofstream index(out / "index.jsonl.partial", std::ios::trunc);
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06d.dgc", static_cast<int>(i));
+    json row = {{"file", name}};
+    for (const char* key : {"video", "label", "label_id", "distance_m", "environment", "lighting",
+                            "clutter", "degradation", "sensor"}) {
+      if (entries[i].contains(key)) row[key] = entries[i][key];
+    }
+    index << row.dump() << '\n';
+    summary.bytes += static_cast<long long>(fs::file_size(out / name, ec));
+  }
+  index.close();
+  fs::rename(out / "index.jsonl.partial", out / "index.jsonl", ec);
+  if (ec) return Error{(out / "index.jsonl").string() + ": " + ec.message()};
+  summary.written = written;
+  summary.reused = reused;
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return summary;
+}
+
+}  // namespace digfleet::perception

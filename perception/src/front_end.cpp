@@ -1,0 +1,50 @@
+#include "digfleet/perception/front_end.hpp"
+
+#include <chrono>
+
+namespace digfleet::perception {
+namespace {
+double since_ms(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+}  // namespace
+
+Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDetector& detector,
+                                    const FrameEmbedder& embedder, const FrontEndConfig& config,
+                                    FrontEndTimings* timings) {
+  auto t0 = std::chrono::steady_clock::now();
+  auto representative = select_representative_frames(embedder.embed(window), config.selection);
+  if (!representative) return representative.error();
+  if (timings) timings->selection_ms = since_ms(t0);
+  t0 = std::chrono::steady_clock::now();
+  PersonTracker tracker(config.tracker);
+  std::vector<std::optional<cv::Rect2d>> boxes(window.size());
+  for (int index : *representative) {
+    auto detections = detector.detect(window[static_cast<std::size_t>(index)]);
+    if (!detections) return detections.error();
+    boxes[static_cast<std::size_t>(index)] = tracker.update(*detections);
+  }
+  if (timings) timings->detection_ms = since_ms(t0);
+  t0 = std::chrono::steady_clock::now();
+  auto tensor = build_clip_tensor(window, *representative, boxes, config.tensor);
+  if (timings) timings->tensor_ms = since_ms(t0);
+  return tensor;
+}
+
+StreamingFrontEnd::StreamingFrontEnd(std::shared_ptr<PersonDetector> detector,
+                                     StreamingConfig config)
+    : detector_(std::move(detector)), config_(config) {}
+
+std::optional<StreamingFrontEnd::Output> StreamingFrontEnd::push(const cv::Mat& bgr,
+                                                                 double time_s) {
+  window_.push_back(bgr.clone());
+  if (static_cast<int>(window_.size()) > config_.window_frames) window_.pop_front();
+  ++frames_seen_;
+  if (static_cast<int>(window_.size()) < config_.window_frames) return std::nullopt;
+  if ((frames_seen_ - config_.window_frames) % config_.stride != 0) return std::nullopt;
+  const std::vector<cv::Mat> window(window_.begin(), window_.end());
+  return Output{time_s, window_to_tensor(window, *detector_, embedder_, config_.front_end)};
+}
+
+}  // namespace digfleet::perception
