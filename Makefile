@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean
+.PHONY: all deps build test demo asan fuzz bench format clean range-detector
 
 all: build
 
@@ -42,6 +42,12 @@ asan: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDIGFLEET_SANITIZE=ON -DDIGFLEET_BUILD_BENCH=OFF
 	cmake --build build-asan -j $(JOBS)
 	cd build-asan && ctest --output-on-failure -j $(JOBS)
+
+# Retrains the shipped hyper-range person detector (models/range-detector.yml; about 5 minutes).
+range-detector: build
+	$(BUILD)/app/digfleet synth --out data/det-train --clips 260 --seed 101 --split train --max-distance 50 \
+	  --threads $(JOBS) --force --quiet
+	$(BUILD)/app/digfleet train-detector --data data/det-train --out models/range-detector.yml
 
 bench: build
 	$(BUILD)/bench/bench_synth

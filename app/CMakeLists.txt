@@ -1,8 +1,9 @@
 # The digfleet executable: one main, one file per subcommand; links only public module headers.
 add_executable(digfleet main.cpp synth_command.cpp interpret_command.cpp
-  detect_eval_command.cpp preprocess_command.cpp)
+  detect_eval_command.cpp preprocess_command.cpp train_detector_command.cpp)
 target_link_libraries(digfleet PRIVATE digfleet_synth digfleet_interpreter digfleet_perception CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 target_compile_definitions(digfleet PRIVATE
   DIGFLEET_VERSION="${PROJECT_VERSION}"
   DIGFLEET_DEFAULT_MOCAP_DIR="${DIGFLEET_SHARED_DIR}/data/mocap/cmu"
-  DIGFLEET_DEFAULT_DETECTOR_DIR="${DIGFLEET_SHARED_DIR}/models/yolo-fastest-1.1_body")
+  DIGFLEET_DEFAULT_DETECTOR_DIR="${DIGFLEET_SHARED_DIR}/models/yolo-fastest-1.1_body"
+  DIGFLEET_DEFAULT_RANGE_MODEL="${CMAKE_SOURCE_DIR}/models/range-detector.yml")

@@ -15,5 +15,6 @@ Action add_interpret_command(CLI::App& app);
 Action add_grammar_command(CLI::App& app);  // `grammar check FILE`
 Action add_detect_eval_command(CLI::App& app);
 Action add_preprocess_command(CLI::App& app);
+Action add_train_detector_command(CLI::App& app);
 
 }  // namespace digfleet::app

@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "digfleet/perception/clip_tensor.hpp"
 #include "digfleet/perception/person_detector.hpp"
+#include "digfleet/perception/range_detector.hpp"
 #include "digfleet/perception/video_source.hpp"
 
 namespace digfleet::app {
@@ -22,21 +23,33 @@ using nlohmann::json;
 struct DetectEvalArguments {
   std::string data;
   std::string json_out;
-  std::string detector = "dnn";
+  std::string detector = "range";
+  std::string range_model = DIGFLEET_DEFAULT_RANGE_MODEL;
   std::string model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
   std::string config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
   int stride = 6;
+  double min_score = 0.5;  // range: detection threshold
   int max_clips = 0;
 };
 
 struct Band {
   double min, max;
   long boxes = 0, hits = 0;
+  long top1_hits = 0;  // the detector's best detection is the person
 };
 
 int run_detect_eval(const DetectEvalArguments& a) {
   std::unique_ptr<perception::PersonDetector> detector;
-  if (a.detector == "hog") {
+  if (a.detector == "range") {
+    perception::RangeDetectorOptions range;
+    range.min_score = a.min_score;
+    auto made = perception::make_range_detector(a.range_model, range);
+    if (!made) {
+      std::cerr << "digfleet detect-eval: --range-model " << made.error().message << '\n';
+      return 1;
+    }
+    detector = std::move(made).value();
+  } else if (a.detector == "hog") {
     detector = perception::make_hog_detector();
   } else if (a.detector == "dnn") {
     perception::DnnDetectorOptions options;
@@ -61,7 +74,7 @@ int run_detect_eval(const DetectEvalArguments& a) {
   }
   std::vector<Band> bands = {{2, 15}, {15, 30}, {30, 50}};
   std::vector<double> distance_errors;
-  long frames = 0;
+  long frames = 0, false_positives = 0;
   int clips = 0;
   double detect_ms = 0;
   std::string line;
@@ -122,10 +135,15 @@ int run_detect_eval(const DetectEvalArguments& a) {
         const double overlap = perception::iou(d.box, truth);
         if (overlap > best_iou) best_iou = overlap, best = &d;
       }
+      const bool top1 =
+          !detections->empty() && perception::iou(detections->front().box, truth) >= 0.5;
+      for (const auto& d : *detections)
+        false_positives += perception::iou(d.box, truth) < 0.5 ? 1 : 0;
       for (Band& band : bands) {
         if (distance >= band.min && (distance < band.max || (band.max == 50 && distance <= 50))) {
           ++band.boxes;
           if (best_iou >= 0.5) ++band.hits;
+          if (top1) ++band.top1_hits;
         }
       }
       const bool clipped = entry.contains("box_clipped") && entry["box_clipped"][i].get<bool>();
@@ -138,11 +156,14 @@ int run_detect_eval(const DetectEvalArguments& a) {
   }
   json recall = json::array();
   for (const Band& band : bands) {
-    recall.push_back({{"min", band.min},
-                      {"max", band.max},
-                      {"boxes", band.boxes},
-                      {"recall", band.boxes > 0 ? json(static_cast<double>(band.hits) / band.boxes)
-                                                : json(nullptr)}});
+    recall.push_back(
+        {{"min", band.min},
+         {"max", band.max},
+         {"boxes", band.boxes},
+         {"recall",
+          band.boxes > 0 ? json(static_cast<double>(band.hits) / band.boxes) : json(nullptr)},
+         {"recall_top1", band.boxes > 0 ? json(static_cast<double>(band.top1_hits) / band.boxes)
+                                        : json(nullptr)}});
   }
   double median = 0;
   if (!distance_errors.empty()) {
@@ -157,6 +178,8 @@ int run_detect_eval(const DetectEvalArguments& a) {
       {"frames", frames},
       {"recall_by_distance", recall},
       {"distance_error_median", distance_errors.empty() ? json(nullptr) : json(median)},
+      {"false_positives_per_frame",
+       frames > 0 ? static_cast<double>(false_positives) / frames : 0.0},
       {"ms_per_frame", frames > 0 ? detect_ms / frames : 0.0}};
   std::cout << result.dump(2) << '\n';
   if (!a.json_out.empty()) {
@@ -178,7 +201,11 @@ Action add_detect_eval_command(CLI::App& app) {
       "detect-eval", "Evaluate person detection against a dataset's ground-truth boxes");
   cmd->add_option("--data", args->data, "Dataset folder with manifest.jsonl")->required();
   cmd->add_option("--json", args->json_out, "Write the result JSON here");
-  cmd->add_option("--detector", args->detector, "hog or dnn")->capture_default_str();
+  cmd->add_option("--detector", args->detector, "range (the hyper-range detector), hog or dnn")
+      ->capture_default_str();
+  cmd->add_option("--range-model", args->range_model, "range: model file")->capture_default_str();
+  cmd->add_option("--min-score", args->min_score, "range: detection threshold (0..1)")
+      ->capture_default_str();
   cmd->add_option("--model", args->model, "dnn: .weights or .onnx file")->capture_default_str();
   cmd->add_option("--config", args->config, "dnn: Darknet .cfg file")->capture_default_str();
   cmd->add_option("--stride", args->stride, "Evaluate every k-th frame")

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   add("grammar", digfleet::app::add_grammar_command(app));
   add("detect-eval", digfleet::app::add_detect_eval_command(app));
   add("preprocess", digfleet::app::add_preprocess_command(app));
+  add("train-detector", digfleet::app::add_train_detector_command(app));
   // Name an unknown subcommand rather than only saying one is required.
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;

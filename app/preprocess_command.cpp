@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "digfleet/perception/dataset_cache.hpp"
+#include "digfleet/perception/range_detector.hpp"
 
 namespace digfleet::app {
 namespace {
@@ -16,6 +17,7 @@ struct PreprocessArguments {
   perception::CacheOptions options;
   std::string data, out;
   std::string boxes = "truth";
+  std::string range_model = DIGFLEET_DEFAULT_RANGE_MODEL;
   std::string model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
   std::string config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
   bool quiet = false;
@@ -27,6 +29,14 @@ int run_preprocess(PreprocessArguments& a) {
   o.out = a.out;
   if (a.boxes == "truth") {
     o.boxes = perception::BoxSource::kTruth;
+  } else if (a.boxes == "range") {
+    o.boxes = perception::BoxSource::kDetector;
+    auto detector = perception::make_range_detector(a.range_model);
+    if (!detector) {
+      std::cerr << "digfleet preprocess: --range-model " << detector.error().message << '\n';
+      return 1;
+    }
+    o.detector = std::move(detector).value();
   } else if (a.boxes == "hog") {
     o.boxes = perception::BoxSource::kDetector;
     o.detector = perception::make_hog_detector();
@@ -43,7 +53,7 @@ int run_preprocess(PreprocessArguments& a) {
     o.detector = std::move(detector).value();
   } else {
     std::cerr << "digfleet preprocess: --boxes: unknown value '" << a.boxes
-              << "' (truth, hog or dnn)\n";
+              << "' (truth, range, hog or dnn)\n";
     return 2;
   }
   const bool terminal = isatty(fileno(stderr)) != 0;

@@ -10,6 +10,7 @@ add_library(digfleet_perception
   src/clip_tensor.cpp
   src/front_end.cpp
   src/dataset_cache.cpp
+  src/range_detector.cpp
 )
 target_include_directories(digfleet_perception PUBLIC include PRIVATE src)
 target_link_libraries(digfleet_perception

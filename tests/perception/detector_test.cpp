@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <functional>
 
 #include "digfleet/perception/tracker.hpp"
@@ -150,6 +151,81 @@ TEST(Tracker, PrefersTheTrackedPersonOverADistractor) {
   const auto box = tracker.update({{{400, 100, 20, 50}, 0.95}, {{101, 101, 20, 50}, 0.6}});
   ASSERT_TRUE(box.has_value());
   EXPECT_LT(box->x, 110);
+}
+
+}  // namespace
+}  // namespace digfleet::perception
+
+#include "digfleet/perception/range_detector.hpp"
+#include "test_support.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+const fs::path kRangeModel = fs::path(DIGFLEET_SOURCE_DIR) / "models/range-detector.yml";
+
+INSTANTIATE_TEST_SUITE_P(HyperRange, DetectorContract,
+                         ::testing::Values(Backend{"range",
+                                                   [] {
+                                                     auto d = make_range_detector(kRangeModel);
+                                                     if (!d)
+                                                       throw std::runtime_error(d.error().message);
+                                                     return std::move(d).value();
+                                                   }}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(RangeDetector, TheShippedModelFindsAPersonAtThirtyMetres) {
+  auto detector = make_range_detector(kRangeModel);
+  ASSERT_TRUE(detector.ok()) << detector.error().message;
+  int found = 0;
+  for (int k = 0; k < 4; ++k) {
+    const auto frame = person_at(28.0 + k, 10 + k);
+    const cv::Rect2d truth(frame.boxes[0].x, frame.boxes[0].y, frame.boxes[0].width,
+                           frame.boxes[0].height);
+    auto detections = (*detector)->detect(frame.image);
+    ASSERT_TRUE(detections.ok());
+    for (const auto& d : *detections) found += iou(d.box, truth) >= 0.5 ? 1 : 0;
+  }
+  // People 30 px tall: Darknet (tiled) finds about 5 % of them at 30-50 m in detect-eval.
+  EXPECT_GE(found, 2);
+}
+
+TEST(RangeDetector, TrainsOnATinyDatasetAndRoundTripsThroughItsFile) {
+  testing_support::TempDir dir;
+  const auto data = testing_support::write_clips(dir.path(), 6, 12, 320, 240);
+  RangeTrainingOptions options;
+  options.datasets = {data};
+  options.frames_per_clip = 3;
+  options.epochs = 3;
+  options.rescorer_epochs = 3;
+  options.hard_negative_frames = 6;
+  auto model = train_range_detector(options);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  EXPECT_GT(model->training_positives, 10);
+  EXPECT_EQ(model->weights.size(), 505u);
+  ASSERT_TRUE(model->save(dir.path() / "m.yml").ok());
+  auto loaded = make_range_detector(dir.path() / "m.yml");
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  auto direct = make_range_detector(*model);
+  cv::Mat frame = person_at(6.0, 2).image;
+  auto a = direct->detect(frame), b = (*loaded)->detect(frame);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->size(), b->size());
+  for (std::size_t i = 0; i < a->size(); ++i) EXPECT_NEAR((*a)[i].box.x, (*b)[i].box.x, 1e-3);
+}
+
+TEST(RangeDetector, RejectsMissingAndForeignModelFiles) {
+  auto missing = make_range_detector(fs::path("/nonexistent/range.yml"));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message, "/nonexistent/range.yml: detector model file not found");
+  testing_support::TempDir dir;
+  std::ofstream(dir.path() / "other.yml") << "%YAML:1.0\n---\nkind: something-else\n";
+  auto foreign = make_range_detector(dir.path() / "other.yml");
+  ASSERT_FALSE(foreign.ok());
+  EXPECT_NE(foreign.error().message.find("not a DiG-Fleet range detector model"),
+            std::string::npos);
+  RangeTrainingOptions none;
+  EXPECT_FALSE(train_range_detector(none).ok());
 }
 
 }  // namespace
