@@ -99,9 +99,13 @@ Result<std::unique_ptr<VideoSource>> open_video_file(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return Error{path.string() + ": video file not found"};
   if (fs::file_size(path, ec) == 0) return Error{path.string() + ": video file is empty"};
-  cv::VideoCapture capture(path.string(), cv::CAP_ANY);
-  if (!capture.isOpened())
+  // FFmpeg decodes every container we meet (our MJPEG AVI, H.264 MKV/MP4); OpenCV's own MJPEG
+  // reader is the fallback. CAP_ANY would also probe GStreamer and camera backends, which leak.
+  cv::VideoCapture capture(path.string(), cv::CAP_FFMPEG);
+  if (!capture.isOpened()) capture.open(path.string(), cv::CAP_OPENCV_MJPEG);
+  if (!capture.isOpened()) {
     return Error{path.string() + ": cannot decode video (not a video OpenCV can read)"};
+  }
   double fps = capture.get(cv::CAP_PROP_FPS);
   if (!(fps > 0 && fps < 1000)) fps = 21.0;
   const auto declared = static_cast<long>(std::lround(capture.get(cv::CAP_PROP_FRAME_COUNT)));
