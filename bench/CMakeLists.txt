@@ -9,4 +9,5 @@ target_compile_definitions(bench_interpreter PRIVATE DIGFLEET_GRAMMAR_DIR="${CMA
 
 add_executable(bench_perception bench_perception.cpp)
 target_link_libraries(bench_perception PRIVATE digfleet_perception digfleet_synth benchmark::benchmark)
-target_compile_definitions(bench_perception PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_SHARED_DIR}")
+target_compile_definitions(bench_perception PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_SHARED_DIR}"
+                                                   DIGFLEET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "digfleet/perception/front_end.hpp"
+#include "digfleet/perception/range_detector.hpp"
 #include "digfleet/synth/clip.hpp"
 
 namespace {
@@ -47,6 +48,16 @@ void run(benchmark::State& state, perception::PersonDetector& detector) {
   state.counters["detection_ms"] = sum.detection_ms / n;
   state.counters["tensor_ms"] = sum.tensor_ms / n;
 }
+
+void BM_FrontEndRange(benchmark::State& state) {
+  auto detector = perception::make_range_detector(std::string(DIGFLEET_SOURCE_DIR) + "/models/range-detector.yml");
+  if (!detector) {
+    state.SkipWithError(detector.error().message.c_str());
+    return;
+  }
+  run(state, **detector);
+}
+BENCHMARK(BM_FrontEndRange)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
 void BM_FrontEndHog(benchmark::State& state) {
   auto detector = perception::make_hog_detector();
