@@ -50,7 +50,8 @@ void run(benchmark::State& state, perception::PersonDetector& detector) {
 }
 
 void BM_FrontEndRange(benchmark::State& state) {
-  auto detector = perception::make_range_detector(std::string(DIGFLEET_SOURCE_DIR) + "/models/range-detector.yml");
+  auto detector = perception::make_range_detector(std::string(DIGFLEET_SOURCE_DIR) +
+                                                  "/models/range-detector.yml");
   if (!detector) {
     state.SkipWithError(detector.error().message.c_str());
     return;

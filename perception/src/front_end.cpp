@@ -20,10 +20,23 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDe
   t0 = std::chrono::steady_clock::now();
   PersonTracker tracker(config.tracker);
   std::vector<std::optional<cv::Rect2d>> boxes(window.size());
+  std::optional<cv::Rect2d> last;
   for (int index : *representative) {
-    auto detections = detector.detect(window[static_cast<std::size_t>(index)]);
+    const cv::Mat& frame = window[static_cast<std::size_t>(index)];
+    Result<std::vector<Detection>> detections = std::vector<Detection>{};
+    if (last) {
+      // Search around the tracked person first (3x its width, 1.8x its height, at least 96 px);
+      // the whole frame only when the person is not found there.
+      const double w = std::max(96.0, 3.0 * last->width), h = std::max(96.0, 1.8 * last->height);
+      const cv::Rect2d region(last->x + last->width / 2 - w / 2, last->y + last->height / 2 - h / 2,
+                              w, h);
+      detections = detector.detect_in(frame, region);
+      if (!detections) return detections.error();
+    }
+    if (detections->empty()) detections = detector.detect(frame);
     if (!detections) return detections.error();
     boxes[static_cast<std::size_t>(index)] = tracker.update(*detections);
+    if (boxes[static_cast<std::size_t>(index)]) last = boxes[static_cast<std::size_t>(index)];
   }
   if (timings) timings->detection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();

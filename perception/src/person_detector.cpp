@@ -27,6 +27,16 @@ std::vector<Detection> non_maximum_suppression(std::vector<Detection> detections
   return kept;
 }
 
+Result<std::vector<Detection>> PersonDetector::detect_in(const cv::Mat& bgr,
+                                                         const cv::Rect2d& region) {
+  const cv::Rect r = cv::Rect(region & cv::Rect2d(0, 0, bgr.cols, bgr.rows));
+  if (r.width < 8 || r.height < 8) return std::vector<Detection>{};
+  auto found = detect(bgr(r).clone());
+  if (!found) return found;
+  for (auto& d : *found) d.box += cv::Point2d(r.x, r.y);
+  return found;
+}
+
 namespace {
 
 class HogDetector final : public PersonDetector {

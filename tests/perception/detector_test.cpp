@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <functional>
 
@@ -80,6 +81,38 @@ TEST_P(DetectorContract, FindsANearPersonWithSaneSortedDeterministicOutput) {
   // time (a domain gap the synthetic-trained hyper-range detector closes); HOG finds all four.
   EXPECT_GE(found, 2) << GetParam().name << " found the person at 5-8 m in " << found
                       << " of 4 frames";
+}
+
+// Where the whole-frame search finds the person, a search of the region around it finds them too,
+// answering in frame coordinates.
+TEST_P(DetectorContract, SearchesARegionAndAnswersInFrameCoordinates) {
+  auto detector = GetParam().make();
+  int checked = 0;
+  for (int k = 0; k < 4; ++k) {
+    const auto frame = person_at(5.0 + k, k);
+    const cv::Rect2d truth(frame.boxes[0].x, frame.boxes[0].y, frame.boxes[0].width,
+                           frame.boxes[0].height);
+    auto full = detector->detect(frame.image);
+    ASSERT_TRUE(full.ok());
+    const bool found = std::any_of(full->begin(), full->end(),
+                                   [&](const Detection& d) { return iou(d.box, truth) >= 0.5; });
+    if (!found) continue;
+    const cv::Rect2d region(truth.x - truth.width, truth.y - 0.4 * truth.height, 3 * truth.width,
+                            1.8 * truth.height);
+    auto inside = detector->detect_in(frame.image, region);
+    ASSERT_TRUE(inside.ok()) << inside.error().message;
+    double best = 0;
+    for (const auto& d : *inside) {
+      best = std::max(best, iou(d.box, truth));
+      EXPECT_GE(d.box.x, region.x - 1e-9);
+    }
+    EXPECT_GE(best, 0.3) << GetParam().name << " frame " << k;
+    ++checked;
+  }
+  EXPECT_GE(checked, 1);
+  auto tiny = detector->detect_in(person_at(6.0, 1).image, {0, 0, 4, 4});  // too small to search
+  ASSERT_TRUE(tiny.ok());
+  EXPECT_TRUE(tiny->empty());
 }
 
 TEST_P(DetectorContract, RejectsAnEmptyFrame) {

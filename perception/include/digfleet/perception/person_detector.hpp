@@ -25,6 +25,9 @@ class PersonDetector {
 
   // People in a BGR frame, best first.
   virtual Result<std::vector<Detection>> detect(const cv::Mat& bgr) = 0;
+  // People inside a region of the frame (image pixels), best first: the region is cut out and
+  // searched alone, which is far cheaper than the whole frame once a tracker knows where to look.
+  virtual Result<std::vector<Detection>> detect_in(const cv::Mat& bgr, const cv::Rect2d& region);
   virtual std::string name() const = 0;
 };
 
