@@ -1,7 +1,5 @@
 // digfleet preprocess: a dataset's clips to cached clip tensors for training.
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -9,6 +7,7 @@
 #include "commands.hpp"
 #include "digfleet/perception/dataset_cache.hpp"
 #include "digfleet/perception/range_detector.hpp"
+#include "progress.hpp"
 
 namespace digfleet::app {
 namespace {
@@ -56,14 +55,7 @@ int run_preprocess(PreprocessArguments& a) {
               << "' (truth, range, hog or dnn)\n";
     return 2;
   }
-  const bool terminal = isatty(fileno(stderr)) != 0;
-  auto summary = perception::build_cache(o, [&](int done, int total) {
-    if (!a.quiet && (done == total || done % std::max(1, total / 20) == 0)) {
-      std::cerr << (terminal ? "\r" : "") << "preprocess: " << done << "/" << total << " clips"
-                << (terminal ? "" : "\n") << std::flush;
-      if (terminal && done == total) std::cerr << '\n';
-    }
-  });
+  auto summary = perception::build_cache(o, ProgressPrinter("preprocess", a.quiet));
   if (!summary) {
     std::cerr << "digfleet preprocess: " << summary.error().message << '\n';
     return 1;

@@ -1,8 +1,6 @@
 // digfleet synth: writes a synthetic hyper-range gesture dataset (see DESIGN.md).
 
 #include <spdlog/spdlog.h>
-#include <unistd.h>
-
 #include <cstdio>
 
 #include <filesystem>
@@ -11,6 +9,7 @@
 
 #include "commands.hpp"
 #include "digfleet/synth/dataset.hpp"
+#include "progress.hpp"
 
 namespace digfleet::app {
 namespace {
@@ -91,15 +90,7 @@ int run_synth(SynthArguments& a) {
     std::cerr << "digfleet synth: " << status.error().message << '\n';
     return 2;
   }
-  const bool terminal = isatty(fileno(stderr)) != 0;
-  auto summary = synth::write_dataset(o, [&](int done, int total) {
-    if (!a.quiet && (done == total || done % std::max(1, total / 20) == 0)) {
-      // A progress bar on a terminal; one line per step in a log.
-      std::cerr << (terminal ? "\r" : "") << "synth: " << done << "/" << total << " clips"
-                << (terminal ? "" : "\n") << std::flush;
-      if (terminal && done == total) std::cerr << '\n';
-    }
-  });
+  auto summary = synth::write_dataset(o, ProgressPrinter("synth", a.quiet));
   if (!summary) {
     std::cerr << "digfleet synth: " << summary.error().message << '\n';
     return 1;

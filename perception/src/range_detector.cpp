@@ -452,48 +452,39 @@ Result<RangeDetectorModel> train_range_detector(const RangeTrainingOptions& o,
   model.window_margin = margin;
   model.weights = train_linear(samples, o.epochs, o.regularization, o.seed);
   model.box_regression = train_regression(samples, 1e-2);
-  // One round of hard negatives: what the first model fires on away from the person.
-  RangeDetectorOptions mining;
-  mining.candidate_score = 0.5;
-  mining.min_score = 0.5;
-  mining.max_detections = 30;
-  mining.nms_iou = 0.5;
-  auto detector = make_range_detector(model, mining);
-  long hard = 0;
-  for (const auto& frame : hard_frames) {
-    cv::Mat bgr;
-    cv::cvtColor(frame.grey, bgr, cv::COLOR_GRAY2BGR);
-    auto detections = detector->detect(bgr);
-    if (!detections) continue;
-    for (const auto& d : *detections) {
-      if (iou(d.box, frame.truth) > 0.2) continue;
-      samples.push_back(
-          {window_features(hog, PaddedGrey(frame.grey), window_for(d.box, margin)), -1, {}});
-      ++hard;
+  // Hard negatives: what the current linear stage fires on away from the person.
+  auto mine = [&](const RangeDetectorOptions& mining) {
+    auto detector = make_range_detector(model, mining);
+    long added = 0;
+    for (const auto& frame : hard_frames) {
+      cv::Mat bgr;
+      cv::cvtColor(frame.grey, bgr, cv::COLOR_GRAY2BGR);
+      auto detections = detector->detect(bgr);
+      if (!detections) continue;
+      for (const auto& d : *detections) {
+        if (iou(d.box, frame.truth) > 0.2) continue;
+        samples.push_back(
+            {window_features(hog, PaddedGrey(frame.grey), window_for(d.box, margin)), -1, {}});
+        ++added;
+      }
     }
-  }
+    return added;
+  };
+  RangeDetectorOptions strong;  // round 1: confident mistakes
+  strong.candidate_score = 0.5;
+  strong.min_score = 0.5;
+  strong.max_detections = 30;
+  strong.nms_iou = 0.5;
+  const long hard = mine(strong);
   if (log) log("hard negatives: " + std::to_string(hard));
   model.weights = train_linear(samples, o.epochs, o.regularization, o.seed + 1);
-  // Second round of mining with the retrained linear stage at the candidate threshold, then the
-  // re-scorer learns to tell the person from what the linear stage confuses with one.
+  // Round 2, at the candidate threshold: the re-scorer learns to tell the person from what the
+  // retrained linear stage still confuses with one.
   RangeDetectorOptions candidates;
   candidates.candidate_score = 0.3;
   candidates.min_score = 0.0;
   candidates.max_detections = 40;
-  auto stage_one = make_range_detector(model, candidates);
-  long confusers = 0;
-  for (const auto& frame : hard_frames) {
-    cv::Mat bgr;
-    cv::cvtColor(frame.grey, bgr, cv::COLOR_GRAY2BGR);
-    auto detections = stage_one->detect(bgr);
-    if (!detections) continue;
-    for (const auto& d : *detections) {
-      if (iou(d.box, frame.truth) > 0.2) continue;
-      samples.push_back(
-          {window_features(hog, PaddedGrey(frame.grey), window_for(d.box, margin)), -1, {}});
-      ++confusers;
-    }
-  }
+  const long confusers = mine(candidates);
   if (log) log("second-stage negatives: " + std::to_string(confusers));
   train_rescorer(samples, o.rescorer_hidden, o.rescorer_epochs, o.seed + 2, model.rescorer_hidden,
                  model.rescorer_output);
