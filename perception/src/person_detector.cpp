@@ -5,6 +5,7 @@
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
+#include <tuple>
 
 namespace digfleet::perception {
 
@@ -14,10 +15,19 @@ double iou(const cv::Rect2d& a, const cv::Rect2d& b) {
   return uni > 0 ? inter / uni : 0.0;
 }
 
+void sort_detections(std::vector<Detection>& detections) {
+  std::sort(detections.begin(), detections.end(), [](const Detection& a, const Detection& b) {
+    if (a.score != b.score) return a.score > b.score;
+    if (a.box.y != b.box.y) return a.box.y < b.box.y;
+    if (a.box.x != b.box.x) return a.box.x < b.box.x;
+    if (a.box.height != b.box.height) return a.box.height < b.box.height;
+    return a.box.width < b.box.width;
+  });
+}
+
 std::vector<Detection> non_maximum_suppression(std::vector<Detection> detections,
                                                double iou_threshold) {
-  std::stable_sort(detections.begin(), detections.end(),
-                   [](const auto& a, const auto& b) { return a.score > b.score; });
+  sort_detections(detections);
   std::vector<Detection> kept;
   for (const auto& d : detections) {
     bool overlaps = false;
@@ -54,8 +64,26 @@ class HogDetector final : public PersonDetector {
     }
     std::vector<cv::Rect> found;
     std::vector<double> weights;
+    // Raw windows (no grouping inside OpenCV): its parallel scan returns them in an order that
+    // depends on thread timing, so they are sorted before grouping to make detection deterministic.
     hog_.detectMultiScale(image, found, weights, options_.hit_threshold, {8, 8}, {16, 16}, 1.05,
-                          2.0);
+                          0.0);
+    {
+      std::vector<std::size_t> order(found.size());
+      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        const cv::Rect& ra = found[a];
+        const cv::Rect& rb = found[b];
+        return std::tie(ra.y, ra.x, ra.height, ra.width, weights[a]) <
+               std::tie(rb.y, rb.x, rb.height, rb.width, weights[b]);
+      });
+      std::vector<cv::Rect> sorted;
+      std::vector<double> sorted_weights;
+      for (std::size_t k : order) sorted.push_back(found[k]), sorted_weights.push_back(weights[k]);
+      found = sorted;
+      weights = sorted_weights;
+      hog_.groupRectangles(found, weights, 2, 0.2);
+    }
     std::vector<Detection> out;
     for (std::size_t i = 0; i < found.size(); ++i) {
       // The 64x128 window holds the person in its middle ~ 3/4 of the height: tighten the box.

@@ -127,8 +127,7 @@ class RangeDetector final : public PersonDetector {
     // Raw windows can number thousands: keep the strongest before the quadratic suppression.
     const std::size_t keep = static_cast<std::size_t>(options_.max_candidates) * 8;
     if (windows.size() > keep) {
-      std::nth_element(windows.begin(), windows.begin() + static_cast<long>(keep), windows.end(),
-                       [](const Detection& a, const Detection& b) { return a.score > b.score; });
+      sort_detections(windows);  // deterministic: the parallel scan's order depends on threads
       windows.resize(keep);
     }
     windows = non_maximum_suppression(std::move(windows), 0.5);

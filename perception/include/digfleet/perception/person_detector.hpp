@@ -58,6 +58,9 @@ Result<std::unique_ptr<PersonDetector>> make_dnn_detector(const DnnDetectorOptio
 // Intersection over union of two boxes (pure).
 double iou(const cv::Rect2d& a, const cv::Rect2d& b);
 
+// Best first; ties broken by position and size, so the order never depends on arrival order.
+void sort_detections(std::vector<Detection>& detections);
+
 // Greedy non-maximum suppression: keeps the best of overlapping detections (pure).
 std::vector<Detection> non_maximum_suppression(std::vector<Detection> detections,
                                                double iou_threshold);
