@@ -43,11 +43,14 @@ asan: deps
 	cmake --build build-asan -j $(JOBS)
 	cd build-asan && ctest --output-on-failure -j $(JOBS)
 
-# Retrains the shipped hyper-range person detector (models/range-detector.yml; about 5 minutes).
+# Retrains the shipped hyper-range person detector (models/range-detector.yml; about 7 minutes).
 range-detector: build
 	$(BUILD)/app/digfleet synth --out data/det-train --clips 260 --seed 101 --split train --max-distance 50 \
 	  --threads $(JOBS) --force --quiet
-	$(BUILD)/app/digfleet train-detector --data data/det-train --out models/range-detector.yml
+	$(BUILD)/app/digfleet synth --out data/det-train2 --clips 300 --seed 303 --split train --max-distance 50 \
+	  --threads $(JOBS) --force --quiet
+	$(BUILD)/app/digfleet train-detector --data data/det-train --data data/det-train2 --frames-per-clip 8 \
+	  --out models/range-detector.yml
 
 bench: build
 	$(BUILD)/bench/bench_synth
