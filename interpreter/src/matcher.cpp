@@ -299,14 +299,18 @@ Matcher::Output Matcher::push(const GestureToken& token) {
   const Grammar& g = grammar_->grammar();
   const double t = token.end_s;
   if (token.gesture == kNullGesture || token.gesture < 0 || token.gesture >= kGestureCount) return out;
+  // The global rules' commands: one gesture, fixed action.
+  auto global_command = [&](const char* action, const Target& target) {
+    Command c;
+    c.action = action;
+    c.target = resolve(target);
+    c.gestures = {token.gesture};
+    c.time_s = t;
+    c.confidence = token.confidence;
+    return c;
+  };
   if (g.stop && token.gesture == *g.stop) {
-    Command stop;
-    stop.action = "stop";
-    stop.target = resolve(g.stop_target);
-    stop.gestures = {token.gesture};
-    stop.time_s = t;
-    stop.confidence = token.confidence;
-    out.commands.push_back(stop);
+    out.commands.push_back(global_command("stop", g.stop_target));
     out.events.push_back({FeedbackEvent::Kind::kStopped, t, "stopped"});
     clear();
     state_ = State::kIdle;
@@ -316,13 +320,7 @@ Matcher::Output Matcher::push(const GestureToken& token) {
     if (!partial_.empty()) {
       out.events.push_back({FeedbackEvent::Kind::kCancelled, t, "cancelled: '" + sequence_text(partial_) + "'"});
     } else {
-      Command cancel;
-      cancel.action = "cancel";
-      cancel.target = g.default_target;
-      cancel.gestures = {token.gesture};
-      cancel.time_s = t;
-      cancel.confidence = token.confidence;
-      out.commands.push_back(cancel);
+      out.commands.push_back(global_command("cancel", g.default_target));
       out.events.push_back({FeedbackEvent::Kind::kCancelled, t, "task cancelled"});
     }
     clear();

@@ -162,23 +162,33 @@ struct Sample {
   std::array<double, 4> target{};  // positives: the box relative to the window
 };
 
+// Weight of a positive sample that balances the classes: negatives / positives.
+double positive_weight(const std::vector<Sample>& samples) {
+  long positives = 0;
+  for (const auto& s : samples) positives += s.label > 0 ? 1 : 0;
+  return static_cast<double>(samples.size() - positives) / std::max(1L, positives);
+}
+
+// Fisher-Yates with the project's deterministic RNG.
+void shuffle(std::vector<std::size_t>& order, Rng& rng) {
+  for (std::size_t i = order.size(); i > 1; --i) {
+    std::swap(order[i - 1],
+              order[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(i) - 1))]);
+  }
+}
+
 // Logistic regression by SGD with L2, positives weighted to balance the classes. Deterministic.
 std::vector<float> train_linear(const std::vector<Sample>& samples, int epochs, double lambda,
                                 std::uint64_t seed) {
   const std::size_t d = samples.front().features.size();
   std::vector<double> w(d + 1, 0.0);
-  long positives = 0;
-  for (const auto& s : samples) positives += s.label > 0 ? 1 : 0;
-  const double pos_weight =
-      static_cast<double>(samples.size() - positives) / std::max(1L, positives);
+  const double pos_weight = positive_weight(samples);
   std::vector<std::size_t> order(samples.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   Rng rng(seed);
   long t = 0;
   for (int epoch = 0; epoch < epochs; ++epoch) {
-    for (std::size_t i = order.size(); i > 1; --i)
-      std::swap(order[i - 1],
-                order[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(i) - 1))]);
+    shuffle(order, rng);
     for (std::size_t k : order) {
       const Sample& s = samples[k];
       double margin = w[d];
@@ -208,18 +218,13 @@ void train_rescorer(const std::vector<Sample>& samples, int hidden, int epochs, 
   for (int h = 0; h <= hidden; ++h)
     w2.at<float>(0, h) =
         h == hidden ? 0.f : static_cast<float>(rng.normal() * std::sqrt(1.0 / hidden));
-  long positives = 0;
-  for (const auto& s : samples) positives += s.label > 0 ? 1 : 0;
-  const double pos_weight =
-      static_cast<double>(samples.size() - positives) / std::max(1L, positives);
+  const double pos_weight = positive_weight(samples);
   std::vector<std::size_t> order(samples.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::vector<double> a(static_cast<std::size_t>(hidden));
   for (int epoch = 0; epoch < epochs; ++epoch) {
     const double lr = 0.05 / (1.0 + epoch * 0.3);
-    for (std::size_t i = order.size(); i > 1; --i)
-      std::swap(order[i - 1],
-                order[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(i) - 1))]);
+    shuffle(order, rng);
     for (std::size_t k : order) {
       const Sample& s = samples[k];
       double out = w2.at<float>(0, hidden);

@@ -865,6 +865,7 @@ RenderedFrame FrameRenderer::render(std::span<const Actor> actors, double t, int
     const MovingProp* prop = nullptr;
     int box_index = -1;
     double distance = 0;
+    ActorPose pose;  // actors: the pose at t, computed once
   };
   std::vector<Item> items;
   const Vec3 cam_pos = m.camera.pose().position;
@@ -875,16 +876,17 @@ RenderedFrame FrameRenderer::render(std::span<const Actor> actors, double t, int
     return actor_world_point(a, pose, pose.body.joints[kPelvis]);
   };
   for (std::size_t i = 0; i < actors.size(); ++i) {
-    const ActorPose pose = actors[i].motion->at(t);
-    items.push_back({&actors[i], nullptr, static_cast<int>(i),
-                     horizontal_distance(world_root(actors[i], pose))});
+    ActorPose pose = actors[i].motion->at(t);
+    const double distance = horizontal_distance(world_root(actors[i], pose));
+    items.push_back({&actors[i], nullptr, static_cast<int>(i), distance, std::move(pose)});
   }
   for (const auto& d : m.distractors) {
-    const ActorPose pose = d.actor.motion->at(t);
-    items.push_back({&d.actor, nullptr, -1, horizontal_distance(world_root(d.actor, pose))});
+    ActorPose pose = d.actor.motion->at(t);
+    const double distance = horizontal_distance(world_root(d.actor, pose));
+    items.push_back({&d.actor, nullptr, -1, distance, std::move(pose)});
   }
   for (const auto& p : m.props)
-    items.push_back({nullptr, &p, -1, horizontal_distance(p.start + p.velocity * t)});
+    items.push_back({nullptr, &p, -1, horizontal_distance(p.start + p.velocity * t), {}});
   std::stable_sort(items.begin(), items.end(),
                    [](const Item& a, const Item& b) { return a.distance > b.distance; });
 
@@ -895,10 +897,12 @@ RenderedFrame FrameRenderer::render(std::span<const Actor> actors, double t, int
   for (const Item& item : items) {
     std::vector<std::vector<Primitive>> layers;
     std::vector<Primitive> exact;
+    if (item.actor != nullptr) exact = actor_primitives(*item.actor, item.pose);
     for (int s = 0; s < subframes; ++s) {
       const double ts = subframes == 1 ? t : t - exposure * (1.0 - (s + 0.5) / subframes);
       if (item.actor != nullptr) {
-        layers.push_back(actor_primitives(*item.actor, item.actor->motion->at(ts)));
+        layers.push_back(
+            subframes == 1 ? exact : actor_primitives(*item.actor, item.actor->motion->at(ts)));
       } else {
         const MovingProp& p = *item.prop;
         Vec3 c = p.start + p.velocity * ts;
@@ -907,9 +911,7 @@ RenderedFrame FrameRenderer::render(std::span<const Actor> actors, double t, int
       }
     }
     if (item.actor != nullptr) {
-      exact = actor_primitives(*item.actor, item.actor->motion->at(t));
-      const ActorPose pose = item.actor->motion->at(t);
-      const Vec3 ground = world_root(*item.actor, pose);
+      const Vec3 ground = world_root(*item.actor, item.pose);
       const double strength =
           m.scene.light.hard_shadows ? 0.55 : (m.scene.light.contrast < 1 ? 0.2 : 0.35);
       m.draw_shadow(frame, cam, {ground.x(), 0, ground.z()},
