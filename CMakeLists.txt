@@ -40,6 +40,12 @@ find_package(spdlog REQUIRED)
 add_subdirectory(core)
 add_subdirectory(perception)
 add_subdirectory(interpreter)
+# Modules whose issues are in progress join the build as soon as their CMakeLists.txt exists.
+foreach(module planner sim2d fleet scenarios)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
 
 add_subdirectory(app)
 

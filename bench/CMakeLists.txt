@@ -11,3 +11,10 @@ add_executable(bench_perception bench_perception.cpp)
 target_link_libraries(bench_perception PRIVATE digfleet_perception digfleet_synth benchmark::benchmark)
 target_compile_definitions(bench_perception PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_SHARED_DIR}"
                                                    DIGFLEET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Benchmarks of modules in progress: bench/<module>/CMakeLists.txt joins when it exists.
+foreach(module planner sim2d fleet scenarios)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
