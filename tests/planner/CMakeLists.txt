@@ -1,0 +1,9 @@
+add_executable(test_planner
+  geometry_test.cpp
+  goals_test.cpp
+  timing_test.cpp
+  path_planner_test.cpp
+)
+target_link_libraries(test_planner PRIVATE digfleet_planner GTest::gtest GTest::gmock)
+target_sources(test_planner PRIVATE test_main.cpp)
+gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 60)
