@@ -8,6 +8,8 @@ add_library(digfleet_planner
   src/timing.cpp
   src/path_planner.cpp
   src/sample_maps.cpp
+  src/traffic.cpp
+  src/fleet_plan.cpp
 )
 target_include_directories(digfleet_planner PUBLIC include PRIVATE src)
 target_include_directories(digfleet_planner SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
