@@ -14,7 +14,7 @@ target_compile_definitions(bench_perception PRIVATE DIGFLEET_SHARED_DIR="${DIGFL
 
 # Benchmarks of modules in progress: bench/<module>/CMakeLists.txt joins when it exists.
 foreach(module planner sim2d fleet scenarios)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt AND NOT module IN_LIST DIGFLEET_SKIP_MODULES)
     add_subdirectory(${module})
   endif()
 endforeach()
