@@ -128,7 +128,7 @@ void PathFollower::set_path(const TimedPath& path) {
       if (run.polyline.size() == 1) {
         run.direction = direction;
       } else if (direction != run.direction) {
-        runs_.push_back({{last}, {run.speeds.back()}, direction});  // a cusp starts a new run
+        runs_.push_back({{last}, {run.speeds.back()}, {}, direction});  // a cusp starts a new run
       }
     } else {
       runs_.push_back({});
@@ -141,11 +141,26 @@ void PathFollower::set_path(const TimedPath& path) {
     runs_.back().polyline.insert(runs_.back().polyline.begin(), runs_.back().polyline.front());
     runs_.back().speeds.push_back(0.0);
   }
+  for (Run& run : runs_) {
+    run.arc.assign(1, 0.0);
+    for (std::size_t i = 1; i < run.polyline.size(); ++i) {
+      const Vec2& a = run.polyline[i - 1];
+      const Vec2& b = run.polyline[i];
+      run.arc.push_back(run.arc.back() + std::hypot(b.x - a.x, b.y - a.y));
+    }
+  }
   status_ = runs_.empty() ? Status::kIdle : Status::kTracking;
 }
 
 void PathFollower::stop() {
   if (status_ == Status::kTracking) status_ = Status::kStopping;
+}
+
+// remaining_length() from the precomputed arc lengths: O(1) per update.
+double PathFollower::run_remaining(const Run& run, const pursuit::Projection& projection) {
+  const std::size_t i = projection.segment;
+  const double along = run.arc[i] + projection.t * (run.arc[i + 1] - run.arc[i]);
+  return run.arc.back() - along;
 }
 
 VelocityCommand PathFollower::update(const Pose2D& pose, double speed, double dt,
@@ -172,21 +187,19 @@ VelocityCommand PathFollower::update(const Pose2D& pose, double speed, double dt
   // Search a window ahead of the last progress only, so a path that passes near itself does
   // not make the robot skip ahead.
   std::size_t window_end = segment_ + 1;
-  for (double length = 0.0;
-       window_end < run->polyline.size() - 1 && length < 2.0 * config_.max_lookahead + 1.0;
-       ++window_end) {
-    length += std::hypot(run->polyline[window_end + 1].x - run->polyline[window_end].x,
-                         run->polyline[window_end + 1].y - run->polyline[window_end].y);
+  while (window_end + 1 < run->polyline.size() &&
+         run->arc[window_end] - run->arc[segment_] < 2.0 * config_.max_lookahead + 1.0) {
+    ++window_end;
   }
   Projection projection = project_onto(run->polyline, position, segment_, window_end + 1);
-  remaining_ = remaining_length(run->polyline, projection);
+  remaining_ = run_remaining(*run, projection);
   if (remaining_ <= config_.goal_tolerance) {
     if (run_ + 1 < runs_.size() && std::abs(last_speed_) < 0.2) {
       ++run_;  // at a cusp, nearly halted: drive the next run
       segment_ = 0;
       run = &runs_[run_];
       projection = project_onto(run->polyline, position, 0, 1);
-      remaining_ = remaining_length(run->polyline, projection);
+      remaining_ = run_remaining(*run, projection);
     } else if (run_ + 1 == runs_.size()) {
       status_ = Status::kReached;
       last_speed_ = 0.0;
@@ -195,10 +208,8 @@ VelocityCommand PathFollower::update(const Pose2D& pose, double speed, double dt
   }
   segment_ = projection.segment;
   cross_track_error_ = projection.distance;
-  for (std::size_t r = run_ + 1; r < runs_.size(); ++r) {
-    remaining_ += remaining_length(runs_[r].polyline, {runs_[r].polyline[0], 0, 0.0, 0.0});
-  }
-  const double run_remaining = remaining_length(run->polyline, projection);
+  const double this_run = remaining_;
+  for (std::size_t r = run_ + 1; r < runs_.size(); ++r) remaining_ += runs_[r].arc.back();
 
   const LookaheadPoint target =
       find_lookahead_point(run->polyline, position, projection, lookahead_distance(speed, config_));
@@ -215,9 +226,9 @@ VelocityCommand PathFollower::update(const Pose2D& pose, double speed, double dt
   v = proximity_regulated_speed(v, obstacle_distance, config_);
   v = std::max(v, config_.min_approach_speed);
   // Stop at the end of the run (the goal or a cusp) within the braking distance.
-  v = std::min(v, std::max(approach_speed_limit(run_remaining - config_.goal_tolerance * 0.5,
-                                                config_.max_decel),
-                           config_.min_approach_speed));
+  v = std::min(
+      v, std::max(approach_speed_limit(this_run - config_.goal_tolerance * 0.5, config_.max_decel),
+                  config_.min_approach_speed));
   if (std::abs(curvature) * v > config_.max_turn_rate) {
     v = config_.max_turn_rate / std::abs(curvature);  // keep the arc, slow down to turn
   }

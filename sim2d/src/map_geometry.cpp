@@ -39,19 +39,27 @@ double wall_signed_distance(const Wall& w, const Vec2& p) {
   return outside > 0.0 ? outside : std::max(u, v);
 }
 
-NearestElement nearest_element(const MapDescription& map, const Vec2& p) {
-  using map_detail::element_name;
-  NearestElement best{std::numeric_limits<double>::infinity(), "nothing"};
-  const auto consider = [&](double distance, const std::string& name) {
-    if (distance < best.distance) best = {distance, name};
+namespace {
+
+enum class Kind { kBounds, kWall, kPolygon, kCircle };
+
+struct NearestHit {
+  double distance;
+  Kind kind;
+  std::size_t index;
+};
+
+// Distances only: the controller asks this per robot per step, so no names are built here.
+NearestHit nearest_hit(const MapDescription& map, const Vec2& p) {
+  Kind best_kind = Kind::kBounds;
+  std::size_t best_index = 0;
+  double best = std::min({p.x - map.min_corner.x, map.max_corner.x - p.x, p.y - map.min_corner.y,
+                          map.max_corner.y - p.y});  // to the bounds, negative outside
+  const auto consider = [&](double distance, Kind kind, std::size_t index) {
+    if (distance < best) best = distance, best_kind = kind, best_index = index;
   };
-  // Bounds: distance to the nearest side, negative outside.
-  const double inside_bounds = std::min({p.x - map.min_corner.x, map.max_corner.x - p.x,
-                                         p.y - map.min_corner.y, map.max_corner.y - p.y});
-  consider(inside_bounds, "the map bounds");
   for (std::size_t i = 0; i < map.walls.size(); ++i) {
-    const Wall& w = map.walls[i];
-    consider(wall_signed_distance(w, p), element_name("wall", i, w.name));
+    consider(wall_signed_distance(map.walls[i], p), Kind::kWall, i);
   }
   for (std::size_t i = 0; i < map.polygons.size(); ++i) {
     const auto& v = map.polygons[i].vertices;
@@ -60,14 +68,36 @@ NearestElement nearest_element(const MapDescription& map, const Vec2& p) {
     for (std::size_t k = 0; k < v.size(); ++k) {
       d = std::min(d, segment_distance(p, v[k], v[(k + 1) % v.size()]));
     }
-    consider(point_in_polygon(v, p) ? -d : d, element_name("polygon", i, map.polygons[i].name));
+    consider(point_in_polygon(v, p) ? -d : d, Kind::kPolygon, i);
   }
   for (std::size_t i = 0; i < map.circles.size(); ++i) {
     const CircleObstacle& c = map.circles[i];
-    consider(std::hypot(p.x - c.center.x, p.y - c.center.y) - c.radius,
-             element_name("circle", i, c.name));
+    consider(std::hypot(p.x - c.center.x, p.y - c.center.y) - c.radius, Kind::kCircle, i);
   }
-  return best;
+  return {best, best_kind, best_index};
+}
+
+}  // namespace
+
+double signed_clearance(const MapDescription& map, const Vec2& p) {
+  return nearest_hit(map, p).distance;
+}
+
+NearestElement nearest_element(const MapDescription& map, const Vec2& p) {
+  using map_detail::element_name;
+  const NearestHit hit = nearest_hit(map, p);
+  const std::size_t i = hit.index;
+  switch (hit.kind) {
+    case Kind::kWall:
+      return {hit.distance, element_name("wall", i, map.walls[i].name)};
+    case Kind::kPolygon:
+      return {hit.distance, element_name("polygon", i, map.polygons[i].name)};
+    case Kind::kCircle:
+      return {hit.distance, element_name("circle", i, map.circles[i].name)};
+    case Kind::kBounds:
+      break;
+  }
+  return {hit.distance, "the map bounds"};
 }
 
 }  // namespace digfleet::sim2d

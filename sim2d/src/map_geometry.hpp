@@ -27,5 +27,7 @@ struct NearestElement {
   std::string element;    // "wall 'north'", "polygon 2", "circle 'pillar'", "the map bounds"
 };
 NearestElement nearest_element(const MapDescription& map, const Vec2& p);
+// The distance of nearest_element() without naming the element (m).
+double signed_clearance(const MapDescription& map, const Vec2& p);
 
 }  // namespace digfleet::sim2d

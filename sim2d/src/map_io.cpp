@@ -238,7 +238,7 @@ Result<MapDescription> load_map(const std::filesystem::path& path) {
 }
 
 double clearance(const MapDescription& map, const Vec2& point) {
-  return nearest_element(map, point).distance;
+  return signed_clearance(map, point);
 }
 
 Status check_placement(const MapDescription& map, const Vec2& position, double radius,

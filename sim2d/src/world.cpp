@@ -525,7 +525,7 @@ RayHit World::ray_cast_static(const Vec2& from, const Vec2& to) const {
 }
 
 double World::obstacle_distance(const Vec2& point, double max_range) const {
-  return std::min(max_range, nearest_element(impl_->map, point).distance);
+  return std::min(max_range, signed_clearance(impl_->map, point));
 }
 
 std::uint64_t World::hash() const {

@@ -115,8 +115,10 @@ class PathFollower {
   struct Run {
     std::vector<Vec2> polyline;
     std::vector<double> speeds;  // |speed| at each polyline point (m/s)
+    std::vector<double> arc;     // arc length from the run's start to each point (m)
     double direction = 1.0;      // +1 forwards, -1 backwards
   };
+  static double run_remaining(const Run& run, const pursuit::Projection& projection);
   TimedPath path_;
   std::vector<Run> runs_;
   std::size_t run_ = 0;
