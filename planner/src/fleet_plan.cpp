@@ -10,8 +10,10 @@ Result<FleetPlan> plan_fleet(std::shared_ptr<const MapGeometry> map,
   auto planner = PathPlanner::create(std::move(map), config.planner);
   if (!planner) return planner.error();
   FleetPlan plan{{}, {}, TrafficSchedule(config.schedule), 0.0, 0.0};
-  // Other robots are discs of their footprint plus the schedule's margin.
-  const double disc = config.planner.footprint_radius + config.schedule.safety_margin;
+  // Other robots are discs of their footprint plus the schedule's margin and its sampling pad
+  // (what find_conflict requires), so a path planned around a parked robot passes the check.
+  const double disc = config.planner.footprint_radius + config.schedule.safety_margin +
+                      config.planner.timing.max_speed * config.schedule.time_step_s + 1e-3;
   for (size_t k = 0; k < tasks.size(); ++k) {
     const RobotTask& task = tasks[k];
     std::vector<DiscObstacle> others;

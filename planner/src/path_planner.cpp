@@ -109,10 +109,25 @@ std::string fmt_point(const Pose2D& p) {
   return buf;
 }
 
-// SE(2) output: positions every `spacing` metres, yaw along the motion, turns in place at the
-// ends and at corners sharper than kTurnInPlace.
-std::vector<Pose2D> se2_poses(const std::vector<Vec2>& vertices, const Pose2D& start,
-                              const Pose2D& goal, double spacing) {
+// Greedy string pulling: from each kept vertex, jump to the farthest later vertex in straight
+// sight (the disc sweeps the segment freely). The input is dense, so the result is taut within
+// the raw path's homotopy class. Each jump scans backwards from the end: O(n) sweeps per vertex.
+std::vector<Vec2> pull_string(const std::vector<Vec2>& pts, const MapGeometry& map, double r,
+                              const std::vector<DiscObstacle>& extra) {
+  if (pts.size() < 3) return pts;
+  std::vector<Vec2> out{pts.front()};
+  size_t i = 0;
+  while (i + 1 < pts.size()) {
+    size_t j = pts.size() - 1;
+    while (j > i + 1 && !map.segment_free(pts[i], pts[j], r, extra)) --j;
+    out.push_back(pts[j]);
+    i = j;
+  }
+  return out;
+}
+
+// Points at most `spacing` apart along the polyline.
+std::vector<Vec2> densify(const std::vector<Vec2>& vertices, double spacing) {
   std::vector<Vec2> pts;
   for (const Vec2& v : vertices) {
     if (!pts.empty() && std::hypot(v.x - pts.back().x, v.y - pts.back().y) < 1e-6) continue;
@@ -127,6 +142,14 @@ std::vector<Pose2D> se2_poses(const std::vector<Vec2>& vertices, const Pose2D& s
     }
     pts.push_back(v);
   }
+  return pts;
+}
+
+// SE(2) output: positions every `spacing` metres, yaw along the motion, turns in place at the
+// ends and at corners sharper than kTurnInPlace.
+std::vector<Pose2D> se2_poses(const std::vector<Vec2>& vertices, const Pose2D& start,
+                              const Pose2D& goal, double spacing) {
+  const std::vector<Vec2> pts = densify(vertices, spacing);
   std::vector<Pose2D> out{start};
   if (pts.size() < 2) {
     out.push_back({start.x, start.y, goal.yaw});
@@ -187,7 +210,8 @@ Result<PathPlanner> PathPlanner::create(std::shared_ptr<const MapGeometry> map,
   PlannerConfig c = config;
   c.planner = lower(c.planner);
   if (c.footprint_radius <= 0.0 || c.time_budget_s <= 0.0 || c.check_resolution <= 0.0 ||
-      c.output_spacing <= 0.0 || c.optimize_time_s < 0.0 || c.simplify_time_s < 0.0 ||
+      c.output_spacing <= 0.0 || c.optimize_time_s < 0.0 || c.attempts < 1 ||
+      c.simplify_time_s < 0.0 ||
       (c.space == StateSpaceKind::kReedsShepp && c.turning_radius <= 0.0)) {
     return Error{
         "planner config: footprint_radius, time_budget_s, check_resolution, "
@@ -301,22 +325,6 @@ Result<PlannedPath> PathPlanner::plan(const Pose2D& start, const Pose2D& goal,
   if (!refine) objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
   pdef->setOptimizationObjective(objective);
 
-  const ob::PlannerPtr planner = make_planner(c.planner, si);
-  planner->params().setParams(c.params);
-  planner->setProblemDefinition(pdef);
-  planner->setup();
-  const double first = refine ? std::min(c.optimize_time_s, c.time_budget_s) : c.time_budget_s;
-  ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(first));
-  if (refine && status != ob::PlannerStatus::EXACT_SOLUTION && c.time_budget_s > first) {
-    // Nothing yet after the refinement time: take the first solution within the budget.
-    objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
-    status = planner->solve(ob::timedPlannerTerminationCondition(c.time_budget_s - first));
-  }
-  if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-    return Error{"time budget exhausted: " + c.planner + " found no path from " + fmt_point(start) +
-                 " to " + fmt_point(goal) + " in " + std::to_string(c.time_budget_s) + " s"};
-  }
-  auto& path = *pdef->getSolutionPath()->as<og::PathGeometric>();
   auto positions = [](og::PathGeometric& p) {
     std::vector<Pose2D> poses;
     for (const ob::State* st : p.getStates()) {
@@ -325,23 +333,61 @@ Result<PlannedPath> PathPlanner::plan(const Pose2D& start, const Pose2D& goal,
     }
     return poses;
   };
-  const double raw_length = path_length(positions(path));
-  if (c.simplify) {
-    og::PathSimplifier simplifier(si);
-    simplifier.simplify(path, c.simplify_time_s);
+  const int attempts = c.space == StateSpaceKind::kSE2 ? c.attempts : 1;
+  std::vector<Vec2> best;
+  double best_length = std::numeric_limits<double>::infinity();
+  double best_raw = 0.0;
+  for (int attempt = 0; attempt < attempts; ++attempt) {
+    const double left =
+        c.time_budget_s -
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (left <= 0.0) break;
+    pdef->clearSolutionPaths();
+    const ob::PlannerPtr planner = make_planner(c.planner, si);
+    planner->params().setParams(c.params);
+    planner->setProblemDefinition(pdef);
+    planner->setup();
+    if (refine) objective->setCostThreshold(ob::Cost(0.0));
+    const double first = refine ? std::min(c.optimize_time_s, left) : left;
+    ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(first));
+    if (refine && status != ob::PlannerStatus::EXACT_SOLUTION && left > first) {
+      // Nothing yet after the refinement time: take the first solution within the budget.
+      objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
+      status = planner->solve(ob::timedPlannerTerminationCondition(left - first));
+    }
+    if (status != ob::PlannerStatus::EXACT_SOLUTION) continue;
+    auto& path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+    const double raw_length = path_length(positions(path));
+    if (c.simplify) {
+      og::PathSimplifier simplifier(si);
+      simplifier.simplify(path, c.simplify_time_s);
+    }
+    if (c.space == StateSpaceKind::kReedsShepp) {
+      // Dense along the Reeds-Shepp curves; the yaw comes from the states.
+      const double length = path.length();
+      path.interpolate(static_cast<unsigned>(std::ceil(length / c.output_spacing)) + 1);
+      std::vector<Pose2D> poses = positions(path);
+      poses.front() = start;
+      poses.back() = goal;
+      return finish(std::move(poses), raw_length);
+    }
+    std::vector<Vec2> vertices;
+    for (const Pose2D& p : positions(path)) vertices.push_back({p.x, p.y});
+    if (c.simplify) vertices = pull_string(densify(vertices, 0.25), map, r, extra);
+    std::vector<Pose2D> as_poses;
+    for (const Vec2& v : vertices) as_poses.push_back({v.x, v.y, 0.0});
+    const double length = path_length(as_poses);
+    if (length < best_length) {
+      best_length = length;
+      best = std::move(vertices);
+      best_raw = raw_length;
+    }
   }
-  if (c.space == StateSpaceKind::kReedsShepp) {
-    // Dense along the Reeds-Shepp curves; the yaw comes from the states.
-    const double length = path.length();
-    path.interpolate(static_cast<unsigned>(std::ceil(length / c.output_spacing)) + 1);
-    std::vector<Pose2D> poses = positions(path);
-    poses.front() = start;
-    poses.back() = goal;
-    return finish(std::move(poses), raw_length);
+  if (best.empty()) {
+    return Error{"time budget exhausted: " + c.planner + " found no path from " + fmt_point(start) +
+                 " to " + fmt_point(goal) + " in " + std::to_string(c.time_budget_s) + " s"};
   }
-  std::vector<Vec2> vertices;
-  for (const Pose2D& p : positions(path)) vertices.push_back({p.x, p.y});
-  return finish(se2_poses(vertices, start, goal, c.output_spacing), raw_length);
+  return finish(se2_poses(best, start, goal, c.output_spacing), best_raw);
 }
 
 }  // namespace digfleet::planner

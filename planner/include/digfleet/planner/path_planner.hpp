@@ -37,6 +37,9 @@ struct PlannerConfig {
   // s, asymptotically optimal planners (rrtstar, prmstar, bitstar) refine their first solution
   // this long (within the budget); 0 stops them at the first solution, like rrtconnect.
   double optimize_time_s = 0.0;
+  // Independent searches (SE(2) only) within the budget; the shortest simplified path wins. More
+  // attempts escape a bad homotopy class (the wrong side of a shelf row) at a linear cost.
+  int attempts = 1;
   double simplify_time_s = 0.02;  // s, shortcutting and B-spline smoothing budget
   bool simplify = true;
   double check_resolution = 0.05;  // m, motion validity is checked this densely

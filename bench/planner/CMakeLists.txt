@@ -1,0 +1,2 @@
+add_executable(bench_planner bench_planner.cpp)
+target_link_libraries(bench_planner PRIVATE digfleet_planner benchmark::benchmark)
