@@ -117,6 +117,38 @@ TEST(RobotCamera, StreamsFramesAtTheCameraFrameRate) {
   for (std::size_t k = 0; k < indices.size(); ++k) EXPECT_EQ(indices[k], static_cast<int>(k));
 }
 
+TEST(RobotCamera, AVisiblePersonIsDrawnInsideTheirBoxAndAHiddenOneIsNot) {
+  MapDescription map = test::empty_room();
+  map.walls.push_back({"screen", {5.0, 6.5}, {5.0, 9.0}, 0.1});
+  RobotCameraConfig config;
+  config.width_px = 320;
+  config.height_px = 240;
+  const auto frame_of = [&](bool with_person, Pose2D where) {
+    World world = test::make_world(map);
+    const RobotId robot = world.add_robot("r1", {1.0, 5.0, 0.0}, {}).value();
+    if (with_person) {
+      EXPECT_TRUE(world.add_person(standing("ann", where)).ok());
+    }
+    RobotCamera camera(robot, config);
+    return camera.render_now(world).value();
+  };
+  const CameraFrame empty = frame_of(false, {});
+  const CameraFrame seen = frame_of(true, {7.0, 5.0, M_PI});
+  ASSERT_EQ(seen.boxes.size(), 1u);
+  const synth::PersonBox& box = seen.boxes[0].second;
+  const cv::Rect roi(static_cast<int>(box.x), static_cast<int>(box.y), static_cast<int>(box.width),
+                     static_cast<int>(box.height));
+  // Mean absolute difference over the box, per channel (0..255): the body covers much of it.
+  const double diff = cv::norm(seen.image(roi), empty.image(roi), cv::NORM_L1) / (3.0 * roi.area());
+  EXPECT_GT(diff, 10.0);
+  // Behind the screen (the line of sight crosses x = 5 at y = 7.4): nothing is drawn.
+  const CameraFrame hidden = frame_of(true, {9.0, 9.0, M_PI});
+  EXPECT_TRUE(hidden.boxes.empty());
+  ASSERT_EQ(hidden.observations.size(), 1u);
+  EXPECT_TRUE(hidden.observations[0].occluded);
+  EXPECT_EQ(cv::norm(hidden.image, empty.image, cv::NORM_L1), 0.0);
+}
+
 TEST(RobotCamera, SameWorldStateRendersTheSameFrame) {
   World world = test::make_world(test::empty_room());
   const RobotId robot = world.add_robot("r1", {1.0, 5.0, 0.0}, {}).value();
