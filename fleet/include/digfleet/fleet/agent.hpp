@@ -17,12 +17,15 @@
 namespace digfleet::fleet {
 
 struct AgentConfig {
-  std::string robot_id;               // required, unique in the fleet
-  double state_period_s = 0.05;       // s, 20 Hz state
-  double heartbeat_period_s = 0.25;   // s
-  double liveliness_lease_s = 1.0;    // s, the heartbeat writer's automatic liveliness lease
-  double blocked_after_s = 2.0;       // s without progress while moving: report blocked
-  double battery_drain_per_m = 0.001; // battery fraction per metre driven
+  std::string robot_id;                // required, unique in the fleet
+  double state_period_s = 0.05;        // s, 20 Hz state
+  double heartbeat_period_s = 0.25;    // s
+  double liveliness_lease_s = 1.0;     // s, the heartbeat writer's automatic liveliness lease
+  double blocked_after_s = 2.0;        // s without progress while moving: report blocked
+  double battery_drain_per_m = 0.001;  // battery fraction per metre driven
+  // Sequence numbers start above this: a restarted process passes a clock-based value so its
+  // messages are not taken for stale ones of its predecessor.
+  std::uint32_t initial_seq = 0;
 };
 
 struct AgentStats {

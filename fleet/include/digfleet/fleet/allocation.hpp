@@ -25,8 +25,8 @@ struct Candidate {
   Pose2D pose;
   double max_speed = 1.0;  // m/s
   bool alive = true;
-  bool busy = false;          // executing a task
-  double remaining_s = 0.0;   // s left on its current task (busy robots)
+  bool busy = false;         // executing a task
+  double remaining_s = 0.0;  // s left on its current task (busy robots)
 };
 
 // The cost (s) for a robot to reach `goal`: straight-line distance / speed plus the turns at
@@ -40,6 +40,7 @@ std::optional<std::string> pointed_robot(const Pose2D& user, double yaw,
                                          const AllocationConfig& config = {});
 
 // The index of the lowest bid among alive robots (ties: the first); nothing when none. Pure.
-std::optional<size_t> lowest_bid(const std::vector<double>& bids, const std::vector<Candidate>& robots);
+std::optional<size_t> lowest_bid(const std::vector<double>& bids,
+                                 const std::vector<Candidate>& robots);
 
 }  // namespace digfleet::fleet

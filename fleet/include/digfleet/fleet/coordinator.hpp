@@ -27,13 +27,14 @@
 namespace digfleet::fleet {
 
 struct CoordinatorConfig {
-  planner::PlannerConfig planner;    // footprint_radius is the default for unknown robots
+  planner::PlannerConfig planner;  // footprint_radius is the default for unknown robots
   planner::ScheduleConfig schedule;
   planner::GoalConfig goals;
   AllocationConfig allocation;
-  double robot_timeout_s = 1.5;      // s without a state or heartbeat (own clock): lost
-  int max_replans = 3;               // a blocked robot is replanned this often, then failed
-  double min_confidence = 0.0;       // commands below this confidence are rejected
+  double robot_timeout_s = 1.5;   // s without a state or heartbeat (own clock): lost
+  int max_replans = 3;            // a blocked robot is replanned this often, then failed
+  double min_confidence = 0.0;    // commands below this confidence are rejected
+  std::string task_prefix = "t";  // task ids are PREFIX1, PREFIX2, ...: make it unique per run
 };
 
 // A task: one command's work for one robot.

@@ -31,11 +31,11 @@ struct SecurityConfig {
 };
 
 struct DdsConfig {
-  std::uint32_t domain = 0;               // DDS domain id (0..232)
-  std::string interface = "127.0.0.1";    // network interface address or name; default loopback
-  bool multicast = false;                 // SPDP/data multicast; off: unicast to `peers`
+  std::uint32_t domain = 0;             // DDS domain id (0..232)
+  std::string interface = "127.0.0.1";  // network interface address or name; default loopback
+  bool multicast = false;               // SPDP/data multicast; off: unicast to `peers`
   std::vector<std::string> peers = {"127.0.0.1"};  // unicast discovery peers (addresses)
-  int max_participant_index = 64;         // processes per host that find each other by unicast
+  int max_participant_index = 64;  // processes per host that find each other by unicast
   // Publisher/subscriber partition: fleets on one domain that must not see each other (tests
   // running in parallel, in-process fleets) use different partitions.
   std::string partition = "digfleet";
@@ -47,9 +47,9 @@ std::string cyclone_config_xml(const DdsConfig& config);
 
 struct QosSpec {
   bool reliable = true;
-  bool transient_local = false;  // durability: late joiners get the writer's last samples
-  int history_depth = 1;         // keep-last depth; <= 0 keeps all
-  double deadline_s = 0.0;       // s, expected max period between samples; 0: none
+  bool transient_local = false;     // durability: late joiners get the writer's last samples
+  int history_depth = 1;            // keep-last depth; <= 0 keeps all
+  double deadline_s = 0.0;          // s, expected max period between samples; 0: none
   double liveliness_lease_s = 0.0;  // s, automatic liveliness lease; 0: infinite
 };
 

@@ -27,9 +27,9 @@
 namespace digfleet::fleet {
 
 struct InProcessFleetConfig {
-  DdsConfig dds;                  // partition and peers are overridden (unique, none)
+  DdsConfig dds;  // partition and peers are overridden (unique, none)
   CoordinatorConfig coordinator;
-  AgentConfig agent;              // defaults for every robot; robot_id is set by add_robot
+  AgentConfig agent;  // defaults for every robot; robot_id is set by add_robot
   planner::GeometryConfig geometry;
 };
 

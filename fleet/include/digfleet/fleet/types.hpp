@@ -26,7 +26,7 @@ enum class TaskState : std::uint8_t {
   kStopped = 7,  // stop or cancel held the robot
 };
 std::string_view task_state_name(TaskState state);  // "idle", "acknowledged", ...
-bool is_terminal(TaskState state);                   // done, failed, stopped
+bool is_terminal(TaskState state);                  // done, failed, stopped
 
 enum class Health : std::uint8_t { kOk = 0, kDegraded = 1, kFault = 2 };
 
