@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "digfleet/fleet_sim/node.hpp"
+#include "fleet_options.hpp"
 
 namespace digfleet::app {
 namespace {
@@ -24,17 +25,9 @@ Action add_coordinator_command(CLI::App& app) {
   auto options = std::make_shared<fleet::CoordinatorNodeOptions>();
   auto robots = std::make_shared<std::string>();
   auto security = std::make_shared<std::string>();
-  cmd->add_option("--map", options->map_file, "sim2d YAML map (default: a 30 x 30 m open hall)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--domain", options->dds.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  cmd->add_option("--interface", options->dds.interface, "network interface address or name");
-  cmd->add_option("--peers", options->dds.peers, "unicast discovery peers (addresses)");
-  cmd->add_option("--partition", options->dds.partition, "DDS partition of this fleet");
-  cmd->add_option("--security", *security,
-                  "DDS Security directory (fleet/security/make-test-pki.sh)");
+  add_fleet_options(cmd, options->map_file, options->dds, *security, options->duration_s);
   cmd->add_option("--robots", *robots,
                   "expected robots: a count N (r1..rN) or comma-separated names");
-  cmd->add_option("--duration", options->duration_s, "seconds to run (default: until SIGINT)");
   cmd->add_option("--json", options->json_out, "write a summary (robots, tasks, events) here");
   return [options, robots, security]() {
     if (!robots->empty()) {

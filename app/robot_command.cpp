@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "digfleet/fleet_sim/node.hpp"
+#include "fleet_options.hpp"
 
 namespace digfleet::app {
 namespace {
@@ -23,17 +24,9 @@ Action add_robot_command(CLI::App& app) {
   auto options = std::make_shared<fleet::RobotNodeOptions>();
   auto pose = std::make_shared<std::string>("0,0,0");
   auto security = std::make_shared<std::string>();
+  add_fleet_options(cmd, options->map_file, options->dds, *security, options->duration_s);
   cmd->add_option("--id", options->id, "robot name, unique in the fleet")->required();
   cmd->add_option("--pose", *pose, "start pose x,y[,yaw] (m, m, rad)");
-  cmd->add_option("--map", options->map_file, "sim2d YAML map (default: a 30 x 30 m open hall)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--domain", options->dds.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  cmd->add_option("--interface", options->dds.interface, "network interface address or name");
-  cmd->add_option("--peers", options->dds.peers, "unicast discovery peers (addresses)");
-  cmd->add_option("--partition", options->dds.partition, "DDS partition of this fleet");
-  cmd->add_option("--security", *security,
-                  "DDS Security directory (fleet/security/make-test-pki.sh)");
-  cmd->add_option("--duration", options->duration_s, "seconds to run (default: until SIGINT)");
   return [options, pose, security]() {
     Result<Pose2D> parsed = fleet::parse_pose(*pose, "--pose");
     if (!parsed) {
