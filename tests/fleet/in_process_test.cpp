@@ -84,12 +84,14 @@ TEST_F(InProcess, NearestFreeRobotWinsTheBid) {
 }
 
 TEST_F(InProcess, PointedRobotIsAddressed) {
-  FleetCommand c = go_to({10, 8}, {10, 12}, {interpreter::TargetKind::kPointed, {}});
-  c.pointing_yaw = std::numbers::pi;  // the user at (10, 8) points west, at r2
+  // The user at (5, 12) points at r2 (3, 8); r1 (3, 3) is 0.24 rad off the ray, also in the cone.
+  FleetCommand c = go_to({5, 12}, {3, 8}, {interpreter::TargetKind::kPointed, {}});
+  c.command.parameters = {{"max_range", {true, 2.0, "m", ""}}};
   ASSERT_TRUE(fleet->submit(c).ok());
   fleet->step(0.05);
   ASSERT_EQ(fleet->tasks().size(), 1u);
   EXPECT_EQ(fleet->tasks()[0].robot_id, "r2");
+  EXPECT_EQ(count(fleet->events(), FleetEvent::Kind::kAssigned, "r2"), 1);
 }
 
 TEST_F(InProcess, StopPreemptsEveryTaskBeforeTheCommandsOfTheSameStep) {
