@@ -1,0 +1,35 @@
+// The whole chain on one short library scenario: rendered robot-camera frames, the shipped
+// DiG-Net with the range detector, the segmenter and grammar, the fleet driver, the planner and
+// the Box2D world. Skipped until models/dignet.pt is shipped.
+
+#include <gtest/gtest.h>
+
+#include <ctime>
+#include <iostream>
+
+#include "digfleet/scenarios/runner.hpp"
+
+namespace digfleet::scenarios {
+namespace {
+
+TEST(EndToEnd, WarehouseStopRunsThroughTheShippedModelToItsExpectedOutcome) {
+  if (!std::filesystem::exists(default_model_file())) {
+    GTEST_SKIP() << "the shipped model " << default_model_file() << " is not there yet";
+  }
+  Result<Scenario> s = load_scenario(std::filesystem::path(DIGFLEET_SCENARIO_LIBRARY_DIR) /
+                                     "warehouse_stop_at_25m.yaml");
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  const std::clock_t cpu = std::clock();
+  Result<RunResult> r = run_scenario(*s);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const double cpu_s = static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC;
+  std::cout << "windows " << r->windows << ", frames " << r->frames_rendered << ", CPU "
+            << cpu_s / r->summary.sim_time_s << " s per simulated second\n"
+            << result_to_json(*r, false).substr(0, 2000) << '\n';
+  EXPECT_GT(r->windows, 0);
+  for (const auto& f : r->failed_checks) ADD_FAILURE() << f;
+  EXPECT_TRUE(r->summary.success);
+}
+
+}  // namespace
+}  // namespace digfleet::scenarios
