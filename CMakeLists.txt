@@ -34,6 +34,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video d
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(Torch REQUIRED)  # linked privately by digfleet_perception only
 
 # Modules, in dependency order. Each has one library and a narrow public header folder
 # include/digfleet/<module>/. Modules listed in MODULES_PENDING have their folder and scope

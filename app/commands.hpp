@@ -16,5 +16,12 @@ Action add_grammar_command(CLI::App& app);  // `grammar check FILE`
 Action add_detect_eval_command(CLI::App& app);
 Action add_preprocess_command(CLI::App& app);
 Action add_train_detector_command(CLI::App& app);
+Action add_train_command(CLI::App& app);
+Action add_eval_command(CLI::App& app);
+Action add_recognize_command(CLI::App& app);
+Action add_coordinator_command(CLI::App& app);  // `coordinator`: fleet coordinator over DDS
+Action add_robot_command(CLI::App& app);        // `robot --id ID`: one robot agent over DDS
+Action add_run_command(CLI::App& app);          // `run SCENARIO.yaml`: one end-to-end scenario
+Action add_evaluate_command(CLI::App& app);     // `evaluate --scenarios ...`: a batch of them
 
 }  // namespace digfleet::app

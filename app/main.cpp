@@ -20,6 +20,17 @@ int main(int argc, char** argv) {
   add("detect-eval", digfleet::app::add_detect_eval_command(app));
   add("preprocess", digfleet::app::add_preprocess_command(app));
   add("train-detector", digfleet::app::add_train_detector_command(app));
+  add("train", digfleet::app::add_train_command(app));
+  add("eval", digfleet::app::add_eval_command(app));
+  add("recognize", digfleet::app::add_recognize_command(app));
+#ifdef DIGFLEET_HAVE_FLEET
+  add("coordinator", digfleet::app::add_coordinator_command(app));
+  add("robot", digfleet::app::add_robot_command(app));
+#endif
+#ifdef DIGFLEET_HAVE_SCENARIOS
+  add("run", digfleet::app::add_run_command(app));
+  add("evaluate", digfleet::app::add_evaluate_command(app));
+#endif
   // Name an unknown subcommand rather than only saying one is required.
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;

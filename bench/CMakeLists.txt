@@ -18,3 +18,7 @@ foreach(module planner sim2d fleet scenarios)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+add_executable(bench_recognizer bench_recognizer.cpp)
+target_link_libraries(bench_recognizer PRIVATE digfleet_perception digfleet_synth)
+target_compile_definitions(bench_recognizer PRIVATE DIGFLEET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

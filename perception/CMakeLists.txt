@@ -1,6 +1,6 @@
 # digfleet_perception: the recognizer's front end (video sources, frame selection, person
-# detection and tracking, crop, optical flow, depth, clip tensors). libtorch stays inside this
-# library when the model lands (issue 4).
+# detection and tracking, crop, optical flow, depth, clip tensors) and the DiG-Net model, its loss,
+# optimizer, training and metrics. libtorch is linked privately: no public header includes it.
 add_subdirectory(synth)
 add_library(digfleet_perception
   src/video_source.cpp
@@ -11,9 +11,19 @@ add_library(digfleet_perception
   src/front_end.cpp
   src/dataset_cache.cpp
   src/range_detector.cpp
+  src/metrics.cpp
+  src/stream_recognizer.cpp
+  src/model/dignet.cpp
+  src/model/rstdal.cpp
+  src/model/lion.cpp
+  src/model/augment.cpp
+  src/model/gesture_model.cpp
+  src/model/training.cpp
 )
 target_include_directories(digfleet_perception PUBLIC include PRIVATE src)
 target_link_libraries(digfleet_perception
   PUBLIC digfleet_core opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video opencv_dnn opencv_objdetect
-          nlohmann_json::nlohmann_json)
+          nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
+# libtorch stays private: no public header of this library includes torch.
+target_include_directories(digfleet_perception SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})

@@ -207,3 +207,20 @@ TEST(Performer, TraitsAreDeterministicAndInRange) {
 
 }  // namespace
 }  // namespace digfleet::synth
+
+namespace digfleet::synth {
+namespace {
+
+// A clip shorter than a gesture's raise and lower phases still gets a style (no endless search).
+TEST(GestureStyle, FitsOrGivesUpOnClipsTooShortForTheGesture) {
+  Rng rng(3);
+  const PerformerTraits traits = performer_traits(1);
+  for (const Gesture g : all_gestures()) {
+    const GestureStyle style = random_gesture_style(g, traits, rng, 0.5);
+    EXPECT_GE(style.start_s, 0.0) << gesture_name(g);
+    EXPECT_GE(style.repetitions, 1) << gesture_name(g);
+  }
+}
+
+}  // namespace
+}  // namespace digfleet::synth

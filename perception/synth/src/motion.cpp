@@ -167,10 +167,15 @@ GestureStyle random_gesture_style(Gesture gesture, const PerformerTraits& traits
   };
   if (gesture != Gesture::kNull) {
     while (style.repetitions > 1 && duration() > clip_duration_s - 2 * margin) --style.repetitions;
-    while (is_static_gesture(gesture) && duration() > clip_duration_s - 2 * margin)
+    for (int i = 0;
+         i < 20 && is_static_gesture(gesture) && duration() > clip_duration_s - 2 * margin; ++i) {
       style.hold_s *= 0.8;
-    while (duration() > clip_duration_s - 2 * margin) style.speed *= 1.05;  // rare: slow and long
-    style.start_s = rng.uniform(margin, clip_duration_s - margin - duration());
+    }
+    // Rare: slow and long. The raise and lower phases do not shrink with speed, so a clip
+    // shorter than them cannot hold the gesture: bound the search and start at the margin.
+    for (int i = 0; i < 60 && duration() > clip_duration_s - 2 * margin; ++i) style.speed *= 1.05;
+    const double latest_start = clip_duration_s - margin - duration();
+    style.start_s = latest_start > margin ? rng.uniform(margin, latest_start) : margin;
   }
   return style;
 }

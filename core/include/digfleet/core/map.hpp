@@ -59,7 +59,9 @@ inline std::string element_name(const std::string& kind, size_t index, const std
   return name.empty() ? kind + " " + std::to_string(index) : kind + " '" + name + "'";
 }
 
-inline bool finite(const Vec2& v) { return std::isfinite(v.x) && std::isfinite(v.y); }
+inline bool finite(const Vec2& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y);
+}
 
 // Twice the signed area of the polygon (shoelace formula), m^2.
 inline double twice_signed_area(const std::vector<Vec2>& v) {

@@ -1,0 +1,60 @@
+#pragma once
+// The person-detector flags shared by preprocess, detect-eval, eval and recognize, and the one
+// place that turns them into a detector.
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+
+#include "digfleet/core/result.hpp"
+#include "digfleet/perception/person_detector.hpp"
+#include "digfleet/perception/range_detector.hpp"
+
+namespace digfleet::app {
+
+struct DetectorChoice {
+  std::string name = "range";  // range (the hyper-range detector), hog or dnn
+  std::string range_model = DIGFLEET_DEFAULT_RANGE_MODEL;
+  double min_score = 0.5;  // range: detection threshold
+  std::string dnn_model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
+  std::string dnn_config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
+};
+
+// Adds --detector (under `flag`), --range-model, --min-score, --dnn-model and --dnn-config.
+inline void add_detector_options(CLI::App* cmd, DetectorChoice& choice, const std::string& flag,
+                                 const std::string& help) {
+  cmd->add_option(flag, choice.name, help)->capture_default_str();
+  cmd->add_option("--range-model", choice.range_model, "range: model file")->capture_default_str();
+  cmd->add_option("--min-score", choice.min_score, "range: detection threshold (0..1)")
+      ->capture_default_str();
+  cmd->add_option("--dnn-model", choice.dnn_model, "dnn: .weights or .onnx file")
+      ->capture_default_str();
+  cmd->add_option("--dnn-config", choice.dnn_config, "dnn: Darknet .cfg file")
+      ->capture_default_str();
+}
+
+// The detector named by the flags; the error names the flag at fault.
+inline Result<std::shared_ptr<perception::PersonDetector>> make_detector(
+    const DetectorChoice& choice, const std::string& flag) {
+  if (choice.name == "range") {
+    perception::RangeDetectorOptions options;
+    options.min_score = choice.min_score;
+    auto made = perception::make_range_detector(choice.range_model, options);
+    if (!made) return Error{"--range-model " + made.error().message};
+    return std::shared_ptr<perception::PersonDetector>(std::move(made).value());
+  }
+  if (choice.name == "hog") {
+    return std::shared_ptr<perception::PersonDetector>(perception::make_hog_detector());
+  }
+  if (choice.name == "dnn") {
+    perception::DnnDetectorOptions options;
+    options.model = choice.dnn_model;
+    options.config = choice.dnn_config;
+    auto made = perception::make_dnn_detector(options);
+    if (!made) return Error{"--dnn-model/--dnn-config: " + made.error().message};
+    return std::shared_ptr<perception::PersonDetector>(std::move(made).value());
+  }
+  return Error{flag + ": unknown value '" + choice.name + "' (range, hog or dnn)"};
+}
+
+}  // namespace digfleet::app

@@ -1,0 +1,403 @@
+// digfleet eval: a DiG-Net model on a generated dataset through the whole pipeline from the video
+// files (frame selection, person detection and tracking, crop, flow, depth, model), with the
+// paper's metrics.
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "commands.hpp"
+#include "detector_choice.hpp"
+#include "digfleet/perception/front_end.hpp"
+#include "digfleet/perception/gesture_model.hpp"
+#include "digfleet/perception/metrics.hpp"
+#include "digfleet/perception/video_source.hpp"
+#include "digfleet/synth/gesture.hpp"
+#include "progress.hpp"
+
+namespace digfleet::app {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+struct EvalArguments {
+  std::string model = DIGFLEET_DEFAULT_MODEL;
+  std::string data, json_out, plots, card;
+  DetectorChoice detector;
+  int threads = 2;
+  int gss_window = 63;  // frames per sliding window for GSS
+  int gss_stride = 7;   // frames between GSS windows
+  int max_clips = 0;
+  bool quiet = false;
+};
+
+struct ClipResult {
+  int truth = -1;
+  int predicted = -1;
+  std::array<double, perception::kClassCount> probabilities{};
+  double distance_m = 0;
+  double estimated_distance_m = 0;
+  std::vector<int> window_predictions;  // GSS windows
+  double latency_ms = 0;                // the full window: front end + model
+  bool person_found = false;
+};
+
+struct Prepared {
+  perception::Prediction prediction;
+  double distance_m = 0;
+  bool found = false;
+};
+
+Result<Prepared> classify_window(const std::vector<cv::Mat>& window,
+                                 perception::PersonDetector& detector,
+                                 const perception::FrameEmbedder& embedder,
+                                 const perception::FrontEndConfig& front_end,
+                                 const perception::GestureModel& model) {
+  auto tensor = perception::window_to_tensor(window, detector, embedder, front_end);
+  Prepared out;
+  if (!tensor) {  // no person found: the recognizer says null
+    out.prediction.label = perception::kClassCount - 1;
+    out.prediction.confidence = 1.0;
+    out.prediction.probabilities[perception::kClassCount - 1] = 1.0;
+    return out;
+  }
+  auto prediction = model.predict(*tensor);
+  if (!prediction) return prediction.error();
+  out.prediction = *prediction;
+  out.distance_m = tensor->distance_m;
+  out.found = true;
+  return out;
+}
+
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const double position = q * double(values.size() - 1);
+  const auto low = static_cast<std::size_t>(position);
+  const std::size_t high = std::min(values.size() - 1, low + 1);
+  return values[low] + (values[high] - values[low]) * (position - double(low));
+}
+
+void draw_confusion(const perception::ConfusionMatrix& m, const fs::path& file) {
+  const int cell = 40, margin = 110, n = static_cast<int>(m.size());
+  cv::Mat image(margin + n * cell + 10, margin + n * cell + 10, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (int r = 0; r < n; ++r) {
+    int total = 0;
+    for (int c = 0; c < n; ++c) total += m[r][c];
+    for (int c = 0; c < n; ++c) {
+      const double share = total > 0 ? double(m[r][c]) / total : 0.0;
+      const cv::Rect box(margin + c * cell, margin + r * cell, cell, cell);
+      cv::rectangle(image, box, cv::Scalar(255 - 200 * share, 255 - 120 * share, 255 - 40 * share),
+                    cv::FILLED);
+      cv::rectangle(image, box, cv::Scalar(200, 200, 200));
+      if (m[r][c] > 0) {
+        cv::putText(image, std::to_string(m[r][c]), {box.x + 6, box.y + 25},
+                    cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                    share > 0.5 ? cv::Scalar(255, 255, 255) : cv::Scalar(0, 0, 0));
+      }
+    }
+    const std::string name(synth::gesture_name(static_cast<synth::Gesture>(r)));
+    cv::putText(image, name, {4, margin + r * cell + 25}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0});
+    cv::Mat label(cell, margin - 4, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::putText(label, name, {4, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0});
+    cv::Mat rotated;
+    cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
+    rotated.copyTo(image(cv::Rect(margin + r * cell, 0, cell, margin - 4)));
+  }
+  cv::imwrite(file.string(), image);
+}
+
+void draw_accuracy_by_distance(const json& bands, const fs::path& file) {
+  const int width = 640, height = 360, left = 60, bottom = 40, top = 20;
+  cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double max_distance = bands.empty() ? 30.0 : bands.back()["max"].get<double>();
+  auto to_px = [&](double d, double acc) {
+    return cv::Point(left + static_cast<int>(d / max_distance * (width - left - 20)),
+                     height - bottom - static_cast<int>(acc * (height - bottom - top)));
+  };
+  cv::line(image, to_px(0, 0), to_px(max_distance, 0), {0, 0, 0});
+  cv::line(image, to_px(0, 0), to_px(0, 1), {0, 0, 0});
+  for (int a = 0; a <= 10; a += 2) {
+    cv::putText(image, std::to_string(a * 10) + "%", to_px(0, a / 10.0) + cv::Point(-50, 4),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0});
+    cv::line(image, to_px(0, a / 10.0), to_px(max_distance, a / 10.0), {225, 225, 225});
+  }
+  std::vector<cv::Point> points;
+  for (const json& b : bands) {
+    if (b["clips"].get<int>() == 0) continue;
+    const double mid = (b["min"].get<double>() + b["max"].get<double>()) / 2;
+    points.push_back(to_px(mid, b["accuracy"].get<double>()));
+    cv::putText(image, std::to_string(static_cast<int>(b["max"].get<double>())) + " m",
+                to_px(b["max"].get<double>(), 0) + cv::Point(-14, 18), cv::FONT_HERSHEY_SIMPLEX,
+                0.4, {0, 0, 0});
+  }
+  for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+    cv::line(image, points[i], points[i + 1], {180, 90, 20}, 2, cv::LINE_AA);
+  }
+  for (const auto& p : points) cv::circle(image, p, 4, {180, 90, 20}, cv::FILLED, cv::LINE_AA);
+  cv::putText(image, "accuracy against distance", {left, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              {0, 0, 0});
+  cv::imwrite(file.string(), image);
+}
+
+int run_eval(EvalArguments& a) {
+  auto loaded = perception::GestureModel::load(a.model);
+  if (!loaded) {
+    std::cerr << "digfleet eval: --model " << loaded.error().message << '\n';
+    return 1;
+  }
+  const perception::GestureModel model = std::move(*loaded);
+  const fs::path manifest_path = fs::path(a.data) / "manifest.jsonl";
+  std::ifstream manifest(manifest_path);
+  if (!manifest) {
+    std::cerr << "digfleet eval: --data " << a.data << ": no manifest.jsonl\n";
+    return 1;
+  }
+  std::vector<json> entries;
+  std::string line;
+  for (int number = 1; std::getline(manifest, line); ++number) {
+    if (line.empty()) continue;
+    try {
+      entries.push_back(json::parse(line));
+      for (const char* key : {"video", "label_id", "distance_m"}) {
+        if (!entries.back().contains(key)) throw std::runtime_error(std::string("no ") + key);
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "digfleet eval: " << manifest_path.string() << ":" << number << ": " << e.what()
+                << '\n';
+      return 1;
+    }
+    if (a.max_clips > 0 && static_cast<int>(entries.size()) >= a.max_clips) break;
+  }
+  perception::FrontEndConfig front_end;
+  front_end.selection.frames = model.config().frames;
+  front_end.tensor.crop.size_px = model.config().size;
+
+  const int workers = std::max(1, std::min<int>(a.threads, static_cast<int>(entries.size())));
+  perception::set_inference_threads(workers > 1 ? 1 : 2);
+  std::vector<ClipResult> results(entries.size());
+  std::atomic<int> next{0}, done{0};
+  std::mutex mutex;
+  std::optional<std::string> failure;
+  const ProgressPrinter progress("eval", a.quiet);
+  auto worker = [&] {
+    auto detector = make_detector(a.detector, "--detector");
+    if (!detector) {
+      std::lock_guard lock(mutex);
+      failure = detector.error().message;
+      return;
+    }
+    perception::AppearanceMotionEmbedder embedder;
+    while (true) {
+      const int i = next.fetch_add(1);
+      if (i >= static_cast<int>(entries.size())) return;
+      {
+        std::lock_guard lock(mutex);
+        if (failure) return;
+      }
+      const json& e = entries[static_cast<std::size_t>(i)];
+      const fs::path video = fs::path(a.data) / e["video"].get<std::string>();
+      auto fail = [&](const std::string& message) {
+        std::lock_guard lock(mutex);
+        if (!failure) failure = message;
+      };
+      auto source = perception::open_video_file(video);
+      if (!source) return fail(source.error().message);
+      auto frames = perception::read_all(**source);
+      if (!frames) return fail(frames.error().message);
+      std::vector<cv::Mat> window;
+      for (auto& f : *frames) window.push_back(std::move(f.image));
+      if (window.empty()) return fail(video.string() + ": no frames");
+
+      ClipResult& r = results[static_cast<std::size_t>(i)];
+      r.truth = e["label_id"].get<int>();
+      r.distance_m = e["distance_m"].get<double>();
+      const auto started = std::chrono::steady_clock::now();
+      auto whole = classify_window(window, **detector, embedder, front_end, model);
+      if (!whole) return fail(video.string() + ": " + whole.error().message);
+      r.latency_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+              .count();
+      r.predicted = whole->prediction.label;
+      r.probabilities = whole->prediction.probabilities;
+      r.estimated_distance_m = whole->distance_m;
+      r.person_found = whole->found;
+      // GSS: sliding windows along the video, when it is longer than a window.
+      const int n = static_cast<int>(window.size());
+      if (a.gss_window > 0 && n > a.gss_window) {
+        for (int start = 0; start + a.gss_window <= n; start += a.gss_stride) {
+          const std::vector<cv::Mat> part(window.begin() + start,
+                                          window.begin() + start + a.gss_window);
+          auto p = classify_window(part, **detector, embedder, front_end, model);
+          if (!p) return fail(video.string() + ": " + p.error().message);
+          r.window_predictions.push_back(p->prediction.label);
+        }
+      } else {
+        r.window_predictions.push_back(r.predicted);
+      }
+      const int finished = done.fetch_add(1) + 1;
+      std::lock_guard lock(mutex);
+      progress(finished, static_cast<int>(entries.size()));
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < workers; ++t) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  if (failure) {
+    std::cerr << "digfleet eval: " << *failure << '\n';
+    return 1;
+  }
+
+  std::vector<int> truth, predicted;
+  std::vector<double> distances, latencies;
+  std::vector<std::vector<double>> scores;
+  std::vector<std::vector<int>> windows;
+  for (const ClipResult& r : results) {
+    truth.push_back(r.truth);
+    predicted.push_back(r.predicted);
+    distances.push_back(r.distance_m);
+    latencies.push_back(r.latency_ms);
+    scores.emplace_back(r.probabilities.begin(), r.probabilities.end());
+    windows.push_back(r.window_predictions);
+  }
+  const auto confusion = perception::confusion_matrix(truth, predicted, perception::kClassCount);
+  json classes = json::array();
+  for (int c = 0; c < perception::kClassCount; ++c) {
+    classes.push_back(std::string(synth::gesture_name(static_cast<synth::Gesture>(c))));
+  }
+  // Accuracy by distance band: 5 m bands to 30 m (the paper's range), 10 m beyond.
+  json by_distance = json::array();
+  const double max_distance = *std::max_element(distances.begin(), distances.end());
+  std::vector<double> edges = {0, 5, 10, 15, 20, 25, 30};
+  while (edges.back() < max_distance) edges.push_back(edges.back() + 10);
+  for (std::size_t b = 0; b + 1 < edges.size(); ++b) {
+    int clips = 0, right = 0;
+    for (const ClipResult& r : results) {
+      if (r.distance_m >= edges[b] && r.distance_m < edges[b + 1]) {
+        ++clips;
+        right += r.truth == r.predicted ? 1 : 0;
+      }
+    }
+    by_distance.push_back({{"min", edges[b]},
+                           {"max", edges[b + 1]},
+                           {"clips", clips},
+                           {"accuracy", clips > 0 ? double(right) / clips : 0.0}});
+  }
+  json out = {{"model", a.model},
+              {"data", a.data},
+              {"detector", a.detector.name},
+              {"accuracy", perception::success_rate(truth, predicted)},
+              {"dwa", perception::distance_weighted_accuracy(truth, predicted, distances)},
+              {"dwa_normalization", "sum(I w) / sum(w), w = 1 + 1.6 (d - 2) / 28"},
+              {"gss", perception::gesture_stability_score(windows, truth)},
+              {"gss_window_frames", a.gss_window},
+              {"gss_stride_frames", a.gss_stride},
+              {"f1_macro", perception::macro_f1(confusion)},
+              {"map", perception::mean_average_precision(scores, truth, perception::kClassCount)},
+              {"clips", results.size()},
+              {"classes", classes},
+              {"confusion", confusion},
+              {"by_distance", by_distance},
+              {"latency_ms",
+               {{"mean", std::accumulate(latencies.begin(), latencies.end(), 0.0) /
+                             double(latencies.size())},
+                {"p50", percentile(latencies, 0.5)},
+                {"p95", percentile(latencies, 0.95)}}}};
+  int found = 0;
+  std::vector<double> distance_errors;
+  for (const ClipResult& r : results) {
+    if (!r.person_found) continue;
+    ++found;
+    distance_errors.push_back(std::abs(r.estimated_distance_m - r.distance_m) / r.distance_m);
+  }
+  out["person_found_rate"] = double(found) / double(results.size());
+  out["distance_error_median"] = percentile(distance_errors, 0.5);
+  // Accuracy by each condition the manifest records (the paper's condition tables).
+  for (const char* key : {"environment", "lighting", "clutter", "degradation", "sensor"}) {
+    std::map<std::string, std::pair<int, int>> groups;  // value -> (clips, right)
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      if (!entries[i].contains(key)) continue;
+      auto& g = groups[entries[i][key].get<std::string>()];
+      ++g.first;
+      g.second += results[i].truth == results[i].predicted ? 1 : 0;
+    }
+    json table = json::object();
+    for (const auto& [value, g] : groups) {
+      table[value] = {{"clips", g.first}, {"accuracy", double(g.second) / g.first}};
+    }
+    out[std::string("by_") + key] = table;
+  }
+
+  if (!a.plots.empty()) {
+    std::error_code ec;
+    fs::create_directories(a.plots, ec);
+    draw_confusion(confusion, fs::path(a.plots) / "confusion.png");
+    draw_accuracy_by_distance(by_distance, fs::path(a.plots) / "accuracy_by_distance.png");
+  }
+  if (!a.json_out.empty()) {
+    std::ofstream file(a.json_out);
+    if (!(file << out.dump(2) << '\n')) {
+      std::cerr << "digfleet eval: --json " << a.json_out << ": cannot write\n";
+      return 1;
+    }
+  }
+  if (!a.card.empty()) {
+    json card;
+    if (std::ifstream in(a.card); in) {
+      try {
+        card = json::parse(in);
+      } catch (const json::exception& e) {
+        std::cerr << "digfleet eval: --card " << a.card << ": " << e.what() << '\n';
+        return 1;
+      }
+    }
+    json summary = out;
+    summary.erase("confusion");
+    summary.erase("classes");
+    card["test"][fs::path(a.data).filename().string()] = summary;
+    std::ofstream(a.card) << card.dump(2) << '\n';
+  }
+  std::printf(
+      "eval: %zu clips, accuracy %.4f, DWA %.4f, GSS %.4f, F1 %.4f, mAP %.4f, %.0f ms/clip\n",
+      results.size(), out["accuracy"].get<double>(), out["dwa"].get<double>(),
+      out["gss"].get<double>(), out["f1_macro"].get<double>(), out["map"].get<double>(),
+      out["latency_ms"]["mean"].get<double>());
+  return 0;
+}
+
+}  // namespace
+
+Action add_eval_command(CLI::App& app) {
+  auto args = std::make_shared<EvalArguments>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Evaluate a model on a dataset through the full pipeline from the video files");
+  cmd->add_option("--model", args->model, "DiG-Net model file")->capture_default_str();
+  cmd->add_option("--data", args->data, "Dataset folder with manifest.jsonl")->required();
+  cmd->add_option("--json", args->json_out, "Write the metrics JSON here");
+  cmd->add_option("--plots", args->plots, "Write confusion.png and accuracy_by_distance.png here");
+  cmd->add_option("--card", args->card, "Add the metrics to this model card (MODEL.json)");
+  add_detector_options(cmd, args->detector, "--detector", "Person detector: range, hog or dnn");
+  cmd->add_option("--threads", args->threads, "Clips evaluated in parallel")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--gss-window", args->gss_window, "GSS: frames per sliding window (0: off)")
+      ->capture_default_str();
+  cmd->add_option("--gss-stride", args->gss_stride, "GSS: frames between windows")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-clips", args->max_clips, "Evaluate only the first N clips (0: all)");
+  cmd->add_flag("--quiet", args->quiet, "No progress output");
+  return [args] { return run_eval(*args); };
+}
+
+}  // namespace digfleet::app

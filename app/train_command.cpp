@@ -1,0 +1,199 @@
+// digfleet train: DiG-Net on cached clip tensors (digfleet preprocess), with a model card.
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "digfleet/perception/training.hpp"
+
+namespace digfleet::app {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+struct TrainArguments {
+  std::vector<std::string> data, val;
+  std::string out;
+  std::string config;
+  bool resume = false;
+  int epochs = 0;   // 0: from the configuration
+  int threads = 0;  // 0: from the configuration
+  long long seed = -1;
+  std::string loss;
+  bool no_dada = false, no_stg = false, no_transformer = false;
+  bool quiet = false;
+  std::string command_line;
+};
+
+// A dataset folder holds its cache in cache/; a cache folder holds index.jsonl.
+Result<fs::path> cache_folder(const std::string& folder, const std::string& flag) {
+  if (fs::exists(fs::path(folder) / "index.jsonl")) return fs::path(folder);
+  if (fs::exists(fs::path(folder) / "cache" / "index.jsonl")) return fs::path(folder) / "cache";
+  return Error{flag + " " + folder +
+               ": no clip cache (index.jsonl) here or in cache/; run digfleet preprocess --data " +
+               folder + " first"};
+}
+
+int run_train(TrainArguments& a) {
+  perception::TrainConfig config;
+  if (!a.config.empty()) {
+    auto loaded = perception::load_train_config(a.config);
+    if (!loaded) {
+      std::cerr << "digfleet train: --config " << loaded.error().message << '\n';
+      return 2;
+    }
+    config = *loaded;
+  }
+  if (a.epochs > 0) config.epochs = a.epochs;
+  if (a.threads > 0) config.threads = a.threads;
+  if (a.seed >= 0) config.seed = static_cast<std::uint64_t>(a.seed);
+  if (!a.loss.empty()) {
+    if (a.loss != "rstdal" && a.loss != "cross-entropy") {
+      std::cerr << "digfleet train: --loss: unknown value '" << a.loss
+                << "' (rstdal or cross-entropy)\n";
+      return 2;
+    }
+    config.loss = a.loss;
+  }
+  if (a.no_dada) config.model.use_dada = false;
+  if (a.no_stg) config.model.use_stg = false;
+  if (a.no_transformer) config.model.use_transformer = false;
+
+  perception::TrainRun run;
+  for (const auto& [folders, flag, target] :
+       {std::tuple{&a.data, "--data", &run.train_caches}, {&a.val, "--val", &run.val_caches}}) {
+    for (const std::string& folder : *folders) {
+      auto cache = cache_folder(folder, flag);
+      if (!cache) {
+        std::cerr << "digfleet train: " << cache.error().message << '\n';
+        return 2;
+      }
+      target->push_back(*cache);
+    }
+  }
+  run.out = a.out;
+  run.resume = a.resume;
+  const bool terminal = isatty(fileno(stderr)) != 0;
+  if (!a.quiet) {
+    run.progress = [terminal](const perception::TrainProgress& p) {
+      if (!terminal && p.batch != p.batches) return;
+      const int width = 30;
+      const int filled = p.batch * width / std::max(1, p.batches);
+      std::fprintf(stderr, "%sepoch %d/%d [%s%s] %d/%d loss %.4f acc %.3f%s", terminal ? "\r" : "",
+                   p.epoch, p.epochs, std::string(filled, '#').c_str(),
+                   std::string(width - filled, '.').c_str(), p.batch, p.batches, p.loss, p.accuracy,
+                   terminal ? "" : "\n");
+    };
+    run.epoch_done = [terminal](const perception::EpochReport& e) {
+      std::fprintf(stderr,
+                   "%sepoch %d: train loss %.4f acc %.3f | val loss %.4f acc %.3f | lr %.2e | "
+                   "mu %.3f rho0 %.2f lambda %.3f | %.0f s\n",
+                   terminal ? "\n" : "", e.epoch, e.train_loss, e.train_accuracy, e.val_loss,
+                   e.val_accuracy, e.learning_rate, e.margin.mu, e.margin.rho0_m, e.margin.lambda,
+                   e.seconds);
+    };
+  }
+  auto report = perception::train_model(config, run);
+  if (!report) {
+    std::cerr << "digfleet train: " << report.error().message << '\n';
+    return 1;
+  }
+
+  // The model card beside the model: how it was trained, on what, and what it measured.
+  auto model = perception::GestureModel::load(a.out);
+  json epochs = json::array();
+  for (const auto& e : report->epochs) {
+    epochs.push_back(
+        {{"epoch", e.epoch},
+         {"train_loss", e.train_loss},
+         {"train_accuracy", e.train_accuracy},
+         {"val_loss", e.val_loss},
+         {"val_accuracy", e.val_accuracy},
+         {"seconds", e.seconds},
+         {"margin",
+          {{"mu", e.margin.mu}, {"rho0_m", e.margin.rho0_m}, {"lambda", e.margin.lambda}}}});
+  }
+  char host[256] = {};
+  gethostname(host, sizeof(host) - 1);
+  const std::time_t now = std::time(nullptr);
+  char date[32];
+  std::strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  json card = {{"model", fs::path(a.out).filename().string()},
+               {"architecture", "DiG-Net (DADA + STG + Graph Transformer, cosine prototypes)"},
+               {"command", a.command_line},
+               {"config", json::parse(perception::train_config_to_json(config))},
+               {"seed", config.seed},
+               {"data", {{"train", a.data}, {"val", a.val}}},
+               {"train_clips", report->train_clips},
+               {"val_clips", report->val_clips},
+               {"parameters", model ? model->parameter_count() : 0},
+               {"training_seconds", report->total_seconds},
+               {"threads", config.threads},
+               {"host", host},
+               {"date", date},
+               {"best_epoch", report->best_epoch},
+               {"best_val_loss", report->best_val_loss},
+               {"best_val_accuracy", report->best_val_accuracy},
+               {"early_stopped", report->early_stopped},
+               {"epochs", epochs}};
+  const fs::path card_path = fs::path(a.out).replace_extension(".json");
+  // Keep test metrics an earlier `digfleet eval --card` added.
+  if (std::ifstream old(card_path); old) {
+    try {
+      const json previous = json::parse(old);
+      if (previous.contains("test")) card["test"] = previous["test"];
+    } catch (const json::exception&) {
+    }
+  }
+  std::ofstream(card_path) << card.dump(2) << '\n';
+  if (!a.quiet) {
+    std::printf("train: best epoch %d (val loss %.4f, val accuracy %.4f), %d clips, %.0f s; %s\n",
+                report->best_epoch, report->best_val_loss, report->best_val_accuracy,
+                report->train_clips, report->total_seconds, card_path.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Action add_train_command(CLI::App& app) {
+  auto args = std::make_shared<TrainArguments>();
+  CLI::App* cmd = app.add_subcommand(
+      "train",
+      "Train DiG-Net on cached clip tensors (see preprocess); writes MODEL and MODEL.json");
+  cmd->add_option("--data", args->data, "Training datasets (folders with a cache)")->required();
+  cmd->add_option("--val", args->val, "Validation datasets (folders with a cache)")->required();
+  cmd->add_option("--out", args->out, "Model file to write (the best by validation loss)")
+      ->required();
+  cmd->add_option("--config", args->config, "Training configuration (JSON; every key optional)");
+  cmd->add_flag("--resume", args->resume, "Continue from OUT.ckpt if it exists");
+  cmd->add_option("--epochs", args->epochs, "Override the configuration's epochs");
+  cmd->add_option("--threads", args->threads, "Override the configuration's threads");
+  cmd->add_option("--seed", args->seed, "Override the configuration's seed");
+  cmd->add_option("--loss", args->loss, "rstdal or cross-entropy (ablation)");
+  cmd->add_flag("--no-dada", args->no_dada, "Ablation: without the DADA blocks");
+  cmd->add_flag("--no-stg", args->no_stg, "Ablation: without the spatio-temporal graph blocks");
+  cmd->add_flag("--no-transformer", args->no_transformer,
+                "Ablation: without the Graph Transformer");
+  cmd->add_flag("--quiet", args->quiet, "No progress output");
+  cmd->final_callback([args, cmd] {
+    args->command_line = "digfleet train";
+    for (const auto& o : cmd->get_options()) {
+      if (o->count() == 0 || o->get_name() == "--help") continue;
+      args->command_line += " " + o->get_name();
+      for (const auto& r : o->results()) {
+        if (o->get_expected_min() > 0) args->command_line += " " + r;
+      }
+    }
+  });
+  return [args] { return run_train(*args); };
+}
+
+}  // namespace digfleet::app

@@ -1,0 +1,81 @@
+#pragma once
+// The DiG-Net gesture classifier behind a torch-free interface: create one from a configuration,
+// load and save model files, and classify clip tensors. libtorch stays inside the library.
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "digfleet/core/result.hpp"
+#include "digfleet/perception/clip_tensor.hpp"
+
+namespace digfleet::perception {
+
+inline constexpr int kClassCount = 13;
+
+// Architecture (paper section 2.5) and its ablation switches (paper table tab:Ablation).
+struct ModelConfig {
+  int frames = 8;              // T: representative frames per window
+  int size = 64;               // S: crop side (pixels)
+  int stem_channels = 32;      // channels after the 3-D stem (at S/4)
+  int graph_channels = 64;     // channels of the graph nodes (at T/2 x S/8 x S/8)
+  int dada_blocks = 2;         // successive DADA modules
+  int ray_half_taps = 2;       // K: ray taps k in [-K, K] (eq. 1)
+  int stg_blocks = 2;          // spatio-temporal graph blocks
+  int transformer_layers = 2;  // Graph Transformer encoder layers
+  int heads = 4;               // attention heads
+  int laplacian_dims = 8;      // Laplacian eigenvectors in the positional encoding
+  int embedding = 64;          // dimension of the normalized embedding e
+  double dropout = 0.2;        // after the Graph Transformer encoder
+  double cosine_scale = 16.0;  // s: logits are s <e, theta_j>
+  bool use_dada = true;
+  bool use_stg = true;
+  bool use_transformer = true;
+};
+
+struct Prediction {
+  int label = -1;           // arg max class id
+  double confidence = 0.0;  // its probability
+  std::array<double, kClassCount> probabilities{};
+};
+
+class GestureModel {
+ public:
+  // A freshly initialized model (weights from the seed).
+  static Result<GestureModel> create(const ModelConfig& config, std::uint64_t seed);
+  // Loads a model file written by save(); a wrong, truncated or foreign file is an error that
+  // names the file.
+  static Result<GestureModel> load(const std::filesystem::path& file);
+  Status save(const std::filesystem::path& file) const;
+
+  // Classifies clip tensors (inference mode, no gradients). Tensors must match frames and size.
+  Result<std::vector<Prediction>> predict(const std::vector<ClipTensor>& clips) const;
+  Result<Prediction> predict(const ClipTensor& clip) const;
+
+  const ModelConfig& config() const;
+  std::int64_t parameter_count() const;
+
+  GestureModel(GestureModel&&) noexcept;
+  GestureModel& operator=(GestureModel&&) noexcept;
+  ~GestureModel();
+
+  struct Impl;  // holds the torch module; the trainer reaches it through model/model_impl.hpp
+  Impl& impl() { return *impl_; }
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  explicit GestureModel(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Threads libtorch uses for one operation (its default can be 1 on Debian's build).
+void set_inference_threads(int threads);
+
+// The JSON form of a configuration (model files and model cards carry it).
+std::string model_config_to_json(const ModelConfig& config);
+Result<ModelConfig> model_config_from_json(const std::string& text, const std::string& source);
+
+}  // namespace digfleet::perception

@@ -1,0 +1,52 @@
+#pragma once
+// The streaming recognizer of DESIGN.md: frames in (a robot camera, a video, a webcam), a window
+// of the last n frames, the front end (representative frames, person box, crop, flow, depth) and
+// DiG-Net out, one set of 13 class probabilities every `stride` frames.
+
+#include <array>
+#include <filesystem>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <optional>
+
+#include "digfleet/core/result.hpp"
+#include "digfleet/perception/front_end.hpp"
+#include "digfleet/perception/gesture_model.hpp"
+
+namespace digfleet::perception {
+
+struct RecognizerConfig {
+  StreamingConfig streaming;  // window n = 84 frames, a window every 4 frames
+  int threads = 1;            // libtorch threads for the model
+};
+
+// One recognition window.
+struct WindowScores {
+  double time_s = 0;          // time of the window's last frame
+  bool person_found = false;  // false: no person in the window (probabilities all null)
+  std::array<double, kClassCount> probabilities{};
+  int label = kClassCount - 1;  // arg max (null when no person)
+  double confidence = 0;        // its probability
+  double distance_m = 0;        // estimated from the box (0 when no person)
+  double latency_ms = 0;        // front end + model for this window
+};
+
+class StreamRecognizer {
+ public:
+  // The model's frames and crop size override the front end's (they must match).
+  StreamRecognizer(std::shared_ptr<const GestureModel> model,
+                   std::shared_ptr<PersonDetector> detector, RecognizerConfig config = {});
+  // Loads the model file; the detector defaults to nothing: pass one (see make_range_detector).
+  static Result<StreamRecognizer> create(const std::filesystem::path& model_file,
+                                         std::shared_ptr<PersonDetector> detector,
+                                         RecognizerConfig config = {});
+  // Adds a frame (BGR); returns scores when a window is due.
+  std::optional<WindowScores> push(const cv::Mat& bgr, double time_s);
+
+ private:
+  std::shared_ptr<const GestureModel> model_;
+  RecognizerConfig config_;
+  std::unique_ptr<StreamingFrontEnd> front_end_;
+};
+
+}  // namespace digfleet::perception

@@ -1,0 +1,107 @@
+#pragma once
+// Training DiG-Net on cached clip tensors (`digfleet preprocess`): RSTDAL or cross-entropy,
+// the Lion optimizer with warm-up and cosine annealing, the paper's augmentations, early stopping
+// on the validation loss, checkpoints and resume, a fixed seed.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "digfleet/core/result.hpp"
+#include "digfleet/perception/gesture_model.hpp"
+
+namespace digfleet::perception {
+
+// RSTDAL's margin (eq. 5); the paper's hyper-parameters are the defaults.
+struct MarginParameters {
+  double mu = 0.1;       // 1/m: saturation rate of the distance term
+  double rho0_m = 16.0;  // m: reference distance of the non-linear term Q
+  double lambda = 0.2;   // 1/px: saturation rate of the motion term
+  double gamma1 = 0.4;
+  double gamma2 = 0.5;
+  double gamma3 = 0.2;
+};
+
+struct AugmentConfig {
+  bool enabled = true;
+  double flip_probability = 0.5;  // horizontal flip; swaps move-left and move-right
+  double max_rotation_deg = 10.0;
+  double min_scale = 0.9;
+  double max_scale = 1.15;
+  double max_shift = 0.1;     // fraction of the crop's half side (random crop)
+  double brightness = 0.25;   // added to the standardized RGB, uniform in +-
+  double contrast = 0.25;     // RGB multiplied by 1 + uniform in +-
+  double noise_sigma = 0.05;  // Gaussian noise on the standardized RGB
+};
+
+struct TrainConfig {
+  ModelConfig model;
+  std::string loss = "rstdal";  // "rstdal" or "cross-entropy"
+  MarginParameters margin;
+  bool learn_margin = true;         // mu, rho0 and lambda learnable
+  int margin_warmup_epochs = 2;     // the margin ramps from 0 to full over these epochs
+  double learning_rate = 1e-3;      // Lion's peak learning rate
+  double min_learning_rate = 1e-5;  // the end of the cosine annealing
+  int warmup_steps = 100;           // linear learning-rate warm-up
+  double weight_decay = 0.05;       // decoupled (Lion scales it by the learning rate)
+  double beta1 = 0.9;
+  double beta2 = 0.99;
+  int epochs = 30;
+  int batch_size = 16;
+  int patience = 6;  // early stopping: epochs without a better validation loss
+  AugmentConfig augment;
+  std::uint64_t seed = 1;
+  int threads = 2;
+};
+
+// Reads a JSON configuration; every key is optional, an unknown key is an error naming it.
+Result<TrainConfig> load_train_config(const std::filesystem::path& file);
+std::string train_config_to_json(const TrainConfig& config);
+
+struct EpochReport {
+  int epoch = 0;  // 1-based
+  double train_loss = 0;
+  double train_accuracy = 0;
+  double val_loss = 0;  // cosine cross-entropy (no margin), comparable across epochs
+  double val_accuracy = 0;
+  double learning_rate = 0;  // at the end of the epoch
+  double seconds = 0;
+  MarginParameters margin;  // learned values after the epoch
+};
+
+struct TrainReport {
+  std::vector<EpochReport> epochs;
+  int best_epoch = 0;
+  double best_val_loss = 0;
+  double best_val_accuracy = 0;
+  bool early_stopped = false;
+  int train_clips = 0;
+  int val_clips = 0;
+  double seconds = 0;        // this run's wall-clock time (a resumed run adds to the earlier ones)
+  double total_seconds = 0;  // including the runs before a resume
+};
+
+struct TrainProgress {
+  int epoch = 0;
+  int epochs = 0;
+  int batch = 0;
+  int batches = 0;
+  double loss = 0;      // running mean over the epoch
+  double accuracy = 0;  // running mean over the epoch
+};
+
+struct TrainRun {
+  std::vector<std::filesystem::path> train_caches;  // folders made by `digfleet preprocess`
+  std::vector<std::filesystem::path> val_caches;
+  std::filesystem::path out;         // the best model (by validation loss)
+  std::filesystem::path checkpoint;  // default: out + ".ckpt"
+  bool resume = false;               // continue from the checkpoint if there is one
+  std::function<void(const TrainProgress&)> progress;
+  std::function<void(const EpochReport&)> epoch_done;
+};
+
+Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run);
+
+}  // namespace digfleet::perception

@@ -1,0 +1,266 @@
+#include "digfleet/perception/gesture_model.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "model/model_impl.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+constexpr const char* kFormatKey = "digfleet/format";
+constexpr const char* kFormat = "digfleet-dignet-1";
+constexpr const char* kConfigKey = "digfleet/config";
+
+// libtorch's messages carry a C++ backtrace after the first line; keep the first line.
+std::string first_line(const std::string& message) {
+  return message.substr(0, message.find('\n'));
+}
+
+}  // namespace
+
+namespace model {
+
+DigNetOptions to_options(const ModelConfig& c) {
+  DigNetOptions o;
+  o.classes = kClassCount;
+  o.frames = c.frames;
+  o.size = c.size;
+  o.stem_channels = c.stem_channels;
+  o.graph_channels = c.graph_channels;
+  o.dada_blocks = c.dada_blocks;
+  o.ray_half_taps = c.ray_half_taps;
+  o.stg_blocks = c.stg_blocks;
+  o.transformer_layers = c.transformer_layers;
+  o.heads = c.heads;
+  o.laplacian_dims = c.laplacian_dims;
+  o.embedding = c.embedding;
+  o.dropout = c.dropout;
+  o.use_dada = c.use_dada;
+  o.use_stg = c.use_stg;
+  o.use_transformer = c.use_transformer;
+  return o;
+}
+
+Result<torch::Tensor> stack_clips(const std::vector<ClipTensor>& clips, const ModelConfig& config) {
+  const int64_t per_clip =
+      int64_t{config.frames} * ClipTensor::kChannels * config.size * config.size;
+  auto batch = torch::empty({static_cast<int64_t>(clips.size()), config.frames,
+                             ClipTensor::kChannels, config.size, config.size});
+  float* out = batch.data_ptr<float>();
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    const ClipTensor& c = clips[i];
+    if (c.frames != config.frames || c.size != config.size ||
+        static_cast<int64_t>(c.data.size()) != per_clip) {
+      return Error{"clip " + std::to_string(i) + " is " + std::to_string(c.frames) + " frames of " +
+                   std::to_string(c.size) + " px; the model takes " +
+                   std::to_string(config.frames) + " frames of " + std::to_string(config.size) +
+                   " px"};
+    }
+    std::copy(c.data.begin(), c.data.end(), out + static_cast<int64_t>(i) * per_clip);
+  }
+  return batch;
+}
+
+}  // namespace model
+
+std::string model_config_to_json(const ModelConfig& c) {
+  const nlohmann::json j = {{"frames", c.frames},
+                            {"size", c.size},
+                            {"stem_channels", c.stem_channels},
+                            {"graph_channels", c.graph_channels},
+                            {"dada_blocks", c.dada_blocks},
+                            {"ray_half_taps", c.ray_half_taps},
+                            {"stg_blocks", c.stg_blocks},
+                            {"transformer_layers", c.transformer_layers},
+                            {"heads", c.heads},
+                            {"laplacian_dims", c.laplacian_dims},
+                            {"embedding", c.embedding},
+                            {"dropout", c.dropout},
+                            {"cosine_scale", c.cosine_scale},
+                            {"use_dada", c.use_dada},
+                            {"use_stg", c.use_stg},
+                            {"use_transformer", c.use_transformer}};
+  return j.dump();
+}
+
+Result<ModelConfig> model_config_from_json(const std::string& text, const std::string& source) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    return Error{source + ": " + e.what()};
+  }
+  if (!j.is_object()) return Error{source + ": the model configuration must be a JSON object"};
+  ModelConfig c;
+  try {
+    for (const auto& [key, value] : j.items()) {
+      if (key == "frames")
+        c.frames = value.get<int>();
+      else if (key == "size")
+        c.size = value.get<int>();
+      else if (key == "stem_channels")
+        c.stem_channels = value.get<int>();
+      else if (key == "graph_channels")
+        c.graph_channels = value.get<int>();
+      else if (key == "dada_blocks")
+        c.dada_blocks = value.get<int>();
+      else if (key == "ray_half_taps")
+        c.ray_half_taps = value.get<int>();
+      else if (key == "stg_blocks")
+        c.stg_blocks = value.get<int>();
+      else if (key == "transformer_layers")
+        c.transformer_layers = value.get<int>();
+      else if (key == "heads")
+        c.heads = value.get<int>();
+      else if (key == "laplacian_dims")
+        c.laplacian_dims = value.get<int>();
+      else if (key == "embedding")
+        c.embedding = value.get<int>();
+      else if (key == "dropout")
+        c.dropout = value.get<double>();
+      else if (key == "cosine_scale")
+        c.cosine_scale = value.get<double>();
+      else if (key == "use_dada")
+        c.use_dada = value.get<bool>();
+      else if (key == "use_stg")
+        c.use_stg = value.get<bool>();
+      else if (key == "use_transformer")
+        c.use_transformer = value.get<bool>();
+      else
+        return Error{source + ": model: unknown key '" + key + "'"};
+    }
+  } catch (const nlohmann::json::exception& e) {
+    return Error{source + ": model: " + e.what()};
+  }
+  if (c.frames < 2 || c.frames > 128) return Error{source + ": model.frames must be in 2..128"};
+  if (c.size < 16 || c.size > 512 || c.size % 8 != 0) {
+    return Error{source + ": model.size must be a multiple of 8 in 16..512"};
+  }
+  if (c.graph_channels % c.heads != 0) {
+    return Error{source + ": model.graph_channels must be a multiple of model.heads"};
+  }
+  const int nodes = ((c.frames + 1) / 2) * (c.size / 8) * (c.size / 8);
+  if (c.laplacian_dims < 1 || c.laplacian_dims >= nodes) {
+    return Error{source + ": model.laplacian_dims must be in 1.." + std::to_string(nodes - 1)};
+  }
+  return c;
+}
+
+GestureModel::GestureModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+GestureModel::GestureModel(GestureModel&&) noexcept = default;
+GestureModel& GestureModel::operator=(GestureModel&&) noexcept = default;
+GestureModel::~GestureModel() = default;
+
+Result<GestureModel> GestureModel::create(const ModelConfig& config, std::uint64_t seed) {
+  // Validate through the JSON path so that create() and load() accept the same configurations.
+  auto checked = model_config_from_json(model_config_to_json(config), "model configuration");
+  if (!checked) return checked.error();
+  try {
+    torch::manual_seed(seed);
+    auto impl = std::make_unique<Impl>();
+    impl->config = config;
+    impl->net = model::DigNet(model::to_options(config));
+    impl->net->eval();
+    return GestureModel(std::move(impl));
+  } catch (const std::exception& e) {
+    return Error{"cannot build DiG-Net: " + first_line(e.what())};
+  }
+}
+
+Result<GestureModel> GestureModel::load(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    return Error{file.string() + ": no such model file"};
+  }
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(file.string());
+    c10::IValue format;
+    if (!archive.try_read(kFormatKey, format) || !format.isString() ||
+        format.toStringRef() != kFormat) {
+      return Error{file.string() + ": not a DiG-Net model file (no " + kFormat + " tag)"};
+    }
+    c10::IValue config_text;
+    if (!archive.try_read(kConfigKey, config_text) || !config_text.isString()) {
+      return Error{file.string() + ": the model file has no configuration"};
+    }
+    auto config = model_config_from_json(config_text.toStringRef(), file.string());
+    if (!config) return config.error();
+    auto impl = std::make_unique<Impl>();
+    impl->config = *config;
+    impl->net = model::DigNet(model::to_options(*config));
+    impl->net->load(archive);
+    impl->net->eval();
+    return GestureModel(std::move(impl));
+  } catch (const std::exception& e) {
+    return Error{file.string() +
+                 ": cannot read the model (wrong or truncated file): " + first_line(e.what())};
+  }
+}
+
+Status GestureModel::save(const std::filesystem::path& file) const {
+  try {
+    torch::serialize::OutputArchive archive;
+    archive.write(kFormatKey, c10::IValue(std::string(kFormat)));
+    archive.write(kConfigKey, c10::IValue(model_config_to_json(impl_->config)));
+    impl_->net->save(archive);
+    // Write beside and rename, so an interrupted save never leaves a truncated model behind.
+    const std::filesystem::path partial = file.string() + ".partial";
+    archive.save_to(partial.string());
+    std::error_code ec;
+    std::filesystem::rename(partial, file, ec);
+    if (ec) return Error{file.string() + ": " + ec.message()};
+    return Status::success();
+  } catch (const std::exception& e) {
+    return Error{file.string() + ": cannot write the model: " + first_line(e.what())};
+  }
+}
+
+Result<std::vector<Prediction>> GestureModel::predict(const std::vector<ClipTensor>& clips) const {
+  if (clips.empty()) return std::vector<Prediction>{};
+  auto batch = model::stack_clips(clips, impl_->config);
+  if (!batch) return batch.error();
+  torch::NoGradGuard no_grad;
+  const bool was_training = impl_->net->is_training();
+  impl_->net->eval();
+  const auto probabilities =
+      torch::softmax(impl_->net->forward(*batch).cosine * impl_->config.cosine_scale, 1)
+          .to(torch::kDouble)
+          .contiguous();
+  if (was_training) impl_->net->train();
+  std::vector<Prediction> out(clips.size());
+  const double* p = probabilities.data_ptr<double>();
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    Prediction& pred = out[i];
+    for (int c = 0; c < kClassCount; ++c) pred.probabilities[c] = p[i * kClassCount + c];
+    for (int c = 0; c < kClassCount; ++c) {
+      if (pred.label < 0 || pred.probabilities[c] > pred.confidence) {
+        pred.label = c;
+        pred.confidence = pred.probabilities[c];
+      }
+    }
+  }
+  return out;
+}
+
+Result<Prediction> GestureModel::predict(const ClipTensor& clip) const {
+  auto all = predict(std::vector<ClipTensor>{clip});
+  if (!all) return all.error();
+  return all->front();
+}
+
+const ModelConfig& GestureModel::config() const {
+  return impl_->config;
+}
+
+std::int64_t GestureModel::parameter_count() const {
+  std::int64_t count = 0;
+  for (const auto& p : impl_->net->parameters()) count += p.numel();
+  return count;
+}
+
+void set_inference_threads(int threads) {
+  torch::set_num_threads(std::max(1, threads));
+}
+
+}  // namespace digfleet::perception

@@ -1,0 +1,468 @@
+#include "digfleet/perception/training.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "digfleet/perception/dataset_cache.hpp"
+#include "model/augment.hpp"
+#include "model/lion.hpp"
+#include "model/model_impl.hpp"
+#include "model/rstdal.hpp"
+
+namespace digfleet::perception {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+std::string first_line(const std::string& message) {
+  return message.substr(0, message.find('\n'));
+}
+
+// --- configuration --------------------------------------------------------------------------
+
+template <typename T>
+Status read_key(const json& object, const std::string& key, T& value, const std::string& where) {
+  try {
+    value = object.at(key).get<T>();
+  } catch (const json::exception& e) {
+    return Error{where + ": " + key + ": " + e.what()};
+  }
+  return Status::success();
+}
+
+Status read_section(const json& object, const std::string& where,
+                    const std::map<std::string, std::function<Status(const json&)>>& fields) {
+  if (!object.is_object()) return Error{where + ": must be a JSON object"};
+  for (const auto& [key, value] : object.items()) {
+    const auto found = fields.find(key);
+    if (found == fields.end()) return Error{where + ": unknown key '" + key + "'"};
+    if (Status s = found->second(object); !s) return s;
+  }
+  return Status::success();
+}
+
+template <typename T>
+std::function<Status(const json&)> field(const std::string& key, T& value,
+                                         const std::string& where) {
+  return [&value, key, where](const json& object) { return read_key(object, key, value, where); };
+}
+
+json margin_json(const MarginParameters& m) {
+  return {{"mu", m.mu},         {"rho0_m", m.rho0_m}, {"lambda", m.lambda},
+          {"gamma1", m.gamma1}, {"gamma2", m.gamma2}, {"gamma3", m.gamma3}};
+}
+
+// --- data -----------------------------------------------------------------------------------
+
+struct ClipSet {
+  torch::Tensor clips;     // (N, T, 6, S, S) float16
+  torch::Tensor labels;    // (N) int64
+  torch::Tensor distance;  // (N) float, ground truth (m)
+  torch::Tensor flow;      // (N) float, xi (px)
+  int64_t size() const { return labels.defined() ? labels.size(0) : 0; }
+};
+
+Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelConfig& config) {
+  std::vector<fs::path> files;
+  for (const fs::path& folder : folders) {
+    std::ifstream index(folder / "index.jsonl");
+    if (!index) {
+      return Error{folder.string() + ": no index.jsonl (make it with digfleet preprocess)"};
+    }
+    std::string line;
+    int number = 0;
+    while (std::getline(index, line)) {
+      ++number;
+      if (line.empty()) continue;
+      try {
+        files.push_back(folder / json::parse(line).at("file").get<std::string>());
+      } catch (const json::exception& e) {
+        return Error{(folder / "index.jsonl").string() + ":" + std::to_string(number) + ": " +
+                     e.what()};
+      }
+    }
+  }
+  if (files.empty()) return Error{"no clips in the given caches"};
+  ClipSet set;
+  const int64_t n = static_cast<int64_t>(files.size());
+  set.clips = torch::empty({n, config.frames, ClipTensor::kChannels, config.size, config.size},
+                           torch::kHalf);
+  set.labels = torch::empty({n}, torch::kLong);
+  set.distance = torch::empty({n});
+  set.flow = torch::empty({n});
+  for (int64_t i = 0; i < n; ++i) {
+    auto clip = read_cached_clip(files[static_cast<std::size_t>(i)]);
+    if (!clip) return clip.error();
+    if (clip->tensor.frames != config.frames || clip->tensor.size != config.size) {
+      return Error{files[static_cast<std::size_t>(i)].string() + ": " +
+                   std::to_string(clip->tensor.frames) + " frames of " +
+                   std::to_string(clip->tensor.size) + " px, the model takes " +
+                   std::to_string(config.frames) + " of " + std::to_string(config.size)};
+    }
+    if (clip->label_id < 0 || clip->label_id >= kClassCount) {
+      return Error{files[static_cast<std::size_t>(i)].string() + ": label " +
+                   std::to_string(clip->label_id) + " out of range"};
+    }
+    set.clips[i].copy_(
+        torch::from_blob(clip->tensor.data.data(),
+                         {config.frames, ClipTensor::kChannels, config.size, config.size})
+            .to(torch::kHalf));
+    set.labels[i] = clip->label_id;
+    set.distance[i] = static_cast<float>(clip->distance_m);
+    set.flow[i] = static_cast<float>(clip->tensor.mean_flow_px);
+  }
+  return set;
+}
+
+struct Evaluation {
+  double loss = 0;
+  double accuracy = 0;
+};
+
+Evaluation evaluate(model::DigNet& net, const ClipSet& set, double scale) {
+  torch::NoGradGuard no_grad;
+  net->eval();
+  double loss = 0;
+  int64_t correct = 0;
+  const int64_t n = set.size();
+  for (int64_t start = 0; start < n; start += 64) {
+    const int64_t count = std::min<int64_t>(64, n - start);
+    const auto x = set.clips.narrow(0, start, count).to(torch::kFloat);
+    const auto y = set.labels.narrow(0, start, count);
+    const auto cosine = net->forward(x).cosine;
+    loss += model::cosine_cross_entropy(cosine, y, scale).item<double>() * double(count);
+    correct += (cosine.argmax(1) == y).sum().item<int64_t>();
+  }
+  return {loss / double(n), double(correct) / double(n)};
+}
+
+// Learning rate at a step: linear warm-up, then cosine annealing to the minimum.
+double learning_rate_at(const TrainConfig& c, int64_t step, int64_t total) {
+  if (step < c.warmup_steps) return c.learning_rate * double(step + 1) / double(c.warmup_steps);
+  const double progress =
+      double(step - c.warmup_steps) / double(std::max<int64_t>(1, total - c.warmup_steps));
+  return c.min_learning_rate + 0.5 * (c.learning_rate - c.min_learning_rate) *
+                                   (1 + std::cos(std::numbers::pi * std::min(1.0, progress)));
+}
+
+json epoch_json(const EpochReport& e) {
+  return {{"epoch", e.epoch},
+          {"train_loss", e.train_loss},
+          {"train_accuracy", e.train_accuracy},
+          {"val_loss", e.val_loss},
+          {"val_accuracy", e.val_accuracy},
+          {"learning_rate", e.learning_rate},
+          {"seconds", e.seconds},
+          {"margin", margin_json(e.margin)}};
+}
+
+EpochReport epoch_from_json(const json& j) {
+  EpochReport e;
+  e.epoch = j.at("epoch");
+  e.train_loss = j.at("train_loss");
+  e.train_accuracy = j.at("train_accuracy");
+  e.val_loss = j.at("val_loss");
+  e.val_accuracy = j.at("val_accuracy");
+  e.learning_rate = j.at("learning_rate");
+  e.seconds = j.at("seconds");
+  const json& m = j.at("margin");
+  e.margin = {m.at("mu"),     m.at("rho0_m"), m.at("lambda"),
+              m.at("gamma1"), m.at("gamma2"), m.at("gamma3")};
+  return e;
+}
+
+}  // namespace
+
+Result<TrainConfig> load_train_config(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) return Error{file.string() + ": cannot open the training configuration"};
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    return Error{file.string() + ": " + e.what()};
+  }
+  TrainConfig c;
+  const std::string w = file.string();
+  std::map<std::string, std::function<Status(const json&)>> fields = {
+      {"loss", field("loss", c.loss, w)},
+      {"learn_margin", field("learn_margin", c.learn_margin, w)},
+      {"margin_warmup_epochs", field("margin_warmup_epochs", c.margin_warmup_epochs, w)},
+      {"learning_rate", field("learning_rate", c.learning_rate, w)},
+      {"min_learning_rate", field("min_learning_rate", c.min_learning_rate, w)},
+      {"warmup_steps", field("warmup_steps", c.warmup_steps, w)},
+      {"weight_decay", field("weight_decay", c.weight_decay, w)},
+      {"beta1", field("beta1", c.beta1, w)},
+      {"beta2", field("beta2", c.beta2, w)},
+      {"epochs", field("epochs", c.epochs, w)},
+      {"batch_size", field("batch_size", c.batch_size, w)},
+      {"patience", field("patience", c.patience, w)},
+      {"seed", field("seed", c.seed, w)},
+      {"threads", field("threads", c.threads, w)},
+      {"model",
+       [&](const json& o) -> Status {
+         auto m = model_config_from_json(o.at("model").dump(), w);
+         if (!m) return m.error();
+         c.model = *m;
+         return Status::success();
+       }},
+      {"margin",
+       [&](const json& o) {
+         const std::string where = w + ": margin";
+         MarginParameters& m = c.margin;
+         return read_section(o.at("margin"), where,
+                             {{"mu", field("mu", m.mu, where)},
+                              {"rho0_m", field("rho0_m", m.rho0_m, where)},
+                              {"lambda", field("lambda", m.lambda, where)},
+                              {"gamma1", field("gamma1", m.gamma1, where)},
+                              {"gamma2", field("gamma2", m.gamma2, where)},
+                              {"gamma3", field("gamma3", m.gamma3, where)}});
+       }},
+      {"augment",
+       [&](const json& o) {
+         const std::string where = w + ": augment";
+         AugmentConfig& a = c.augment;
+         return read_section(
+             o.at("augment"), where,
+             {{"enabled", field("enabled", a.enabled, where)},
+              {"flip_probability", field("flip_probability", a.flip_probability, where)},
+              {"max_rotation_deg", field("max_rotation_deg", a.max_rotation_deg, where)},
+              {"min_scale", field("min_scale", a.min_scale, where)},
+              {"max_scale", field("max_scale", a.max_scale, where)},
+              {"max_shift", field("max_shift", a.max_shift, where)},
+              {"brightness", field("brightness", a.brightness, where)},
+              {"contrast", field("contrast", a.contrast, where)},
+              {"noise_sigma", field("noise_sigma", a.noise_sigma, where)}});
+       }},
+  };
+  if (Status s = read_section(j, w, fields); !s) return s.error();
+  if (c.loss != "rstdal" && c.loss != "cross-entropy") {
+    return Error{w + ": loss must be \"rstdal\" or \"cross-entropy\", is \"" + c.loss + "\""};
+  }
+  if (c.epochs < 1 || c.batch_size < 1 || c.learning_rate <= 0 || c.threads < 1) {
+    return Error{w + ": epochs, batch_size, learning_rate and threads must be positive"};
+  }
+  if (c.margin.mu <= 0 || c.margin.rho0_m <= 0 || c.margin.lambda <= 0) {
+    return Error{w + ": margin.mu, margin.rho0_m and margin.lambda must be positive"};
+  }
+  return c;
+}
+
+std::string train_config_to_json(const TrainConfig& c) {
+  const AugmentConfig& a = c.augment;
+  const json j = {{"model", json::parse(model_config_to_json(c.model))},
+                  {"loss", c.loss},
+                  {"margin", margin_json(c.margin)},
+                  {"learn_margin", c.learn_margin},
+                  {"margin_warmup_epochs", c.margin_warmup_epochs},
+                  {"learning_rate", c.learning_rate},
+                  {"min_learning_rate", c.min_learning_rate},
+                  {"warmup_steps", c.warmup_steps},
+                  {"weight_decay", c.weight_decay},
+                  {"beta1", c.beta1},
+                  {"beta2", c.beta2},
+                  {"epochs", c.epochs},
+                  {"batch_size", c.batch_size},
+                  {"patience", c.patience},
+                  {"seed", c.seed},
+                  {"threads", c.threads},
+                  {"augment",
+                   {{"enabled", a.enabled},
+                    {"flip_probability", a.flip_probability},
+                    {"max_rotation_deg", a.max_rotation_deg},
+                    {"min_scale", a.min_scale},
+                    {"max_scale", a.max_scale},
+                    {"max_shift", a.max_shift},
+                    {"brightness", a.brightness},
+                    {"contrast", a.contrast},
+                    {"noise_sigma", a.noise_sigma}}}};
+  return j.dump(2);
+}
+
+Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) {
+  const auto started = std::chrono::steady_clock::now();
+  try {
+    torch::set_num_threads(std::max(1, config.threads));
+    auto train = load_caches(run.train_caches, config.model);
+    if (!train) return Error{"--data: " + train.error().message};
+    auto val = load_caches(run.val_caches, config.model);
+    if (!val) return Error{"--val: " + val.error().message};
+
+    auto created = GestureModel::create(config.model, config.seed);
+    if (!created) return created.error();
+    GestureModel& gesture_model = *created;
+    model::DigNet& net = gesture_model.impl().net;
+    const bool rstdal = config.loss == "rstdal";
+    model::RstdalLoss loss_fn(config.margin, config.model.cosine_scale,
+                              rstdal && config.learn_margin);
+    // The margin's own parameters learn ten times slower than the network.
+    std::vector<torch::optim::OptimizerParamGroup> groups;
+    groups.emplace_back(net->parameters());
+    std::vector<torch::Tensor> margin_params;
+    for (const auto& p : loss_fn->parameters()) {
+      if (p.requires_grad()) margin_params.push_back(p);
+    }
+    model::Lion optimizer(std::move(groups), model::LionOptions(config.learning_rate)
+                                                 .beta1(config.beta1)
+                                                 .beta2(config.beta2)
+                                                 .weight_decay(config.weight_decay));
+    if (!margin_params.empty()) {
+      auto options = std::make_unique<model::LionOptions>(config.learning_rate * 0.1);
+      optimizer.add_param_group(
+          torch::optim::OptimizerParamGroup(margin_params, std::move(options)));
+    }
+
+    const fs::path checkpoint =
+        run.checkpoint.empty() ? fs::path(run.out.string() + ".ckpt") : run.checkpoint;
+    TrainReport report;
+    report.train_clips = static_cast<int>(train->size());
+    report.val_clips = static_cast<int>(val->size());
+    report.best_val_loss = std::numeric_limits<double>::infinity();
+    int first_epoch = 1;
+    int bad_epochs = 0;
+    double earlier_seconds = 0;
+    std::error_code ec;
+    if (run.resume && fs::exists(checkpoint, ec)) {
+      torch::serialize::InputArchive archive;
+      archive.load_from(checkpoint.string());
+      torch::serialize::InputArchive net_archive, optimizer_archive, loss_archive;
+      archive.read("net", net_archive);
+      archive.read("optimizer", optimizer_archive);
+      archive.read("loss", loss_archive);
+      net->load(net_archive);
+      optimizer.load(optimizer_archive);
+      loss_fn->load(loss_archive);
+      c10::IValue state_text;
+      archive.read("state", state_text);
+      const json state = json::parse(state_text.toStringRef());
+      if (state.at("config") != json::parse(train_config_to_json(config))) {
+        return Error{checkpoint.string() +
+                     ": the checkpoint was made with another configuration; remove it or "
+                     "train without --resume"};
+      }
+      first_epoch = state.at("epoch").get<int>() + 1;
+      bad_epochs = state.at("bad_epochs");
+      report.best_epoch = state.at("best_epoch");
+      report.best_val_loss = state.at("best_val_loss");
+      report.best_val_accuracy = state.at("best_val_accuracy");
+      report.early_stopped = state.at("early_stopped");
+      earlier_seconds = state.at("seconds");
+      for (const json& e : state.at("epochs")) report.epochs.push_back(epoch_from_json(e));
+      if (report.early_stopped) first_epoch = config.epochs + 1;
+    }
+
+    const int64_t n = train->size();
+    const int64_t batches = (n + config.batch_size - 1) / config.batch_size;
+    const int64_t total_steps = batches * config.epochs;
+    for (int epoch = first_epoch; epoch <= config.epochs; ++epoch) {
+      const auto epoch_started = std::chrono::steady_clock::now();
+      torch::manual_seed(config.seed * 1000003ULL + static_cast<std::uint64_t>(epoch));
+      const auto order = torch::randperm(n, torch::kLong);
+      net->train();
+      double loss_sum = 0;
+      int64_t correct = 0, seen = 0;
+      double lr = config.learning_rate;
+      for (int64_t b = 0; b < batches; ++b) {
+        const int64_t start = b * config.batch_size;
+        const auto index = order.narrow(0, start, std::min<int64_t>(config.batch_size, n - start));
+        auto labels = train->labels.index_select(0, index);
+        auto clips = train->clips.index_select(0, index).to(torch::kFloat);
+        clips = model::augment_batch(clips, labels, config.augment);
+        const auto cosine = net->forward(clips).cosine;
+        torch::Tensor loss;
+        if (rstdal) {
+          const double progress = double(epoch - 1) + double(b) / double(batches);
+          const double weight = config.margin_warmup_epochs > 0
+                                    ? std::min(1.0, progress / config.margin_warmup_epochs)
+                                    : 1.0;
+          loss = loss_fn->forward(cosine, labels, train->distance.index_select(0, index),
+                                  train->flow.index_select(0, index), weight);
+        } else {
+          loss = model::cosine_cross_entropy(cosine, labels, config.model.cosine_scale);
+        }
+        optimizer.zero_grad();
+        loss.backward();
+        const int64_t step = int64_t(epoch - 1) * batches + b;
+        lr = learning_rate_at(config, step, total_steps);
+        auto& groups_now = optimizer.param_groups();
+        static_cast<model::LionOptions&>(groups_now[0].options()).lr(lr);
+        if (groups_now.size() > 1) {
+          static_cast<model::LionOptions&>(groups_now[1].options()).lr(lr * 0.1);
+        }
+        optimizer.step();
+        const int64_t count = index.size(0);
+        loss_sum += loss.item<double>() * double(count);
+        correct += (cosine.argmax(1) == labels).sum().item<int64_t>();
+        seen += count;
+        if (run.progress) {
+          run.progress({epoch, config.epochs, static_cast<int>(b + 1), static_cast<int>(batches),
+                        loss_sum / double(seen), double(correct) / double(seen)});
+        }
+      }
+      const Evaluation v = evaluate(net, *val, config.model.cosine_scale);
+      EpochReport e;
+      e.epoch = epoch;
+      e.train_loss = loss_sum / double(seen);
+      e.train_accuracy = double(correct) / double(seen);
+      e.val_loss = v.loss;
+      e.val_accuracy = v.accuracy;
+      e.learning_rate = lr;
+      e.margin = loss_fn->current();
+      e.seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch_started).count();
+      report.epochs.push_back(e);
+      if (v.loss < report.best_val_loss) {
+        report.best_val_loss = v.loss;
+        report.best_val_accuracy = v.accuracy;
+        report.best_epoch = epoch;
+        bad_epochs = 0;
+        if (Status s = gesture_model.save(run.out); !s) return s.error();
+      } else {
+        ++bad_epochs;
+      }
+      report.early_stopped = bad_epochs >= config.patience;
+
+      // Checkpoint after every epoch: model, optimizer, margin and the run's state.
+      json state = {
+          {"config", json::parse(train_config_to_json(config))},
+          {"epoch", epoch},
+          {"bad_epochs", bad_epochs},
+          {"best_epoch", report.best_epoch},
+          {"best_val_loss", report.best_val_loss},
+          {"best_val_accuracy", report.best_val_accuracy},
+          {"early_stopped", report.early_stopped},
+          {"seconds",
+           earlier_seconds +
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()},
+          {"epochs", json::array()}};
+      for (const EpochReport& r : report.epochs) state["epochs"].push_back(epoch_json(r));
+      torch::serialize::OutputArchive archive, net_archive, optimizer_archive, loss_archive;
+      net->save(net_archive);
+      optimizer.save(optimizer_archive);
+      loss_fn->save(loss_archive);
+      archive.write("net", net_archive);
+      archive.write("optimizer", optimizer_archive);
+      archive.write("loss", loss_archive);
+      archive.write("state", c10::IValue(state.dump()));
+      const fs::path partial = checkpoint.string() + ".partial";
+      archive.save_to(partial.string());
+      fs::rename(partial, checkpoint, ec);
+      if (ec) return Error{checkpoint.string() + ": " + ec.message()};
+      if (run.epoch_done) run.epoch_done(e);
+      if (report.early_stopped) break;
+    }
+    if (report.best_epoch == 0) return Error{"training produced no model"};
+    report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    report.total_seconds = earlier_seconds + report.seconds;
+    return report;
+  } catch (const std::exception& e) {
+    return Error{"training failed: " + first_line(e.what())};
+  }
+}
+
+}  // namespace digfleet::perception

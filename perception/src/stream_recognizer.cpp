@@ -1,0 +1,53 @@
+#include "digfleet/perception/stream_recognizer.hpp"
+
+#include <chrono>
+
+namespace digfleet::perception {
+
+StreamRecognizer::StreamRecognizer(std::shared_ptr<const GestureModel> model,
+                                   std::shared_ptr<PersonDetector> detector,
+                                   RecognizerConfig config)
+    : model_(std::move(model)), config_(config) {
+  config_.streaming.front_end.selection.frames = model_->config().frames;
+  config_.streaming.front_end.tensor.crop.size_px = model_->config().size;
+  front_end_ = std::make_unique<StreamingFrontEnd>(std::move(detector), config_.streaming);
+}
+
+Result<StreamRecognizer> StreamRecognizer::create(const std::filesystem::path& model_file,
+                                                  std::shared_ptr<PersonDetector> detector,
+                                                  RecognizerConfig config) {
+  if (!detector) return Error{"recognizer: no person detector given"};
+  auto model = GestureModel::load(model_file);
+  if (!model) return model.error();
+  set_inference_threads(config.threads);
+  return StreamRecognizer(std::make_shared<const GestureModel>(std::move(*model)),
+                          std::move(detector), config);
+}
+
+std::optional<WindowScores> StreamRecognizer::push(const cv::Mat& bgr, double time_s) {
+  const auto started = std::chrono::steady_clock::now();
+  auto output = front_end_->push(bgr, time_s);
+  if (!output) return std::nullopt;
+  WindowScores scores;
+  scores.time_s = output->time_s;
+  if (output->tensor.ok()) {
+    auto prediction = model_->predict(output->tensor.value());
+    if (prediction.ok()) {
+      scores.person_found = true;
+      scores.probabilities = prediction->probabilities;
+      scores.label = prediction->label;
+      scores.confidence = prediction->confidence;
+      scores.distance_m = output->tensor.value().distance_m;
+    }
+  }
+  if (!scores.person_found) {
+    scores.probabilities.fill(0.0);
+    scores.probabilities[kClassCount - 1] = 1.0;
+    scores.confidence = 1.0;
+  }
+  scores.latency_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  return scores;
+}
+
+}  // namespace digfleet::perception

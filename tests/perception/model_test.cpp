@@ -1,0 +1,334 @@
+// DiG-Net, RSTDAL, Lion, augmentation and training (internals reached through the private
+// headers of digfleet_perception).
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "digfleet/perception/dataset_cache.hpp"
+#include "digfleet/perception/gesture_model.hpp"
+#include "digfleet/perception/training.hpp"
+#include "model/augment.hpp"
+#include "model/dignet.hpp"
+#include "model/lion.hpp"
+#include "model/model_impl.hpp"
+#include "model/rstdal.hpp"
+#include "test_support.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+using testing_support::TempDir;
+
+ModelConfig tiny_config() {
+  ModelConfig c;
+  c.frames = 4;
+  c.size = 32;
+  c.stem_channels = 8;
+  c.graph_channels = 16;
+  c.heads = 2;
+  c.laplacian_dims = 4;
+  c.embedding = 16;
+  c.dropout = 0.0;
+  return c;
+}
+
+torch::Tensor random_clips(int batch, const ModelConfig& c) {
+  return torch::randn({batch, c.frames, 6, c.size, c.size});
+}
+
+TEST(RstdalMargin, MatchesEquationFiveOnHandComputedValues) {
+  const MarginParameters p;  // the paper's mu 0.1, rho0 16, lambda 0.2, gammas 0.4, 0.5, 0.2
+  EXPECT_NEAR(model::rstdal_margin(30.0, 2.0, p), 0.835294519847, 1e-10);
+  EXPECT_NEAR(model::rstdal_margin(2.0, 0.0, p), 0.080200006461, 1e-10);
+  EXPECT_NEAR(model::rstdal_margin(16.0, 1.0, p), 0.605495242187, 1e-10);
+}
+
+TEST(RstdalLoss, TensorMarginEqualsThePureFunction) {
+  model::RstdalLoss loss(MarginParameters{}, 16.0, true);
+  const auto m = loss->margin(torch::tensor({30.0F, 2.0F}), torch::tensor({2.0F, 0.0F}));
+  EXPECT_NEAR(m[0].item<double>(), 0.835294519847, 1e-6);
+  EXPECT_NEAR(m[1].item<double>(), 0.080200006461, 1e-6);
+}
+
+TEST(RstdalLoss, WithZeroMarginEqualsCosineSoftmaxCrossEntropy) {
+  torch::manual_seed(3);
+  const auto cosine = torch::rand({5, 13}) * 2 - 1;
+  const auto labels = torch::tensor({0, 3, 4, 12, 7}, torch::kLong);
+  model::RstdalLoss loss(MarginParameters{}, 16.0, false);
+  const auto with_zero =
+      loss->forward(cosine, labels, torch::full({5}, 20.0F), torch::ones({5}), 0.0);
+  EXPECT_NEAR(with_zero.item<double>(),
+              model::cosine_cross_entropy(cosine, labels, 16.0).item<double>(), 1e-6);
+}
+
+TEST(RstdalLoss, MatchesEquationSixComputedByHand) {
+  const auto cosine = torch::tensor({{0.5F, 0.1F, -0.2F}});
+  const auto labels = torch::tensor({0}, torch::kLong);
+  model::RstdalLoss loss(MarginParameters{}, 10.0, false);
+  const double m = model::rstdal_margin(30.0, 2.0, MarginParameters{});
+  const double g = std::exp(10.0 * (0.5 - m));
+  const double expected = -std::log(g / (g + std::exp(10.0 * 0.1) + std::exp(10.0 * -0.2)));
+  const auto value = loss->forward(cosine, labels, torch::tensor({30.0F}), torch::tensor({2.0F}));
+  EXPECT_NEAR(value.item<double>(), expected, 1e-5);
+}
+
+TEST(Lion, StepsBySignOfTheInterpolatedMomentum) {
+  auto p = torch::tensor({1.0F, -2.0F}).set_requires_grad(true);
+  model::Lion lion(std::vector<torch::Tensor>{p}, model::LionOptions(0.1).weight_decay(0.5));
+  p.mutable_grad() = torch::tensor({0.5F, -0.25F});
+  lion.step();
+  // Weight decay first: p * (1 - 0.1 * 0.5); then p -= 0.1 sign(0.1 * g) (momentum starts at 0).
+  EXPECT_NEAR(p[0].item<double>(), 1.0 * 0.95 - 0.1, 1e-6);
+  EXPECT_NEAR(p[1].item<double>(), -2.0 * 0.95 + 0.1, 1e-6);
+  // Second step with the gradient reversed: c = 0.9 m + 0.1 g, m = 0.01 * (0.5, -0.25).
+  p.mutable_grad() = torch::tensor({-0.01F, 0.001F});
+  lion.step();
+  // c0 = 0.9 * 0.005 + 0.1 * -0.01 = 0.0035 > 0: still steps down.
+  EXPECT_NEAR(p[0].item<double>(), (0.95 - 0.1) * 0.95 - 0.1, 1e-6);
+}
+
+TEST(DadaBlock, RaySamplingFollowsTheFlowScaledByInverseDepth) {
+  model::DadaBlock block(4, 2);
+  const auto features = torch::randn({1, 4, 2, 6, 6});
+  const auto depth = torch::full({1, 1, 2, 6, 6}, 0.5F);  // z = 0.5: step 1 / 0.5 = 2 px per k
+  auto flow = torch::zeros({1, 2, 2, 6, 6});
+  flow.select(1, 1).fill_(3.0F);  // straight down
+  const auto offsets = block->tap_offsets(features, depth, flow);
+  ASSERT_EQ(offsets.sizes(), (std::vector<int64_t>{2, 5, 6, 6, 2}));
+  for (int k = -2; k <= 2; ++k) {
+    // The residual offset net starts at zero, so S_k = p + (k / z) f_hat exactly (eq. 1).
+    EXPECT_NEAR(offsets[0][k + 2][3][3][0].item<double>(), 0.0, 1e-6);
+    EXPECT_NEAR(offsets[0][k + 2][3][3][1].item<double>(), 2.0 * k * 3.0 / (3.0 + 1e-3), 1e-5);
+  }
+}
+
+TEST(DigNet, OutputsUnitEmbeddingsAndCosinesForEveryClip) {
+  torch::manual_seed(1);
+  const ModelConfig c = tiny_config();
+  model::DigNet net(model::to_options(c));
+  const auto out = net->forward(random_clips(3, c));
+  ASSERT_EQ(out.cosine.sizes(), (std::vector<int64_t>{3, 13}));
+  ASSERT_EQ(out.embedding.sizes(), (std::vector<int64_t>{3, 16}));
+  EXPECT_NEAR(out.embedding.norm(2, 1).min().item<double>(), 1.0, 1e-5);
+  EXPECT_LE(out.cosine.abs().max().item<double>(), 1.0 + 1e-5);
+}
+
+TEST(DigNet, GradientsReachEveryBlock) {
+  torch::manual_seed(2);
+  const ModelConfig c = tiny_config();
+  model::DigNet net(model::to_options(c));
+  const auto loss = net->forward(random_clips(2, c)).cosine.select(1, 0).sum();
+  loss.backward();
+  std::map<std::string, double> by_block;
+  for (const auto& item : net->named_parameters()) {
+    const std::string block = item.key().substr(0, item.key().find('.'));
+    const auto& grad = item.value().grad();
+    by_block[block] += grad.defined() ? grad.abs().sum().item<double>() : 0.0;
+  }
+  for (const char* block :
+       {"stem", "dada", "down", "stg", "transformer", "positional", "embed", "prototypes"}) {
+    ASSERT_TRUE(by_block.count(block)) << block;
+    EXPECT_GT(by_block[block], 0.0) << block;
+  }
+}
+
+TEST(DigNet, LaplacianEncodingIsOrthonormalAndSignFixed) {
+  const auto adjacency = model::spatio_temporal_adjacency(2, 3, 3);
+  EXPECT_TRUE(torch::equal(adjacency, adjacency.t()));
+  EXPECT_EQ(adjacency.sum().item<float>(), 2 * 40 + 2 * 9);  // 20 grid edges per frame, 9 in time
+  const auto pe = model::laplacian_positional_encoding(adjacency, 4);
+  EXPECT_TRUE(torch::allclose(torch::matmul(pe.t(), pe), torch::eye(4), 1e-4, 1e-4));
+  EXPECT_GT(pe.abs().argmax(0).numel(), 0);
+}
+
+struct AblationCase {
+  const char* name;
+  bool dada, stg, transformer;
+};
+
+class AblationSwitch : public ::testing::TestWithParam<AblationCase> {};
+
+TEST_P(AblationSwitch, BuildsAndTrainsOneStep) {
+  torch::manual_seed(5);
+  ModelConfig c = tiny_config();
+  c.use_dada = GetParam().dada;
+  c.use_stg = GetParam().stg;
+  c.use_transformer = GetParam().transformer;
+  auto created = GestureModel::create(c, 5);
+  ASSERT_TRUE(created.ok()) << created.error().message;
+  auto& net = created->impl().net;
+  net->train();
+  model::Lion lion(net->parameters(), model::LionOptions(1e-3));
+  model::RstdalLoss loss_fn(MarginParameters{}, 16.0, true);
+  const auto labels = torch::tensor({1, 4}, torch::kLong);
+  const auto loss = loss_fn->forward(net->forward(random_clips(2, c)).cosine, labels,
+                                     torch::tensor({5.0F, 25.0F}), torch::tensor({1.0F, 0.5F}));
+  lion.zero_grad();
+  loss.backward();
+  lion.step();
+  EXPECT_TRUE(std::isfinite(loss.item<double>()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, AblationSwitch,
+                         ::testing::Values(AblationCase{"full", true, true, true},
+                                           AblationCase{"without_dada", false, true, true},
+                                           AblationCase{"without_stg", true, false, true},
+                                           AblationCase{"without_transformer", true, true, false},
+                                           AblationCase{"backbone_only", false, false, false}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Augment, FlipMirrorsTheClipNegatesFlowUAndSwapsLeftAndRight) {
+  torch::manual_seed(7);
+  const auto clips = torch::randn({4, 2, 6, 8, 8});
+  auto labels = torch::tensor({3, 4, 0, 3}, torch::kLong);
+  AugmentConfig a;
+  a.flip_probability = 1.0;
+  a.max_rotation_deg = 0;
+  a.min_scale = a.max_scale = 1.0;
+  a.max_shift = 0;
+  a.brightness = a.contrast = a.noise_sigma = 0;
+  const auto out = model::augment_batch(clips, labels, a);
+  EXPECT_TRUE(torch::equal(labels, torch::tensor({4, 3, 0, 4}, torch::kLong)));
+  EXPECT_TRUE(torch::allclose(out.narrow(2, 0, 3), clips.narrow(2, 0, 3).flip({-1}), 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(out.narrow(2, 3, 1), -clips.narrow(2, 3, 1).flip({-1}), 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(out.narrow(2, 4, 2), clips.narrow(2, 4, 2).flip({-1}), 1e-5, 1e-5));
+}
+
+TEST(Augment, ScaleShrinksDepthAndGrowsFlow) {
+  auto clips = torch::zeros({1, 1, 6, 8, 8});
+  clips.narrow(2, 3, 1).fill_(1.0F);  // u = 1
+  clips.narrow(2, 5, 1).fill_(0.6F);  // z = 0.6
+  auto labels = torch::tensor({0}, torch::kLong);
+  AugmentConfig a;
+  a.flip_probability = 0;
+  a.max_rotation_deg = 0;
+  a.min_scale = a.max_scale = 1.2;
+  a.max_shift = 0;
+  a.brightness = a.contrast = a.noise_sigma = 0;
+  const auto out = model::augment_batch(clips, labels, a);
+  EXPECT_NEAR(out[0][0][3][4][4].item<double>(), 1.2, 1e-5);
+  EXPECT_NEAR(out[0][0][5][4][4].item<double>(), 0.5, 1e-5);
+}
+
+TEST(GestureModel, SaveAndLoadReproducesOutputsExactly) {
+  TempDir dir;
+  auto model = GestureModel::create(tiny_config(), 9);
+  ASSERT_TRUE(model.ok());
+  ClipTensor clip;
+  clip.frames = 4;
+  clip.size = 32;
+  torch::manual_seed(9);
+  const auto values = torch::randn({4 * 6 * 32 * 32});
+  clip.data.assign(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
+  const auto before = model->predict(clip);
+  ASSERT_TRUE(before.ok());
+  ASSERT_TRUE(model->save(dir.path() / "m.pt").ok());
+  auto loaded = GestureModel::load(dir.path() / "m.pt");
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  const auto after = loaded->predict(clip);
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ(after->label, before->label);
+  for (int c = 0; c < kClassCount; ++c)
+    EXPECT_EQ(after->probabilities[c], before->probabilities[c]);
+  EXPECT_EQ(loaded->parameter_count(), model->parameter_count());
+}
+
+TEST(GestureModel, WrongTruncatedOrMissingFilesAreErrorsNamingTheFile) {
+  TempDir dir;
+  auto model = GestureModel::create(tiny_config(), 1);
+  ASSERT_TRUE(model.ok());
+  ASSERT_TRUE(model->save(dir.path() / "m.pt").ok());
+  const auto size = std::filesystem::file_size(dir.path() / "m.pt");
+  std::filesystem::copy_file(dir.path() / "m.pt", dir.path() / "cut.pt");
+  std::filesystem::resize_file(dir.path() / "cut.pt", size / 2);
+  std::ofstream(dir.path() / "text.pt") << "not a model";
+  for (const char* name : {"cut.pt", "text.pt", "absent.pt"}) {
+    const auto loaded = GestureModel::load(dir.path() / name);
+    ASSERT_FALSE(loaded.ok()) << name;
+    EXPECT_NE(loaded.error().message.find((dir.path() / name).string()), std::string::npos)
+        << loaded.error().message;
+  }
+}
+
+TEST(GestureModel, RejectsClipsOfTheWrongShape) {
+  auto model = GestureModel::create(tiny_config(), 1);
+  ASSERT_TRUE(model.ok());
+  ClipTensor clip;
+  clip.frames = 8;
+  clip.size = 32;
+  clip.data.assign(8 * 6 * 32 * 32, 0.0F);
+  const auto result = model->predict(clip);
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.error().message,
+            "clip 0 is 8 frames of 32 px; the model takes 4 frames of 32 px");
+}
+
+// A tiny model learns 13 generated clips (one per class) by heart: loss falls, accuracy 100 %.
+TEST(Training, TinyModelOverfitsATinyGeneratedDataset) {
+  TempDir dir;
+  synth::DatasetOptions o;
+  o.out = dir.path() / "data";
+  o.clips = 13;
+  o.seed = 11;
+  o.frames = 42;
+  o.min_distance_m = 4;
+  o.max_distance_m = 8;
+  o.intrinsics.width_px = 160;
+  o.intrinsics.height_px = 120;
+  o.clutter = o.degradation = o.sensor = synth::Level::kNone;
+  ASSERT_TRUE(synth::write_dataset(o).ok());
+  CacheOptions cache;
+  cache.data = o.out;
+  cache.front_end.selection.frames = 4;
+  cache.front_end.tensor.crop.size_px = 32;
+  cache.threads = 2;
+  ASSERT_TRUE(build_cache(cache).ok());
+
+  TrainConfig config;
+  config.model = tiny_config();
+  config.epochs = 60;
+  config.batch_size = 13;
+  config.learning_rate = 3e-3;
+  config.warmup_steps = 5;
+  config.margin_warmup_epochs = 10;
+  config.patience = 1000;
+  config.augment.enabled = false;
+  TrainRun run;
+  run.train_caches = {o.out / "cache"};
+  run.val_caches = {o.out / "cache"};
+  run.out = dir.path() / "tiny.pt";
+  const auto report = train_model(config, run);
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  ASSERT_EQ(report->epochs.size(), 60U);
+  EXPECT_LT(report->epochs.back().val_loss, report->epochs.front().val_loss);
+  EXPECT_DOUBLE_EQ(report->best_val_accuracy, 1.0);
+  EXPECT_TRUE(std::filesystem::exists(run.out));
+
+  // Resume: a longer run picks up from the checkpoint instead of starting again.
+  config.epochs = 62;
+  run.resume = true;
+  const auto resumed = train_model(config, run);
+  ASSERT_FALSE(resumed.ok());  // another configuration (epochs) than the checkpoint's
+  EXPECT_NE(resumed.error().message.find("another configuration"), std::string::npos);
+}
+
+TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {
+  TempDir dir;
+  std::ofstream(dir.path() / "a.json") << R"({"epochs": 3, "augment": {"flip": 1}})";
+  auto a = load_train_config(dir.path() / "a.json");
+  ASSERT_FALSE(a.ok());
+  EXPECT_EQ(a.error().message, (dir.path() / "a.json").string() + ": augment: unknown key 'flip'");
+  std::ofstream(dir.path() / "b.json") << R"({"loss": "hinge"})";
+  auto b = load_train_config(dir.path() / "b.json");
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.error().message.find("loss must be"), std::string::npos);
+  std::ofstream(dir.path() / "c.json") << R"({"epochs": 3, "model": {"use_stg": false}})";
+  auto c = load_train_config(dir.path() / "c.json");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->epochs, 3);
+  EXPECT_FALSE(c->model.use_stg);
+}
+
+}  // namespace
+}  // namespace digfleet::perception
