@@ -12,6 +12,7 @@
 #include "digfleet/planner/goals.hpp"
 #include "digfleet/planner/path_planner.hpp"
 #include "digfleet/scenarios/fleet_driver.hpp"
+#include "drive_rules.hpp"
 
 namespace digfleet::scenarios {
 namespace {
@@ -144,14 +145,9 @@ class DirectFleet final : public FleetDriver {
     std::optional<double> align;  // rad, heading to turn to in place before `pending` starts
     TimedPath pending;
   };
-  static constexpr double kAlignToleranceRad = 0.2;
 
   sim2d::PursuitConfig pursuit_for(const sim2d::RobotConfig& body) const {
-    sim2d::PursuitConfig p = config_.pursuit;
-    p.max_speed = std::min(p.max_speed, body.max_speed);
-    p.desired_speed = std::min(p.desired_speed, p.max_speed);
-    p.max_turn_rate = std::min(p.max_turn_rate, body.max_turn_rate);
-    return p;
+    return scenarios::pursuit_for(config_.pursuit, body);
   }
 
   static std::string join(const std::vector<std::string>& names) {
@@ -276,18 +272,6 @@ class DirectFleet final : public FleetDriver {
     r.status = "moving";
     r.last_plan_s = now_s;
     return true;
-  }
-
-  // The direction of travel at the path's start (the first point 0.2 m away), or the final yaw
-  // of a path that only turns.
-  static double first_heading(const TimedPath& path, const Pose2D& start) {
-    for (const PathPoint& p : path.points) {
-      if (std::hypot(p.pose.x - start.x, p.pose.y - start.y) > 0.2) {
-        const double yaw = std::atan2(p.pose.y - start.y, p.pose.x - start.x);
-        return p.speed < 0 ? yaw + std::numbers::pi : yaw;
-      }
-    }
-    return path.points.empty() ? start.yaw : path.points.back().pose.yaw;
   }
 
   void fail(Robot& r, double now_s, const std::string& message) {

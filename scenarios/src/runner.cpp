@@ -169,9 +169,17 @@ class Run {
                          {},
                          {}});
     }
-    DirectFleetConfig fleet = options_.fleet;
-    fleet.seed = static_cast<unsigned>(seed_ & 0x7fffffff);
-    Result<std::unique_ptr<FleetDriver>> driver = make_direct_fleet(*world_, fleet);
+    const unsigned planner_seed = static_cast<unsigned>(seed_ & 0x7fffffff);
+    Result<std::unique_ptr<FleetDriver>> driver = Error{};
+    if (options_.fleet_kind.value_or(s_.fleet) == FleetKind::kDirect) {
+      DirectFleetConfig fleet = options_.fleet;
+      fleet.seed = planner_seed;
+      driver = make_direct_fleet(*world_, fleet);
+    } else {
+      DdsFleetConfig fleet = options_.dds_fleet;
+      fleet.seed = planner_seed;
+      driver = make_dds_fleet(*world_, fleet);
+    }
     if (!driver) return Error{"fleet: " + driver.error().message};
     fleet_ = std::move(driver.value());
     if (!options_.recognizers) {

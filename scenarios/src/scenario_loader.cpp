@@ -14,6 +14,15 @@
 
 namespace digfleet::scenarios {
 
+std::string_view fleet_kind_name(FleetKind kind) {
+  return kind == FleetKind::kDirect ? "direct" : "dds";
+}
+std::optional<FleetKind> parse_fleet_kind(std::string_view name) {
+  if (name == "dds") return FleetKind::kDds;
+  if (name == "direct") return FleetKind::kDirect;
+  return std::nullopt;
+}
+
 std::filesystem::path default_model_file() {
   return DIGFLEET_SCENARIOS_DEFAULT_MODEL;
 }
@@ -54,7 +63,7 @@ class Loader {
                 "map",        "grammar",     "model",       "detector",   "environment",
                 "lighting",   "clutter",     "degradation", "sensor",     "camera_shake",
                 "recognizer", "fusion",      "robots",      "people",     "script",
-                "expect"});
+                "expect",     "fleet"});
     s.name = text(required(root, "name", "scenario"), "name");
     if (s.name.empty()) fail(root["name"], "name", "must not be empty");
     s.description = text(root["description"], "description");
@@ -78,6 +87,9 @@ class Loader {
             integer(r["window_frames"], "recognizer.window_frames", 8, 400);
       }
       if (r["threads"]) s.recognizer.threads = integer(r["threads"], "recognizer.threads", 1, 64);
+    }
+    if (root["fleet"]) {
+      s.fleet = choice<FleetKind>(root["fleet"], "fleet", parse_fleet_kind, "dds, direct");
     }
     if (const YAML::Node f = root["fusion"]) {
       expect_map(f, "fusion", {"reference_distance_m", "max_age_s"});

@@ -1,9 +1,11 @@
 // The whole chain on one short library scenario: rendered robot-camera frames, the shipped
 // DiG-Net with the range detector, the segmenter and grammar, the fleet driver, the planner and
-// the Box2D world. Skipped until models/dignet.pt is shipped.
+// the Box2D world, with the fleet over DDS (the default: coordinator and robot agents on one
+// loopback participant with a partition of its own). Skipped until models/dignet.pt is shipped.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <ctime>
 #include <iostream>
 
@@ -20,7 +22,9 @@ TEST(EndToEnd, WarehouseStopRunsThroughTheShippedModelToItsExpectedOutcome) {
                                      "warehouse_stop_at_25m.yaml");
   ASSERT_TRUE(s.ok()) << s.error().message;
   const std::clock_t cpu = std::clock();
-  Result<RunResult> r = run_scenario(*s);
+  RunOptions options;
+  options.dds_fleet.domain = 38;  // the scenario tests' fleets use 37
+  Result<RunResult> r = run_scenario(*s, std::move(options));
   ASSERT_TRUE(r.ok()) << r.error().message;
   const double cpu_s = static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC;
   std::cout << "windows " << r->windows << ", frames " << r->frames_rendered << ", CPU "
@@ -29,6 +33,11 @@ TEST(EndToEnd, WarehouseStopRunsThroughTheShippedModelToItsExpectedOutcome) {
   EXPECT_GT(r->windows, 0);
   for (const auto& f : r->failed_checks) ADD_FAILURE() << f;
   EXPECT_TRUE(r->summary.success);
+  // The commands were addressed by the DDS coordinator.
+  const bool joined = std::any_of(r->timeline.begin(), r->timeline.end(), [](const auto& e) {
+    return e.kind == "fleet" && e.text.rfind("robot-joined", 0) == 0;
+  });
+  EXPECT_TRUE(joined);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@ add_executable(test_scenarios
   fusion_test.cpp
   metrics_test.cpp
   runner_test.cpp
+  dds_fleet_test.cpp
 )
 target_link_libraries(test_scenarios PRIVATE digfleet_scenarios GTest::gtest_main)
 target_compile_definitions(test_scenarios PRIVATE

@@ -55,6 +55,18 @@ TEST(ScenarioLoader, MinimalScenarioLoadsWithDefaultsAndRelativeModelPath) {
   EXPECT_DOUBLE_EQ(s->script[1].pause_s, 1.5);
   EXPECT_EQ(s->recognizer.stride, 4);
   EXPECT_EQ(s->map.walls.size(), 1u);
+  EXPECT_EQ(s->fleet, FleetKind::kDds);
+}
+
+TEST(ScenarioLoader, FleetFieldSelectsTheDirectDriver) {
+  TempDir dir;
+  const Result<Scenario> s =
+      parse_in(dir, replace(kMinimal, "name: minimal\n", "name: minimal\nfleet: direct\n"));
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(s->fleet, FleetKind::kDirect);
+  EXPECT_EQ(fleet_kind_name(s->fleet), "direct");
+  EXPECT_EQ(parse_fleet_kind("dds"), FleetKind::kDds);
+  EXPECT_FALSE(parse_fleet_kind("DDS").has_value());
 }
 
 struct BadCase {
@@ -97,6 +109,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "6:7: walls[0] ('north'): thickness must be positive"},
         BadCase{"BadLevel", "name: minimal\n", "name: minimal\nclutter: heavy\n",
                 "2:10: clutter: unknown value 'heavy' (known: none, mild, moderate, severe)"},
+        BadCase{"UnknownFleet", "name: minimal\n", "name: minimal\nfleet: ros\n",
+                "2:8: fleet: unknown value 'ros' (known: dds, direct)"},
         BadCase{"NegativeDuration", "name: minimal\n", "name: minimal\nduration_s: -3\n",
                 "2:13: duration_s: must be positive, is -3"},
         BadCase{"MissingRobots", "robots:\n  - {name: r1, pose: [2, 5, 0]}\n", "",

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <optional>
+#include <tuple>
 
 #include "digfleet/perception/gesture_model.hpp"
 #include "digfleet/scenarios/runner.hpp"
@@ -22,10 +24,17 @@ Scenario library(const std::string& name, const TempDir& dir) {
   return std::move(s.value());
 }
 
-RunResult run_with_oracle(const Scenario& s) {
+// The DDS domain of the tests' fleets. Each fleet's participant is loopback-only with multicast
+// off, no discovery peers and a partition unique to it, so tests running in parallel never meet.
+constexpr std::uint32_t kDdsDomain = 37;
+
+// `fleet` unset: the scenario's fleet driver (the DDS fleet unless it says `fleet: direct`).
+RunResult run_with_oracle(const Scenario& s, std::optional<FleetKind> fleet = std::nullopt) {
   RunOptions options;
   options.recognizers = oracle_factory();
   options.render_pixels = false;
+  options.fleet_kind = fleet;
+  options.dds_fleet.domain = kDdsDomain;
   Result<RunResult> r = run_scenario(s, std::move(options));
   EXPECT_TRUE(r.ok()) << r.error().message;
   return std::move(r.value());
@@ -44,22 +53,49 @@ std::string failures(const RunResult& r) {
 }
 
 // Every library scenario reaches its expected outcome when recognition is exact: the chain after
-// perception (fusion, segmenter, grammar, fleet, planner, controller, physics) does its part.
-class LibraryScenario : public ::testing::TestWithParam<const char*> {};
+// perception (fusion, segmenter, grammar, fleet, planner, controller, physics) does its part,
+// through the DDS fleet (coordinator and agents) and through the direct driver.
+class LibraryScenario : public ::testing::TestWithParam<std::tuple<const char*, FleetKind>> {};
 
 TEST_P(LibraryScenario, RunsToItsExpectedOutcomeWithExactRecognition) {
   TempDir dir;
-  const Scenario s = library(GetParam(), dir);
-  const RunResult r = run_with_oracle(s);
+  const Scenario s = library(std::get<0>(GetParam()), dir);
+  const RunResult r = run_with_oracle(s, std::get<1>(GetParam()));
   EXPECT_TRUE(r.summary.success) << failures(r);
   EXPECT_EQ(r.summary.collisions, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Library, LibraryScenario,
-                         ::testing::Values("hospital_call_and_return", "home_bring_and_return",
-                                           "warehouse_stop_at_25m", "park_follow_me_sun",
-                                           "two_users_own_robots", "three_robots_pointing",
-                                           "lost_sight_half_sequence", "noisy_fog_passersby"));
+INSTANTIATE_TEST_SUITE_P(
+    Library, LibraryScenario,
+    ::testing::Combine(::testing::Values("hospital_call_and_return", "home_bring_and_return",
+                                         "warehouse_stop_at_25m", "park_follow_me_sun",
+                                         "two_users_own_robots", "three_robots_pointing",
+                                         "lost_sight_half_sequence", "noisy_fog_passersby"),
+                       ::testing::Values(FleetKind::kDds, FleetKind::kDirect)),
+    [](const ::testing::TestParamInfo<LibraryScenario::ParamType>& info) {
+      return std::string(std::get<0>(info.param)) + "_" +
+             std::string(fleet_kind_name(std::get<1>(info.param)));
+    });
+
+TEST(Runner, CommandsGoThroughTheDdsCoordinatorByDefault) {
+  TempDir dir;
+  const Scenario s = library("warehouse_stop_at_25m", dir);
+  ASSERT_EQ(s.fleet, FleetKind::kDds);
+  const RunResult r = run_with_oracle(s);
+  ASSERT_EQ(r.commands.size(), 2u) << failures(r);
+  // The robots a command addressed come from the coordinator's events.
+  EXPECT_EQ(r.commands[0].robots, (std::vector<std::string>{"r1"}));
+  EXPECT_EQ(r.commands[1].robots, (std::vector<std::string>{"r1"}));
+  auto logged = [&](const std::string& prefix) {
+    return std::any_of(r.timeline.begin(), r.timeline.end(), [&](const TimelineEntry& e) {
+      return e.kind == "fleet" && e.text.rfind(prefix, 0) == 0;
+    });
+  };
+  // Only the coordinator and the agents over DDS produce these.
+  EXPECT_TRUE(logged("robot-joined")) << failures(r);
+  EXPECT_TRUE(logged("acknowledged")) << failures(r);
+  EXPECT_TRUE(logged("stopped")) << failures(r);
+}
 
 TEST(Runner, StopInTheMiddleOfAMotionHaltsTheRobotAndNothingLaterRuns) {
   TempDir dir;
@@ -93,21 +129,30 @@ TEST(Runner, OnlyRobotsThatSeeSomebodyRenderFrames) {
   EXPECT_GT(r.frames_rendered, 0);
 }
 
-TEST(Runner, SameScenarioAndSeedGiveTheSameResultJsonAndWorldHash) {
+class Golden : public ::testing::TestWithParam<FleetKind> {};
+
+TEST_P(Golden, SameScenarioAndSeedGiveTheSameResultJsonAndWorldHash) {
   TempDir dir;
   const Scenario s = library("home_bring_and_return", dir);
-  const RunResult a = run_with_oracle(s);
-  const RunResult b = run_with_oracle(s);
+  const RunResult a = run_with_oracle(s, GetParam());
+  const RunResult b = run_with_oracle(s, GetParam());
   EXPECT_EQ(a.world_hash, b.world_hash);
   EXPECT_EQ(result_to_json(a, false), result_to_json(b, false));
   RunOptions other;
   other.recognizers = oracle_factory();
   other.render_pixels = false;
   other.seed = 99;
+  other.fleet_kind = GetParam();
+  other.dds_fleet.domain = kDdsDomain;
   Result<RunResult> c = run_scenario(s, std::move(other));
   ASSERT_TRUE(c.ok());
   EXPECT_EQ(c->summary.seed, 99u);
 }
+
+INSTANTIATE_TEST_SUITE_P(Runner, Golden, ::testing::Values(FleetKind::kDds, FleetKind::kDirect),
+                         [](const ::testing::TestParamInfo<FleetKind>& info) {
+                           return std::string(fleet_kind_name(info.param));
+                         });
 
 TEST(Runner, ResultJsonHasTheDesignKeysAndReadsBack) {
   TempDir dir;
@@ -164,7 +209,9 @@ script:
   options.model = model_file;
   Result<Scenario> s = load_scenario(file, options);
   ASSERT_TRUE(s.ok()) << s.error().message;
-  Result<RunResult> r = run_scenario(*s);
+  RunOptions run;
+  run.dds_fleet.domain = kDdsDomain;
+  Result<RunResult> r = run_scenario(*s, std::move(run));
   ASSERT_TRUE(r.ok()) << r.error().message;
   // r1 renders 21 frames a second for 3 s; r2 faces away and renders nothing.
   EXPECT_EQ(r->frames_rendered, 63);

@@ -1,10 +1,14 @@
 #pragma once
 // What the runner needs from the fleet: hand it a command with the user's pose, advance it each
-// world step, read the robots back. DirectFleet implements it in-process with the planner (goal
-// resolution, OMPL paths with the other robots as discs) and sim2d's PathFollower driving the
-// World's robots. The values mirror digfleet::fleet's FleetCommand and events so that the fleet
-// module's in-process coordinator can stand behind the same interface.
+// world step, read the robots back. Two implementations:
+//  - make_dds_fleet (the default): digfleet::fleet's InProcessFleet, the coordinator and one
+//    robot agent per World robot on one DDS participant, stepped with the world's simulated
+//    time; commands go to the coordinator on the command topic, the agents drive the World's
+//    robots (turn in place, then sim2d's PathFollower) and report back over DDS;
+//  - make_direct_fleet: in-process without DDS, the planner (goal resolution, OMPL paths with
+//    the other robots and the users as discs) and sim2d's PathFollower driving the World's robots.
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,7 +29,9 @@ struct FleetRequest {
 
 struct FleetLogEvent {
   double time_s = 0.0;
-  std::string kind;  // command-accepted | command-rejected | assigned | done | failed | stopped
+  // command-accepted | command-rejected | assigned | done | failed | stopped (the DDS fleet adds
+  // the coordinator's other event kinds: acknowledged, cancelled, robot-joined, ...)
+  std::string kind;
   std::string robot;
   std::string message;
 };
@@ -73,5 +79,22 @@ struct DirectFleetConfig {
 // `world` must outlive the driver; robots are the world's robots at creation.
 Result<std::unique_ptr<FleetDriver>> make_direct_fleet(sim2d::World& world,
                                                        const DirectFleetConfig& config = {});
+
+struct DdsFleetConfig {
+  sim2d::PursuitConfig pursuit;
+  double planning_budget_s = 0.5;         // s per path (the coordinator's planner)
+  double follow_replan_distance_m = 0.7;  // m the user moves before a follow is sent again
+  double pointing_tolerance_rad = 0.5;    // rad, a pointed robot lies within this of the ray
+  // DDS domain of the fleet's participant. It is loopback-only with multicast off, no discovery
+  // peers and a partition unique to the fleet (InProcessFleet), so parallel runs never meet.
+  std::uint32_t domain = 0;
+  unsigned seed = 1;  // OMPL's
+};
+
+// Coordinator + one agent per robot of `world` (at creation) over DDS in this process; `world`
+// must outlive the driver. The robots a command addressed are read from the coordinator's
+// events; follow commands are sent again (to the same robot) as the user moves.
+Result<std::unique_ptr<FleetDriver>> make_dds_fleet(sim2d::World& world,
+                                                    const DdsFleetConfig& config = {});
 
 }  // namespace digfleet::scenarios

@@ -60,7 +60,11 @@ struct RunOptions {
   // read pixels (the tests' stand-in for the model); DiG-Net needs true (the default).
   bool render_pixels = true;
   interpreter::SegmenterConfig segmenter;  // window_period_s is set from the stride and fps
-  DirectFleetConfig fleet;
+  // The fleet driver: unset, the scenario's `fleet` (default dds: the coordinator and robot
+  // agents over DDS); each kind takes its own settings.
+  std::optional<FleetKind> fleet_kind;
+  DirectFleetConfig fleet;                          // for FleetKind::kDirect
+  DdsFleetConfig dds_fleet;                         // for FleetKind::kDds
   std::function<void(double sim_time_s)> progress;  // called about once a simulated second
 };
 

@@ -19,6 +19,7 @@
 //   clutter: none                 # none | mild | moderate | severe (also degradation, sensor)
 //   recognizer: {stride: 4, window_frames: 84, threads: 1}
 //   fusion: {reference_distance_m: 15, max_age_s: 0.3}
+//   fleet: dds                    # dds (coordinator + agents over DDS, default) | direct
 //   robots:
 //     - name: r1
 //       pose: [1.5, 5, 0]         # default: the map's placement of the same name
@@ -48,6 +49,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "digfleet/core/map.hpp"
@@ -132,6 +134,11 @@ struct FusionSettings {
   double max_age_s = 0.3;              // s, windows older than this are not fused
 };
 
+// Which fleet driver runs the robots (fleet_driver.hpp).
+enum class FleetKind { kDds, kDirect };
+std::string_view fleet_kind_name(FleetKind kind);  // "dds", "direct"
+std::optional<FleetKind> parse_fleet_kind(std::string_view name);
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -148,6 +155,7 @@ struct Scenario {
   synth::Conditions conditions;
   RecognizerSettings recognizer;
   FusionSettings fusion;
+  FleetKind fleet = FleetKind::kDds;
   std::vector<RobotSpec> robots;
   std::vector<PersonSpec> people;
   std::vector<ScriptStep> script;
