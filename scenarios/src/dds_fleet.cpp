@@ -275,7 +275,8 @@ class DdsFleet final : public FleetDriver {
           }
           break;
         case K::kDone:
-          r->status = "reached";
+          // A follow task goes on as the user moves (the direct driver's rule too).
+          r->status = r->follow ? "moving" : "reached";
           ++goals_reached_;
           break;
         case K::kFailed:
