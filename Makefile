@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean range-detector
+.PHONY: all deps build test demo asan fuzz bench format clean range-detector dignet dignet-eval
 
 all: build
 
@@ -30,12 +30,35 @@ fuzz: deps
 	mkdir -p build-fuzz/corpus && cp interpreter/grammars/*.gram build-fuzz/corpus/
 	build-fuzz/tests/interpreter/fuzz_interpreter -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 build-fuzz/corpus
 
-# Until the end-to-end scenarios land, the main job is the generator: a small dataset (every
-# class twice, 2..30 m) and a contact sheet of every class at 3, 10, 20 and 30 m.
+# The main job: an assistive scenario end to end with the shipped DiG-Net model (a patient 20 m
+# down a hospital corridor calls the robot and sends it back): the robot camera renders the
+# patient, DiG-Net recognizes the gestures from the pixels, the grammar makes commands, the fleet
+# plans and drives. Then a contact sheet of the generator (every class at 3, 10, 20 and 30 m).
+DEMO_SCENARIO ?= scenarios/library/hospital_call_and_return.yaml
 demo: build
-	$(BUILD)/app/digfleet synth --out $(DEMO_OUT)/dataset --clips 26 --seed 1 --threads $(JOBS) --force \
-	  --preview $(DEMO_OUT)/preview.png
-	@echo "demo: dataset in $(DEMO_OUT)/dataset (manifest.jsonl, clips/*.avi), preview $(DEMO_OUT)/preview.png"
+	mkdir -p $(DEMO_OUT)
+	$(BUILD)/app/digfleet run $(DEMO_SCENARIO) --json $(DEMO_OUT)/scenario.json --replay $(DEMO_OUT)/scenario.mp4
+	$(BUILD)/app/digfleet synth --out $(DEMO_OUT)/dataset --clips 13 --seed 1 --threads $(JOBS) --force \
+	  --quiet --preview $(DEMO_OUT)/preview.png
+	@echo "demo: $(DEMO_OUT)/scenario.json (tokens, commands, outcome), $(DEMO_OUT)/scenario.mp4 (top-down replay), $(DEMO_OUT)/preview.png"
+
+# Retrains the shipped DiG-Net (models/dignet.pt and its card models/dignet.json): 5000 training and
+# 500 validation clips generated (2-30 m, every condition), cached, then trained on 2 threads.
+dignet: build
+	$(BUILD)/app/digfleet synth --out data/train --clips 5000 --seed 1001 --split train --threads $(JOBS) --force --quiet
+	$(BUILD)/app/digfleet synth --out data/val --clips 500 --seed 1002 --split val --threads $(JOBS) --force --quiet
+	$(BUILD)/app/digfleet preprocess --data data/train --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet preprocess --data data/val --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet train --data data/train --val data/val --out models/dignet.pt --config models/dignet-train.json
+
+# The shipped model's test metrics through the full pipeline (range detector, video files):
+# 458 clips at 2-30 m and 200 at 30-50 m, performer- and scene-disjoint from training.
+dignet-eval: build
+	$(BUILD)/app/digfleet synth --out data/test --clips 458 --seed 1003 --split test --threads $(JOBS) --force --quiet
+	$(BUILD)/app/digfleet synth --out data/test-far --clips 200 --seed 1004 --split test --min-distance 30 \
+	  --max-distance 50 --threads $(JOBS) --force --quiet
+	$(BUILD)/app/digfleet eval --data data/test --json models/eval-test.json --plots docs/plots --card models/dignet.json
+	$(BUILD)/app/digfleet eval --data data/test-far --json models/eval-test-far.json --card models/dignet.json
 
 # The same tests under AddressSanitizer and UndefinedBehaviorSanitizer.
 asan: deps
@@ -54,9 +77,10 @@ range-detector: build
 
 bench: build
 	$(BUILD)/bench/bench_synth
+	$(BUILD)/bench/bench_recognizer
 
 format:
-	find core perception app bench tests -name '*.hpp' -o -name '*.cpp' | xargs clang-format -i
+	find core perception interpreter planner sim2d fleet scenarios app bench tests -name '*.hpp' -o -name '*.cpp' | xargs clang-format -i
 
 clean:
 	rm -rf $(BUILD) build-asan build-fuzz $(DEMO_OUT)

@@ -114,6 +114,19 @@ TEST(DigNet, OutputsUnitEmbeddingsAndCosinesForEveryClip) {
   EXPECT_LE(out.cosine.abs().max().item<double>(), 1.0 + 1e-5);
 }
 
+TEST(DigNet, PooledInputKeepsTheClipTensorFormat) {
+  torch::manual_seed(4);
+  ModelConfig c = tiny_config();
+  c.input_pool = 2;  // the 32 px crops are pooled to 16 px: a 2 x 2 x 2 node graph
+  model::DigNet net(model::to_options(c));
+  const auto out = net->forward(random_clips(2, c));
+  EXPECT_EQ(out.cosine.sizes(), (std::vector<int64_t>{2, 13}));
+  c.input_pool = 3;
+  auto rejected = GestureModel::create(c, 1);
+  ASSERT_FALSE(rejected.ok());
+  EXPECT_EQ(rejected.error().message, "model configuration: model.input_pool must be 1 or 2");
+}
+
 TEST(DigNet, GradientsReachEveryBlock) {
   torch::manual_seed(2);
   const ModelConfig c = tiny_config();

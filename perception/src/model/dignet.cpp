@@ -254,7 +254,7 @@ DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
   add_conv_bn_relu(down_, c0, c, {3, 3, 3}, {2, 2, 2}, {1, 1, 1});
 
   const int frames = (options.frames + 1) / 2;
-  const int side = (options.size / 4 + 1) / 2;
+  const int side = (options.size / options.input_pool / 4 + 1) / 2;
   stg_ = register_module("stg", torch::nn::ModuleList());
   const auto spatial = grid_adjacency(side, side);
   for (int i = 0; i < options.stg_blocks; ++i) {
@@ -279,7 +279,13 @@ DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
 DigNetOutput DigNetImpl::forward(const torch::Tensor& clip) {
   TORCH_CHECK(clip.dim() == 5 && clip.size(2) == options_.in_channels, "DiG-Net expects (B, T, ",
               options_.in_channels, ", S, S), got ", clip.sizes());
-  const auto x = clip.permute({0, 2, 1, 3, 4});  // (B, 6, T, S, S)
+  auto x = clip.permute({0, 2, 1, 3, 4});  // (B, 6, T, S, S)
+  if (options_.input_pool > 1) {
+    // Pooled input: flow (crop pixels per frame) shrinks with the image.
+    const int64_t k = options_.input_pool;
+    x = F::avg_pool3d(x, F::AvgPool3dFuncOptions({1, k, k}));
+    x = torch::cat({x.narrow(1, 0, 3), x.narrow(1, 3, 2) / double(k), x.narrow(1, 5, 1)}, 1);
+  }
   auto features = stem_->forward(x);
   if (options_.use_dada) {
     // Depth and flow at the feature resolution; flow in feature pixels (the stem divides by 4).

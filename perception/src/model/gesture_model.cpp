@@ -25,6 +25,7 @@ DigNetOptions to_options(const ModelConfig& c) {
   o.classes = kClassCount;
   o.frames = c.frames;
   o.size = c.size;
+  o.input_pool = c.input_pool;
   o.stem_channels = c.stem_channels;
   o.graph_channels = c.graph_channels;
   o.dada_blocks = c.dada_blocks;
@@ -66,6 +67,7 @@ Result<torch::Tensor> stack_clips(const std::vector<ClipTensor>& clips, const Mo
 std::string model_config_to_json(const ModelConfig& c) {
   const nlohmann::json j = {{"frames", c.frames},
                             {"size", c.size},
+                            {"input_pool", c.input_pool},
                             {"stem_channels", c.stem_channels},
                             {"graph_channels", c.graph_channels},
                             {"dada_blocks", c.dada_blocks},
@@ -98,6 +100,8 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
         c.frames = value.get<int>();
       else if (key == "size")
         c.size = value.get<int>();
+      else if (key == "input_pool")
+        c.input_pool = value.get<int>();
       else if (key == "stem_channels")
         c.stem_channels = value.get<int>();
       else if (key == "graph_channels")
@@ -139,7 +143,14 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
   if (c.graph_channels % c.heads != 0) {
     return Error{source + ": model.graph_channels must be a multiple of model.heads"};
   }
-  const int nodes = ((c.frames + 1) / 2) * (c.size / 8) * (c.size / 8);
+  if (c.input_pool != 1 && c.input_pool != 2) {
+    return Error{source + ": model.input_pool must be 1 or 2"};
+  }
+  if ((c.size / c.input_pool) % 8 != 0) {
+    return Error{source + ": model.size / model.input_pool must be a multiple of 8"};
+  }
+  const int side = c.size / c.input_pool / 8;
+  const int nodes = ((c.frames + 1) / 2) * side * side;
   if (c.laplacian_dims < 1 || c.laplacian_dims >= nodes) {
     return Error{source + ": model.laplacian_dims must be in 1.." + std::to_string(nodes - 1)};
   }
