@@ -318,12 +318,18 @@ TEST(Training, TinyModelOverfitsATinyGeneratedDataset) {
   EXPECT_DOUBLE_EQ(report->best_val_accuracy, 1.0);
   EXPECT_TRUE(std::filesystem::exists(run.out));
 
-  // Resume: a longer run picks up from the checkpoint instead of starting again.
+  // Resume: a longer run picks up from the checkpoint instead of starting again; a run with
+  // another configuration (here the learning rate) is refused.
   config.epochs = 62;
   run.resume = true;
   const auto resumed = train_model(config, run);
-  ASSERT_FALSE(resumed.ok());  // another configuration (epochs) than the checkpoint's
-  EXPECT_NE(resumed.error().message.find("another configuration"), std::string::npos);
+  ASSERT_TRUE(resumed.ok()) << resumed.error().message;
+  EXPECT_EQ(resumed->epochs.size(), 62U);
+  EXPECT_EQ(resumed->epochs[60].epoch, 61);
+  config.learning_rate = 1e-3;
+  const auto refused = train_model(config, run);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("another configuration"), std::string::npos);
 }
 
 TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {

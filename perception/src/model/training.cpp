@@ -339,7 +339,14 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       c10::IValue state_text;
       archive.read("state", state_text);
       const json state = json::parse(state_text.toStringRef());
-      if (state.at("config") != json::parse(train_config_to_json(config))) {
+      // A run may be extended or cut short on resume (epochs, patience); anything else must match.
+      json saved = state.at("config");
+      json wanted = json::parse(train_config_to_json(config));
+      for (const char* key : {"epochs", "patience"}) {
+        saved.erase(key);
+        wanted.erase(key);
+      }
+      if (saved != wanted) {
         return Error{checkpoint.string() +
                      ": the checkpoint was made with another configuration; remove it or "
                      "train without --resume"};
@@ -352,7 +359,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       report.early_stopped = state.at("early_stopped");
       earlier_seconds = state.at("seconds");
       for (const json& e : state.at("epochs")) report.epochs.push_back(epoch_from_json(e));
-      if (report.early_stopped) first_epoch = config.epochs + 1;
+      if (report.early_stopped) first_epoch = std::max(first_epoch, config.epochs + 1);
     }
 
     const int64_t n = train->size();
