@@ -95,9 +95,10 @@ Pose2D resolve_goal_rule(const GoalRequest& r, const GoalConfig& c) {
       return {r.robot.x, r.robot.y, wrap_angle(r.robot.yaw + angle)};
     }
     case Action::kFollow: {
+      // At the following distance on the robot's side of the user, facing them: the robot never
+      // has to pass the user to get there, and while the user walks away it trails behind.
       const double d = pick(r.distance, c.follow_distance) * scale;
-      return {r.user.x - d * std::cos(r.user.yaw), r.user.y - d * std::sin(r.user.yaw),
-              wrap_angle(r.user.yaw)};
+      return {r.user.x + d * ux, r.user.y + d * uy, facing_user};
     }
     case Action::kGoTo: {
       const double range = pick(r.max_range, c.pointing_max_range);

@@ -52,9 +52,10 @@ std::vector<RuleCase> rule_table() {
   t.push_back({"turn_around_turns_in_place_half_circle",
                req(Action::kTurn, user, {3.0, 0.0, 0.5 * kPi}),
                {3.0, 0.0, -0.5 * kPi}});
-  t.push_back({"follow_stands_behind_user",
+  // User at (2, 2), robot at (3, 0): 1.5 m from the user towards the robot, facing the user.
+  t.push_back({"follow_keeps_the_distance_on_the_robots_side",
                req(Action::kFollow, {2.0, 2.0, 0.5 * kPi}, robot),
-               {2.0, 0.5, 0.5 * kPi}});
+               {2.0 + 1.5 / std::sqrt(5.0), 2.0 - 3.0 / std::sqrt(5.0), std::atan2(2.0, -1.0)}});
   GoalRequest point = req(Action::kGoTo, user, robot);
   point.pointing_yaw = 0.5 * kPi;
   point.max_range = 5.0;

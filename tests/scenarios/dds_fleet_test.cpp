@@ -81,15 +81,15 @@ TEST_F(DdsFleetDriver, EveryRobotJoinsTheCoordinatorBeforeTheFirstCommand) {
 TEST_F(DdsFleetDriver, NamedRobotIsAddressedAndDrivesTheWorldRobotToTheGoal) {
   (void)driver->take_events();
   const auto addressed =
-      driver->submit(go_to({3, 8}, {8, 8}, {interpreter::TargetKind::kNamed, "r2"}), 0.0);
+      driver->submit(go_to({3, 10}, {8, 10}, {interpreter::TargetKind::kNamed, "r2"}), 0.0);
   EXPECT_EQ(addressed, (std::vector<std::string>{"r2"}));
   EXPECT_TRUE(driver->busy());
   EXPECT_EQ(robot("r2").status, "moving");
   run(30.0);
   const RobotSnapshot r2 = robot("r2");
   EXPECT_EQ(r2.status, "reached");
-  EXPECT_NEAR(r2.pose.x, 8.0, 0.4);
-  EXPECT_NEAR(r2.pose.y, 8.0, 0.2);
+  EXPECT_NEAR(r2.pose.x, 8.0, 0.4);  // a ray at y = 10 m passes the pillars at 7.5 m
+  EXPECT_NEAR(r2.pose.y, 10.0, 0.2);
   // The world's robot moved, not only the agent's idea of it.
   EXPECT_NEAR(world->robot(world->robots()[1])->pose.x, r2.pose.x, 1e-9);
   EXPECT_NEAR(robot("r1").pose.x, 3.0, 1e-6);
