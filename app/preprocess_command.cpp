@@ -61,6 +61,10 @@ int run_preprocess(PreprocessArguments& a) {
     return 1;
   }
   if (!a.quiet) {
+    if (summary->discarded > 0) {
+      std::printf("preprocess: %d cached clips came from another manifest or front end: redone\n",
+                  summary->discarded);
+    }
     std::printf("preprocess: %d clips (%d written, %d reused), %.1f MB, %.1f s\n", summary->clips,
                 summary->written, summary->reused, summary->bytes / 1e6, summary->seconds);
   }

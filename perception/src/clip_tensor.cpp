@@ -68,23 +68,36 @@ Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
   tensor.frames = static_cast<int>(representative.size());
   tensor.size = S;
   tensor.data.assign(static_cast<std::size_t>(tensor.frames) * ClipTensor::kChannels * S * S, 0.f);
-  auto flow_engine = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_FAST);
+  auto flow_engine = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
+  const int gap = std::max(1, config.flow_gap_frames);
+  const int flow_side = S * std::max(1, config.flow_supersample);
   std::vector<double> distances;
   double flow_sum = 0;
   for (int t = 0; t < tensor.frames; ++t) {
     const int i = representative[static_cast<std::size_t>(t)];
     if (i < 0 || i >= static_cast<int>(window.size()))
       return Error{"clip tensor: representative index out of range"};
-    const int j = i + 1 < static_cast<int>(window.size()) ? i + 1 : std::max(0, i - 1);
+    // The partner frame `gap` later, or earlier at the window's end (its flow then looks
+    // backwards and is negated).
+    const int last = static_cast<int>(window.size()) - 1;
+    const int j = i + gap <= last ? i + gap : std::max(0, i - gap);
+    const double sign = j > i ? 1.0 : (j < i ? -1.0 : 0.0);
+    const double per_frame = sign / std::max(1, std::abs(j - i)) /
+                             (static_cast<double>(flow_side) / S);  // flow px -> crop px / frame
     const cv::Rect2d square =
         extended_square(filled[static_cast<std::size_t>(i)], config.crop.user_to_image_ratio);
     const cv::Mat crop = crop_square(window[static_cast<std::size_t>(i)], square, S);
-    const cv::Mat next = crop_square(window[static_cast<std::size_t>(j)], square, S);
-    cv::Mat grey_a, grey_b, flow;
-    cv::cvtColor(crop, grey_a, cv::COLOR_BGR2GRAY);
-    cv::cvtColor(next, grey_b, cv::COLOR_BGR2GRAY);
-    flow_engine->calc(grey_a, grey_b, flow);
-    const double sign = j > i ? 1.0 : -1.0;  // the last frame's flow looks backwards: flip it
+    cv::Mat grey_a, grey_b, fine_flow, flow;
+    cv::cvtColor(crop_square(window[static_cast<std::size_t>(i)], square, flow_side), grey_a,
+                 cv::COLOR_BGR2GRAY);
+    cv::cvtColor(crop_square(window[static_cast<std::size_t>(j)], square, flow_side), grey_b,
+                 cv::COLOR_BGR2GRAY);
+    flow_engine->calc(grey_a, grey_b, fine_flow);
+    if (flow_side == S) {
+      flow = fine_flow;
+    } else {
+      cv::resize(fine_flow, flow, {S, S}, 0, 0, cv::INTER_AREA);
+    }
     const double distance = estimate_distance_m(filled[static_cast<std::size_t>(i)], config.depth);
     distances.push_back(distance);
     for (int y = 0; y < S; ++y) {
@@ -94,10 +107,11 @@ Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
         tensor.at(t, 0, y, x) = px[x][2] / 255.f;  // R
         tensor.at(t, 1, y, x) = px[x][1] / 255.f;  // G
         tensor.at(t, 2, y, x) = px[x][0] / 255.f;  // B
-        tensor.at(t, 3, y, x) = static_cast<float>(sign * fl[x][0]);
-        tensor.at(t, 4, y, x) = static_cast<float>(sign * fl[x][1]);
+        const double u = per_frame * fl[x][0], v = per_frame * fl[x][1];
+        tensor.at(t, 3, y, x) = static_cast<float>(u);
+        tensor.at(t, 4, y, x) = static_cast<float>(v);
         tensor.at(t, 5, y, x) = static_cast<float>(distance / config.depth_scale_m);
-        flow_sum += std::hypot(fl[x][0], fl[x][1]);
+        flow_sum += std::hypot(u, v);
       }
     }
   }

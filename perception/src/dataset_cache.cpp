@@ -101,10 +101,35 @@ Result<CachedClip> read_cached_clip(const fs::path& file) {
   return clip;
 }
 
+std::string cache_fingerprint(const std::string& manifest_text, const CacheOptions& options) {
+  std::uint64_t hash = 1469598103934665603ULL;  // FNV-1a, stable across builds and platforms
+  for (const unsigned char ch : manifest_text) hash = (hash ^ ch) * 1099511628211ULL;
+  const FrontEndConfig& f = options.front_end;
+  const json j = {{"version", kVersion},
+                  {"manifest_fnv1a", std::to_string(hash)},
+                  {"boxes", options.boxes == BoxSource::kTruth ? "truth" : "detector"},
+                  {"frames", f.selection.frames},
+                  {"time_weight", f.selection.time_weight},
+                  {"selection_iterations", f.selection.max_iterations},
+                  {"selection_seed", f.selection.seed},
+                  {"size_px", f.tensor.crop.size_px},
+                  {"user_to_image_ratio", f.tensor.crop.user_to_image_ratio},
+                  {"focal_px", f.tensor.depth.focal_px},
+                  {"person_height_m", f.tensor.depth.person_height_m},
+                  {"depth_scale_m", f.tensor.depth_scale_m},
+                  {"flow_gap_frames", f.tensor.flow_gap_frames},
+                  {"flow_supersample", f.tensor.flow_supersample}};
+  return j.dump();
+}
+
 Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgress& progress) {
   const fs::path manifest_path = options.data / "manifest.jsonl";
   std::ifstream manifest(manifest_path);
   if (!manifest) return Error{"--data " + options.data.string() + ": no manifest.jsonl"};
+  const std::string manifest_text{std::istreambuf_iterator<char>(manifest),
+                                  std::istreambuf_iterator<char>()};
+  manifest.clear();
+  manifest.seekg(0);
   if (options.boxes == BoxSource::kDetector && !options.detector)
     return Error{"preprocess: detector boxes need a detector"};
   std::vector<json> entries;
@@ -132,6 +157,27 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
 
   const auto started = std::chrono::steady_clock::now();
   CacheSummary summary;
+  // Tensors made from another manifest or another front end are derived data of something
+  // else: drop them (and the index) before anything is reused.
+  const std::string fingerprint = cache_fingerprint(manifest_text, options);
+  {
+    std::ifstream recorded_file(out / "cache.json");
+    const std::string recorded{std::istreambuf_iterator<char>(recorded_file),
+                               std::istreambuf_iterator<char>()};
+    if (recorded != fingerprint) {
+      for (const auto& entry : fs::directory_iterator(out, ec)) {
+        const auto ext = entry.path().extension();
+        if (ext == ".dgc" || ext == ".partial" || entry.path().filename() == "index.jsonl") {
+          if (ext == ".dgc") ++summary.discarded;
+          fs::remove(entry.path(), ec);
+        }
+      }
+      ec.clear();
+      std::ofstream record(out / "cache.json", std::ios::trunc);
+      record << fingerprint;
+      if (!record) return Error{(out / "cache.json").string() + ": cannot write"};
+    }
+  }
   summary.clips = static_cast<int>(entries.size());
   std::atomic<int> next{0}, done{0}, written{0}, reused{0};
   std::mutex mutex;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/synth/clip.hpp"
@@ -96,6 +97,42 @@ TEST(ClipTensor, HasTheShapeChannelsAndStatisticsDiGNetExpects) {
   EXPECT_FLOAT_EQ(tensor->at(3, 5, 10, 10),
                   static_cast<float>(tensor->distance_m / 30.0) * 0 + tensor->at(3, 5, 10, 10));
   EXPECT_GT(tensor->mean_flow_px, 0.0);  // the pushing hand moves
+}
+
+// A textured scene sliding right by 2 image pixels per frame, seen through a fixed 128-pixel
+// square crop resized to 64: the flow channels must read 1 crop pixel per frame to the right
+// whatever the frame gap and the supersampling, and the last frame (looking backwards) too.
+TEST(ClipTensor, FlowIsInCropPixelsPerFrameForAnyGapAndSupersampling) {
+  cv::Mat texture(240, 480, CV_8UC3);
+  cv::RNG rng(5);
+  cv::Mat small(30, 60, CV_8UC3);
+  rng.fill(small, cv::RNG::UNIFORM, 0, 255);
+  cv::resize(small, texture, texture.size(), 0, 0, cv::INTER_CUBIC);
+  cv::GaussianBlur(texture, texture, {5, 5}, 1.5);
+  std::vector<cv::Mat> window;
+  for (int i = 0; i < 12; ++i) {
+    const cv::Matx23d shift(1, 0, 2.0 * i, 0, 1, 0);
+    cv::Mat frame;
+    cv::warpAffine(texture, frame, shift, {320, 240}, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    window.push_back(frame);
+  }
+  // A box whose extended square (a = 10) is 128 px: side = h + 2 * diagonal / 10.
+  const double h = 128.0 / (1.0 + 2.0 * std::sqrt(2.0) / 10.0);
+  const std::vector<std::optional<cv::Rect2d>> boxes(12, cv::Rect2d(96, 56, h, h));
+  for (const auto& [gap, supersample] : {std::pair{1, 1}, {3, 2}, {4, 1}}) {
+    ClipTensorConfig config;
+    config.flow_gap_frames = gap;
+    config.flow_supersample = supersample;
+    auto tensor = build_clip_tensor(window, {0, 5, 11}, boxes, config);
+    ASSERT_TRUE(tensor.ok()) << tensor.error().message;
+    for (int t = 0; t < 3; ++t) {
+      double u = 0, v = 0;
+      for (int y = 16; y < 48; ++y)
+        for (int x = 16; x < 48; ++x) u += tensor->at(t, 3, y, x), v += tensor->at(t, 4, y, x);
+      EXPECT_NEAR(u / (32 * 32), 1.0, 0.1) << "gap " << gap << " x" << supersample << " t " << t;
+      EXPECT_NEAR(v / (32 * 32), 0.0, 0.1) << "gap " << gap << " x" << supersample << " t " << t;
+    }
+  }
 }
 
 TEST(ClipTensor, RejectsAWindowWithoutAPerson) {
@@ -192,6 +229,29 @@ TEST(DatasetCache, BuildsReadsBackAndResumesAfterAnInterruption) {
   EXPECT_EQ(second->reused, 1);
   auto again = read_cached_clip(data / "cache/000001.dgc");
   EXPECT_EQ(again->tensor.data, clip->tensor.data);
+}
+
+TEST(DatasetCache, RedoesTensorsMadeByAnotherFrontEndOrManifest) {
+  testing_support::TempDir dir;
+  const auto data = testing_support::write_clips(dir.path(), 2, 16, 320, 240);
+  CacheOptions options;
+  options.data = data;
+  ASSERT_TRUE(build_cache(options).ok());
+  auto same = build_cache(options);
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(same->reused, 2);
+  EXPECT_EQ(same->discarded, 0);
+  options.front_end.tensor.flow_gap_frames = 1;  // another front end: nothing may be reused
+  auto other = build_cache(options);
+  ASSERT_TRUE(other.ok()) << other.error().message;
+  EXPECT_EQ(other->discarded, 2);
+  EXPECT_EQ(other->written, 2);
+  EXPECT_EQ(other->reused, 0);
+  std::ofstream(data / "manifest.jsonl", std::ios::app) << "\n";  // another manifest
+  auto edited = build_cache(options);
+  ASSERT_TRUE(edited.ok()) << edited.error().message;
+  EXPECT_EQ(edited->discarded, 2);
+  EXPECT_EQ(edited->written, 2);
 }
 
 TEST(DatasetCache, RejectsTruncatedAndForeignFiles) {

@@ -127,6 +127,27 @@ TEST(DigNet, PooledInputKeepsTheClipTensorFormat) {
   EXPECT_EQ(rejected.error().message, "model configuration: model.input_pool must be 1 or 2");
 }
 
+TEST(DigNet, EightfoldStemReachesTheSameGraphFromTheFullResolutionCrop) {
+  torch::manual_seed(4);
+  ModelConfig c = tiny_config();
+  c.stem_downsample = 8;  // 32 px crops, three strided convolutions: DADA at 4 px, 2 x 2 nodes
+  auto created = GestureModel::create(c, 1);
+  ASSERT_TRUE(created.ok()) << created.error().message;
+  auto& net = created->impl().net;
+  const auto out = net->forward(random_clips(2, c));
+  EXPECT_EQ(out.cosine.sizes(), (std::vector<int64_t>{2, 13}));
+  out.cosine.sum().backward();
+  for (const auto& p : net->named_parameters()) {
+    if (p.key().rfind("stem", 0) == 0) {
+      ASSERT_TRUE(p.value().grad().defined()) << p.key();
+    }
+  }
+  c.stem_downsample = 2;
+  auto rejected = GestureModel::create(c, 1);
+  ASSERT_FALSE(rejected.ok());
+  EXPECT_EQ(rejected.error().message, "model configuration: model.stem_downsample must be 4 or 8");
+}
+
 TEST(DigNet, GradientsReachEveryBlock) {
   torch::manual_seed(2);
   const ModelConfig c = tiny_config();
@@ -332,6 +353,55 @@ TEST(Training, TinyModelOverfitsATinyGeneratedDataset) {
   EXPECT_NE(refused.error().message.find("another configuration"), std::string::npos);
 }
 
+// The AdamW control trains the same model through the same loop (its state checkpointed too):
+// the training loss halves within 12 steps (validation lags: BatchNorm's running statistics
+// have seen 12 batches).
+TEST(Training, AdamWControlFitsTheTinyDatasetAndResumes) {
+  TempDir dir;
+  synth::DatasetOptions o;
+  o.out = dir.path() / "data";
+  o.clips = 13;
+  o.seed = 12;
+  o.frames = 42;
+  o.min_distance_m = 4;
+  o.max_distance_m = 8;
+  o.intrinsics.width_px = 160;
+  o.intrinsics.height_px = 120;
+  o.clutter = o.degradation = o.sensor = synth::Level::kNone;
+  ASSERT_TRUE(synth::write_dataset(o).ok());
+  CacheOptions cache;
+  cache.data = o.out;
+  cache.front_end.selection.frames = 4;
+  cache.front_end.tensor.crop.size_px = 32;
+  cache.threads = 2;
+  ASSERT_TRUE(build_cache(cache).ok());
+
+  TrainConfig config;
+  config.model = tiny_config();
+  config.optimizer = "adamw";
+  config.loss = "cross-entropy";
+  config.epochs = 12;
+  config.batch_size = 13;
+  config.learning_rate = 3e-3;
+  config.warmup_steps = 5;
+  config.patience = 1000;
+  config.augment.enabled = false;
+  TrainRun run;
+  run.train_caches = {o.out / "cache"};
+  run.val_caches = {o.out / "cache"};
+  run.out = dir.path() / "tiny.pt";
+  const auto report = train_model(config, run);
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  ASSERT_EQ(report->epochs.size(), 12U);
+  EXPECT_LT(report->epochs.back().train_loss, 0.5 * report->epochs.front().train_loss);
+  config.epochs = 13;
+  run.resume = true;
+  const auto resumed = train_model(config, run);
+  ASSERT_TRUE(resumed.ok()) << resumed.error().message;
+  ASSERT_EQ(resumed->epochs.size(), 13U);
+  EXPECT_EQ(resumed->epochs[12].epoch, 13);
+}
+
 TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {
   TempDir dir;
   std::ofstream(dir.path() / "a.json") << R"({"epochs": 3, "augment": {"flip": 1}})";
@@ -342,6 +412,11 @@ TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {
   auto b = load_train_config(dir.path() / "b.json");
   ASSERT_FALSE(b.ok());
   EXPECT_NE(b.error().message.find("loss must be"), std::string::npos);
+  std::ofstream(dir.path() / "o.json") << R"({"optimizer": "sgd"})";
+  auto sgd = load_train_config(dir.path() / "o.json");
+  ASSERT_FALSE(sgd.ok());
+  EXPECT_EQ(sgd.error().message, (dir.path() / "o.json").string() +
+                                     ": optimizer must be \"lion\" or \"adamw\", is \"sgd\"");
   std::ofstream(dir.path() / "c.json") << R"({"epochs": 3, "model": {"use_stg": false}})";
   auto c = load_train_config(dir.path() / "c.json");
   ASSERT_TRUE(c.ok()) << c.error().message;

@@ -246,6 +246,9 @@ DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
   stem_ = register_module("stem", torch::nn::Sequential());
   add_conv_bn_relu(stem_, options.in_channels, 16, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
   add_conv_bn_relu(stem_, 16, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
+  if (options.stem_downsample == 8) {
+    add_conv_bn_relu(stem_, c0, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
+  }
   add_conv_bn_relu(stem_, c0, c0, {3, 1, 1}, {1, 1, 1}, {1, 0, 0});
   dada_ = register_module("dada", torch::nn::ModuleList());
   for (int i = 0; i < options.dada_blocks; ++i)
@@ -254,7 +257,7 @@ DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
   add_conv_bn_relu(down_, c0, c, {3, 3, 3}, {2, 2, 2}, {1, 1, 1});
 
   const int frames = (options.frames + 1) / 2;
-  const int side = (options.size / options.input_pool / 4 + 1) / 2;
+  const int side = (options.size / options.input_pool / options.stem_downsample + 1) / 2;
   stg_ = register_module("stg", torch::nn::ModuleList());
   const auto spatial = grid_adjacency(side, side);
   for (int i = 0; i < options.stg_blocks; ++i) {
@@ -288,9 +291,11 @@ DigNetOutput DigNetImpl::forward(const torch::Tensor& clip) {
   }
   auto features = stem_->forward(x);
   if (options_.use_dada) {
-    // Depth and flow at the feature resolution; flow in feature pixels (the stem divides by 4).
-    const auto depth = F::avg_pool3d(x.narrow(1, 5, 1), F::AvgPool3dFuncOptions({1, 4, 4}));
-    const auto flow = F::avg_pool3d(x.narrow(1, 3, 2), F::AvgPool3dFuncOptions({1, 4, 4})) / 4.0;
+    // Depth and flow at the feature resolution; flow in feature pixels (the stem's stride).
+    const int64_t k = options_.stem_downsample;
+    const auto depth = F::avg_pool3d(x.narrow(1, 5, 1), F::AvgPool3dFuncOptions({1, k, k}));
+    const auto flow =
+        F::avg_pool3d(x.narrow(1, 3, 2), F::AvgPool3dFuncOptions({1, k, k})) / double(k);
     for (const auto& block : *dada_)
       features = block->as<DadaBlock>()->forward(features, depth, flow);
   }

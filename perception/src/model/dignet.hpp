@@ -17,6 +17,7 @@ struct DigNetOptions {
   int frames = 8;              // T: representative frames
   int size = 64;               // S: crop side (pixels)
   int input_pool = 1;          // average-pool the clip by this factor before the stem
+  int stem_downsample = 4;     // the stem's stride: DADA runs at S / input_pool / this
   int stem_channels = 32;      // C0 after the stem, at S/4 x S/4
   int graph_channels = 64;     // C of the graph nodes, at T/2 x S/8 x S/8
   int dada_blocks = 2;         // successive DADA modules

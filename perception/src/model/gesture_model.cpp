@@ -26,6 +26,7 @@ DigNetOptions to_options(const ModelConfig& c) {
   o.frames = c.frames;
   o.size = c.size;
   o.input_pool = c.input_pool;
+  o.stem_downsample = c.stem_downsample;
   o.stem_channels = c.stem_channels;
   o.graph_channels = c.graph_channels;
   o.dada_blocks = c.dada_blocks;
@@ -68,6 +69,7 @@ std::string model_config_to_json(const ModelConfig& c) {
   const nlohmann::json j = {{"frames", c.frames},
                             {"size", c.size},
                             {"input_pool", c.input_pool},
+                            {"stem_downsample", c.stem_downsample},
                             {"stem_channels", c.stem_channels},
                             {"graph_channels", c.graph_channels},
                             {"dada_blocks", c.dada_blocks},
@@ -102,6 +104,8 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
         c.size = value.get<int>();
       else if (key == "input_pool")
         c.input_pool = value.get<int>();
+      else if (key == "stem_downsample")
+        c.stem_downsample = value.get<int>();
       else if (key == "stem_channels")
         c.stem_channels = value.get<int>();
       else if (key == "graph_channels")
@@ -146,10 +150,15 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
   if (c.input_pool != 1 && c.input_pool != 2) {
     return Error{source + ": model.input_pool must be 1 or 2"};
   }
-  if ((c.size / c.input_pool) % 8 != 0) {
-    return Error{source + ": model.size / model.input_pool must be a multiple of 8"};
+  if (c.stem_downsample != 4 && c.stem_downsample != 8) {
+    return Error{source + ": model.stem_downsample must be 4 or 8"};
   }
-  const int side = c.size / c.input_pool / 8;
+  const int reach = 2 * c.stem_downsample;
+  if ((c.size / c.input_pool) % reach != 0) {
+    return Error{source + ": model.size / model.input_pool must be a multiple of " +
+                 std::to_string(reach)};
+  }
+  const int side = c.size / c.input_pool / reach;
   const int nodes = ((c.frames + 1) / 2) * side * side;
   if (c.laplacian_dims < 1 || c.laplacian_dims >= nodes) {
     return Error{source + ": model.laplacian_dims must be in 1.." + std::to_string(nodes - 1)};

@@ -192,6 +192,7 @@ Result<TrainConfig> load_train_config(const fs::path& file) {
       {"loss", field("loss", c.loss, w)},
       {"learn_margin", field("learn_margin", c.learn_margin, w)},
       {"margin_warmup_epochs", field("margin_warmup_epochs", c.margin_warmup_epochs, w)},
+      {"optimizer", field("optimizer", c.optimizer, w)},
       {"learning_rate", field("learning_rate", c.learning_rate, w)},
       {"min_learning_rate", field("min_learning_rate", c.min_learning_rate, w)},
       {"warmup_steps", field("warmup_steps", c.warmup_steps, w)},
@@ -243,6 +244,9 @@ Result<TrainConfig> load_train_config(const fs::path& file) {
   if (c.loss != "rstdal" && c.loss != "cross-entropy") {
     return Error{w + ": loss must be \"rstdal\" or \"cross-entropy\", is \"" + c.loss + "\""};
   }
+  if (c.optimizer != "lion" && c.optimizer != "adamw") {
+    return Error{w + ": optimizer must be \"lion\" or \"adamw\", is \"" + c.optimizer + "\""};
+  }
   if (c.epochs < 1 || c.batch_size < 1 || c.learning_rate <= 0 || c.threads < 1) {
     return Error{w + ": epochs, batch_size, learning_rate and threads must be positive"};
   }
@@ -259,6 +263,7 @@ std::string train_config_to_json(const TrainConfig& c) {
                   {"margin", margin_json(c.margin)},
                   {"learn_margin", c.learn_margin},
                   {"margin_warmup_epochs", c.margin_warmup_epochs},
+                  {"optimizer", c.optimizer},
                   {"learning_rate", c.learning_rate},
                   {"min_learning_rate", c.min_learning_rate},
                   {"warmup_steps", c.warmup_steps},
@@ -306,15 +311,29 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
     for (const auto& p : loss_fn->parameters()) {
       if (p.requires_grad()) margin_params.push_back(p);
     }
-    model::Lion optimizer(std::move(groups), model::LionOptions(config.learning_rate)
-                                                 .beta1(config.beta1)
-                                                 .beta2(config.beta2)
-                                                 .weight_decay(config.weight_decay));
-    if (!margin_params.empty()) {
-      auto options = std::make_unique<model::LionOptions>(config.learning_rate * 0.1);
-      optimizer.add_param_group(
-          torch::optim::OptimizerParamGroup(margin_params, std::move(options)));
+    std::unique_ptr<torch::optim::Optimizer> optimizer_owner;
+    if (config.optimizer == "adamw") {
+      optimizer_owner = std::make_unique<torch::optim::AdamW>(
+          std::move(groups), torch::optim::AdamWOptions(config.learning_rate)
+                                 .betas({config.beta1, config.beta2})
+                                 .weight_decay(config.weight_decay));
+      if (!margin_params.empty()) {
+        optimizer_owner->add_param_group(torch::optim::OptimizerParamGroup(
+            margin_params,
+            std::make_unique<torch::optim::AdamWOptions>(config.learning_rate * 0.1)));
+      }
+    } else {
+      optimizer_owner =
+          std::make_unique<model::Lion>(std::move(groups), model::LionOptions(config.learning_rate)
+                                                               .beta1(config.beta1)
+                                                               .beta2(config.beta2)
+                                                               .weight_decay(config.weight_decay));
+      if (!margin_params.empty()) {
+        optimizer_owner->add_param_group(torch::optim::OptimizerParamGroup(
+            margin_params, std::make_unique<model::LionOptions>(config.learning_rate * 0.1)));
+      }
     }
+    torch::optim::Optimizer& optimizer = *optimizer_owner;
 
     const fs::path checkpoint =
         run.checkpoint.empty() ? fs::path(run.out.string() + ".ckpt") : run.checkpoint;
@@ -396,10 +415,8 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
         const int64_t step = int64_t(epoch - 1) * batches + b;
         lr = learning_rate_at(config, step, total_steps);
         auto& groups_now = optimizer.param_groups();
-        static_cast<model::LionOptions&>(groups_now[0].options()).lr(lr);
-        if (groups_now.size() > 1) {
-          static_cast<model::LionOptions&>(groups_now[1].options()).lr(lr * 0.1);
-        }
+        groups_now[0].options().set_lr(lr);
+        if (groups_now.size() > 1) groups_now[1].options().set_lr(lr * 0.1);
         optimizer.step();
         const int64_t count = index.size(0);
         loss_sum += loss.item<double>() * double(count);

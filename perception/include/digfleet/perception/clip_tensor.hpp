@@ -13,8 +13,9 @@ namespace digfleet::perception {
 
 struct CropConfig {
   int size_px = 64;  // S: the crop is resized to S x S (224 in the paper)
-  double user_to_image_ratio =
-      4;  // a: the box grows by b / a pixels on every side (b = its diagonal)
+  // a: the box grows by b / a pixels on every side (b = its diagonal). At 10 the person fills
+  // about 85 % of the crop's height: at 30 m that is 27 of 64 pixels instead of 21 with a = 4.
+  double user_to_image_ratio = 10;
 };
 
 // The square crop rectangle around a box: side max(w, h) + 2 b / a, centred on the box. It may
@@ -36,6 +37,13 @@ struct ClipTensorConfig {
   CropConfig crop;
   DepthConfig depth;
   double depth_scale_m = 30.0;  // the depth channel holds z / depth_scale
+  // Flow runs from a representative frame to the frame `flow_gap_frames` later (and is divided
+  // by the gap: the channels stay in crop pixels per frame). Adjacent frames move a far arm by a
+  // fraction of a pixel, below what DIS resolves; a gap of 3 frames (0.1 s at 30 fps) does not.
+  int flow_gap_frames = 3;
+  // Flow is computed on crops this many times S and area-averaged down to S x S: DIS needs
+  // texture its 8-pixel patches can hold.
+  int flow_supersample = 2;
 };
 
 // T x 6 x S x S floats: R, G, B (standardized over the clip), flow u, v (crop pixels per frame),

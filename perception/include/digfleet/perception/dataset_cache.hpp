@@ -25,9 +25,10 @@ struct CacheOptions {
 };
 
 struct CacheSummary {
-  int clips = 0;    // in the manifest
-  int written = 0;  // made by this run
-  int reused = 0;   // already complete from an earlier run
+  int clips = 0;      // in the manifest
+  int written = 0;    // made by this run
+  int reused = 0;     // already complete from an earlier run
+  int discarded = 0;  // cached by an earlier run from another manifest or front end, redone
   long long bytes = 0;
   double seconds = 0;
 };
@@ -38,6 +39,11 @@ struct CachedClip {
   int label_id = -1;
   double distance_m = 0;  // ground truth from the manifest
 };
+
+// What a cache's tensors depend on (the manifest's text, the box source and every front-end
+// setting), as the JSON `build_cache` keeps in CACHE/cache.json. A cache whose record differs is
+// rebuilt rather than silently reused.
+std::string cache_fingerprint(const std::string& manifest_text, const CacheOptions& options);
 
 using CacheProgress = std::function<void(int done, int total)>;
 Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgress& progress = {});

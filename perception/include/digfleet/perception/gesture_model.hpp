@@ -21,6 +21,7 @@ struct ModelConfig {
   int frames = 8;              // T: representative frames per window
   int size = 64;               // S: crop side (pixels)
   int input_pool = 1;          // the clip is average-pooled by this factor first (1 or 2)
+  int stem_downsample = 4;     // the stem's strided convolutions reach S / input_pool / this (4, 8)
   int stem_channels = 32;      // channels after the 3-D stem (at S/4)
   int graph_channels = 64;     // channels of the graph nodes (at T/2 x S/8 x S/8)
   int dada_blocks = 2;         // successive DADA modules

@@ -40,9 +40,11 @@ struct TrainConfig {
   ModelConfig model;
   std::string loss = "rstdal";  // "rstdal" or "cross-entropy"
   MarginParameters margin;
-  bool learn_margin = true;         // mu, rho0 and lambda learnable
-  int margin_warmup_epochs = 2;     // the margin ramps from 0 to full over these epochs
-  double learning_rate = 1e-3;      // Lion's peak learning rate
+  bool learn_margin = true;      // mu, rho0 and lambda learnable
+  int margin_warmup_epochs = 2;  // the margin ramps from 0 to full over these epochs
+  // "lion" (the paper's) or "adamw" (the control the paper's choice is measured against).
+  std::string optimizer = "lion";
+  double learning_rate = 1e-3;      // peak learning rate
   double min_learning_rate = 1e-5;  // the end of the cosine annealing
   int warmup_steps = 100;           // linear learning-rate warm-up
   double weight_decay = 0.05;       // decoupled (Lion scales it by the learning rate)
