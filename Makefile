@@ -59,6 +59,7 @@ dignet-eval: build
 	  --max-distance 50 --threads $(JOBS) --force --quiet
 	$(BUILD)/app/digfleet eval --data data/test --json models/eval-test.json --plots docs/plots --card models/dignet.json
 	$(BUILD)/app/digfleet eval --data data/test-far --json models/eval-test-far.json --card models/dignet.json
+	$(BUILD)/app/digfleet eval --data data/test --json models/eval-test-truth.json --truth-boxes --gss-window 0
 
 # The same tests under AddressSanitizer and UndefinedBehaviorSanitizer.
 asan: deps

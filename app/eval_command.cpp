@@ -38,6 +38,7 @@ struct EvalArguments {
   int gss_window = 63;  // frames per sliding window for GSS
   int gss_stride = 7;   // frames between GSS windows
   int max_clips = 0;
+  bool truth_boxes = false;  // the manifest's boxes instead of the detector (an oracle)
   bool quiet = false;
 };
 
@@ -77,6 +78,44 @@ Result<Prepared> classify_window(const std::vector<cv::Mat>& window,
   out.distance_m = tensor->distance_m;
   out.found = true;
   return out;
+}
+
+// The same classification with the generator's boxes in place of detection and tracking: the
+// upper bound that tells the detector's share of the errors from the model's.
+Result<Prepared> classify_window_with_boxes(const std::vector<cv::Mat>& window,
+                                            const std::vector<std::optional<cv::Rect2d>>& boxes,
+                                            const perception::FrameEmbedder& embedder,
+                                            const perception::FrontEndConfig& front_end,
+                                            const perception::GestureModel& model) {
+  auto representative =
+      perception::select_representative_frames(embedder.embed(window), front_end.selection);
+  if (!representative) return representative.error();
+  auto tensor = perception::build_clip_tensor(window, *representative, boxes, front_end.tensor);
+  Prepared out;
+  if (!tensor) {  // the person is outside every frame: null, as with a detector
+    out.prediction.label = perception::kClassCount - 1;
+    out.prediction.confidence = 1.0;
+    out.prediction.probabilities[perception::kClassCount - 1] = 1.0;
+    return out;
+  }
+  auto prediction = model.predict(*tensor);
+  if (!prediction) return prediction.error();
+  out.prediction = *prediction;
+  out.distance_m = tensor->distance_m;
+  out.found = true;
+  return out;
+}
+
+std::vector<std::optional<cv::Rect2d>> manifest_boxes(const json& entry, std::size_t frames) {
+  std::vector<std::optional<cv::Rect2d>> boxes(frames);
+  const json& b = entry["boxes"];
+  for (std::size_t k = 0; k < frames && k < b.size(); ++k) {
+    if (!b[k].is_null()) {
+      boxes[k] = cv::Rect2d(b[k][0].get<double>(), b[k][1].get<double>(), b[k][2].get<double>(),
+                            b[k][3].get<double>());
+    }
+  }
+  return boxes;
 }
 
 double percentile(std::vector<double> values, double q) {
@@ -172,6 +211,9 @@ int run_eval(EvalArguments& a) {
       for (const char* key : {"video", "label_id", "distance_m"}) {
         if (!entries.back().contains(key)) throw std::runtime_error(std::string("no ") + key);
       }
+      if (a.truth_boxes && !entries.back().contains("boxes")) {
+        throw std::runtime_error("no boxes (needed by --truth-boxes)");
+      }
     } catch (const std::exception& e) {
       std::cerr << "digfleet eval: " << manifest_path.string() << ":" << number << ": " << e.what()
                 << '\n';
@@ -223,7 +265,18 @@ int run_eval(EvalArguments& a) {
       r.truth = e["label_id"].get<int>();
       r.distance_m = e["distance_m"].get<double>();
       const auto started = std::chrono::steady_clock::now();
-      auto whole = classify_window(window, **detector, embedder, front_end, model);
+      const auto boxes = a.truth_boxes ? manifest_boxes(e, window.size())
+                                       : std::vector<std::optional<cv::Rect2d>>{};
+      auto classify = [&](std::size_t start, std::size_t count) {
+        const std::vector<cv::Mat> part(window.begin() + static_cast<long>(start),
+                                        window.begin() + static_cast<long>(start + count));
+        if (!a.truth_boxes) return classify_window(part, **detector, embedder, front_end, model);
+        const std::vector<std::optional<cv::Rect2d>> part_boxes(
+            boxes.begin() + static_cast<long>(start),
+            boxes.begin() + static_cast<long>(start + count));
+        return classify_window_with_boxes(part, part_boxes, embedder, front_end, model);
+      };
+      auto whole = classify(0, window.size());
       if (!whole) return fail(video.string() + ": " + whole.error().message);
       r.latency_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
@@ -236,9 +289,8 @@ int run_eval(EvalArguments& a) {
       const int n = static_cast<int>(window.size());
       if (a.gss_window > 0 && n > a.gss_window) {
         for (int start = 0; start + a.gss_window <= n; start += a.gss_stride) {
-          const std::vector<cv::Mat> part(window.begin() + start,
-                                          window.begin() + start + a.gss_window);
-          auto p = classify_window(part, **detector, embedder, front_end, model);
+          auto p =
+              classify(static_cast<std::size_t>(start), static_cast<std::size_t>(a.gss_window));
           if (!p) return fail(video.string() + ": " + p.error().message);
           r.window_predictions.push_back(p->prediction.label);
         }
@@ -295,7 +347,7 @@ int run_eval(EvalArguments& a) {
   }
   json out = {{"model", a.model},
               {"data", a.data},
-              {"detector", a.detector.name},
+              {"detector", a.truth_boxes ? std::string("truth (oracle boxes)") : a.detector.name},
               {"accuracy", perception::success_rate(truth, predicted)},
               {"dwa", perception::distance_weighted_accuracy(truth, predicted, distances)},
               {"dwa_normalization", "sum(I w) / sum(w), w = 1 + 1.6 (d - 2) / 28"},
@@ -396,6 +448,8 @@ Action add_eval_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-clips", args->max_clips, "Evaluate only the first N clips (0: all)");
+  cmd->add_flag("--truth-boxes", args->truth_boxes,
+                "Crop at the manifest's person boxes instead of detecting (an oracle bound)");
   cmd->add_flag("--quiet", args->quiet, "No progress output");
   return [args] { return run_eval(*args); };
 }

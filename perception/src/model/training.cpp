@@ -358,10 +358,11 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       c10::IValue state_text;
       archive.read("state", state_text);
       const json state = json::parse(state_text.toStringRef());
-      // A run may be extended or cut short on resume (epochs, patience); anything else must match.
+      // A run may be extended or cut short on resume (epochs, patience) and given another number
+      // of threads; anything else must match.
       json saved = state.at("config");
       json wanted = json::parse(train_config_to_json(config));
-      for (const char* key : {"epochs", "patience"}) {
+      for (const char* key : {"epochs", "patience", "threads"}) {
         saved.erase(key);
         wanted.erase(key);
       }
