@@ -28,28 +28,31 @@ int run_preprocess(PreprocessArguments& a) {
   o.out = a.out;
   if (a.boxes == "truth") {
     o.boxes = perception::BoxSource::kTruth;
-  } else if (a.boxes == "range") {
+  } else if (a.boxes == "range" || a.boxes == "hog" || a.boxes == "dnn") {
     o.boxes = perception::BoxSource::kDetector;
-    auto detector = perception::make_range_detector(a.range_model);
-    if (!detector) {
-      std::cerr << "digfleet preprocess: --range-model " << detector.error().message << '\n';
+    o.detector_name = a.boxes;
+    // One detector per thread; the first is made here so that a bad model file fails at once.
+    auto factory = [a]() -> Result<std::shared_ptr<perception::PersonDetector>> {
+      if (a.boxes == "range") {
+        auto detector = perception::make_range_detector(a.range_model);
+        if (!detector) return Error{"--range-model " + detector.error().message};
+        return std::shared_ptr<perception::PersonDetector>(std::move(detector).value());
+      }
+      if (a.boxes == "hog")
+        return std::shared_ptr<perception::PersonDetector>(perception::make_hog_detector());
+      perception::DnnDetectorOptions dnn;
+      dnn.model = a.model;
+      dnn.config = a.config;
+      auto detector = perception::make_dnn_detector(dnn);
+      if (!detector) return Error{"--model/--config: " + detector.error().message};
+      return std::shared_ptr<perception::PersonDetector>(std::move(detector).value());
+    };
+    auto first = factory();
+    if (!first) {
+      std::cerr << "digfleet preprocess: " << first.error().message << '\n';
       return 1;
     }
-    o.detector = std::move(detector).value();
-  } else if (a.boxes == "hog") {
-    o.boxes = perception::BoxSource::kDetector;
-    o.detector = perception::make_hog_detector();
-  } else if (a.boxes == "dnn") {
-    o.boxes = perception::BoxSource::kDetector;
-    perception::DnnDetectorOptions dnn;
-    dnn.model = a.model;
-    dnn.config = a.config;
-    auto detector = perception::make_dnn_detector(dnn);
-    if (!detector) {
-      std::cerr << "digfleet preprocess: --model/--config: " << detector.error().message << '\n';
-      return 1;
-    }
-    o.detector = std::move(detector).value();
+    o.detector_factory = factory;
   } else {
     std::cerr << "digfleet preprocess: --boxes: unknown value '" << a.boxes
               << "' (truth, range, hog or dnn)\n";

@@ -108,6 +108,7 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
   const json j = {{"version", kVersion},
                   {"manifest_fnv1a", std::to_string(hash)},
                   {"boxes", options.boxes == BoxSource::kTruth ? "truth" : "detector"},
+                  {"detector", options.boxes == BoxSource::kTruth ? "" : options.detector_name},
                   {"frames", f.selection.frames},
                   {"time_weight", f.selection.time_weight},
                   {"selection_iterations", f.selection.max_iterations},
@@ -130,7 +131,7 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
                                   std::istreambuf_iterator<char>()};
   manifest.clear();
   manifest.seekg(0);
-  if (options.boxes == BoxSource::kDetector && !options.detector)
+  if (options.boxes == BoxSource::kDetector && !options.detector && !options.detector_factory)
     return Error{"preprocess: detector boxes need a detector"};
   std::vector<json> entries;
   std::string line;
@@ -184,6 +185,16 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
   std::optional<Error> failure;
   auto worker = [&] {
     AppearanceMotionEmbedder embedder;
+    std::shared_ptr<PersonDetector> own_detector;
+    if (options.boxes == BoxSource::kDetector && options.detector_factory) {
+      auto made = options.detector_factory();
+      if (!made) {
+        std::lock_guard lock(mutex);
+        if (!failure) failure = made.error();
+        return;
+      }
+      own_detector = std::move(made).value();
+    }
     while (true) {
       const int i = next.fetch_add(1);
       if (i >= static_cast<int>(entries.size())) return;
@@ -221,8 +232,10 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
               select_representative_frames(embedder.embed(window), options.front_end.selection);
           if (!representative) return fail(file.string() + ": " + representative.error().message);
           tensor = build_clip_tensor(window, *representative, boxes, options.front_end.tensor);
+        } else if (own_detector) {
+          tensor = window_to_tensor(window, *own_detector, embedder, options.front_end);
         } else {
-          std::lock_guard lock(mutex);  // one detector, used in turn
+          std::lock_guard lock(mutex);  // one shared detector, used in turn
           tensor = window_to_tensor(window, *options.detector, embedder, options.front_end);
         }
         if (!tensor) return fail(e["video"].get<std::string>() + ": " + tensor.error().message);

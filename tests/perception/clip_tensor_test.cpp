@@ -195,6 +195,7 @@ TEST(FrontEnd, StreamingEmitsEveryStrideFramesOnceTheWindowIsFull) {
 }  // namespace
 }  // namespace digfleet::perception
 
+#include <atomic>
 #include <fstream>
 
 #include "digfleet/perception/dataset_cache.hpp"
@@ -252,6 +253,46 @@ TEST(DatasetCache, RedoesTensorsMadeByAnotherFrontEndOrManifest) {
   ASSERT_TRUE(edited.ok()) << edited.error().message;
   EXPECT_EQ(edited->discarded, 2);
   EXPECT_EQ(edited->written, 2);
+}
+
+// A detector that sees one person in the middle of every frame, counting its instances.
+class CentreDetector final : public PersonDetector {
+ public:
+  Result<std::vector<Detection>> detect(const cv::Mat& bgr) override {
+    return std::vector<Detection>{
+        {cv::Rect2d(bgr.cols * 0.4, bgr.rows * 0.2, bgr.cols * 0.2, bgr.rows * 0.6), 0.9}};
+  }
+  std::string name() const override { return "centre"; }
+};
+
+TEST(DatasetCache, DetectorBoxesGetOneDetectorPerThreadAndAFactoryErrorStops) {
+  testing_support::TempDir dir;
+  const auto data = testing_support::write_clips(dir.path(), 4, 16, 320, 240);
+  CacheOptions options;
+  options.data = data;
+  options.threads = 2;
+  options.boxes = BoxSource::kDetector;
+  options.detector_name = "centre";
+  std::atomic<int> made{0};
+  options.detector_factory = [&]() -> Result<std::shared_ptr<PersonDetector>> {
+    ++made;
+    return std::shared_ptr<PersonDetector>(std::make_shared<CentreDetector>());
+  };
+  auto built = build_cache(options);
+  ASSERT_TRUE(built.ok()) << built.error().message;
+  EXPECT_EQ(built->written, 4);
+  EXPECT_EQ(made.load(), 2);
+  auto clip = read_cached_clip(data / "cache/000003.dgc");
+  ASSERT_TRUE(clip.ok()) << clip.error().message;
+  EXPECT_EQ(clip->tensor.frames, 8);
+
+  options.detector_name = "broken";  // another detector: the cache is redone, and fails
+  options.detector_factory = []() -> Result<std::shared_ptr<PersonDetector>> {
+    return Error{"--range-model nowhere.yml: cannot open"};
+  };
+  auto failed = build_cache(options);
+  ASSERT_FALSE(failed.ok());
+  EXPECT_EQ(failed.error().message, "--range-model nowhere.yml: cannot open");
 }
 
 TEST(DatasetCache, RejectsTruncatedAndForeignFiles) {

@@ -19,7 +19,11 @@ struct CacheOptions {
   std::filesystem::path data;  // dataset folder with manifest.jsonl
   std::filesystem::path out;   // cache folder (default: data / "cache")
   BoxSource boxes = BoxSource::kTruth;
-  std::shared_ptr<PersonDetector> detector;  // needed for kDetector; shared by the threads in turn
+  std::shared_ptr<PersonDetector> detector;  // for kDetector: shared by the threads in turn
+  // For kDetector, preferred to `detector`: makes one detector per thread, so detection runs in
+  // parallel (detectors keep per-image state and are not thread-safe).
+  std::function<Result<std::shared_ptr<PersonDetector>>()> detector_factory;
+  std::string detector_name;  // recorded in cache.json (a cache from another detector is redone)
   FrontEndConfig front_end;
   int threads = 1;
 };
