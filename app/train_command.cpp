@@ -23,8 +23,9 @@ struct TrainArguments {
   std::string out;
   std::string config;
   bool resume = false;
-  int epochs = 0;   // 0: from the configuration
-  int threads = 0;  // 0: from the configuration
+  std::string init;  // fine-tune from this model file
+  int epochs = 0;    // 0: from the configuration
+  int threads = 0;   // 0: from the configuration
   long long seed = -1;
   std::string loss;
   bool no_dada = false, no_stg = false, no_transformer = false;
@@ -80,6 +81,7 @@ int run_train(TrainArguments& a) {
   }
   run.out = a.out;
   run.resume = a.resume;
+  run.init = a.init;
   const bool terminal = isatty(fileno(stderr)) != 0;
   if (!a.quiet) {
     run.progress = [terminal](const perception::TrainProgress& p) {
@@ -143,6 +145,19 @@ int run_train(TrainArguments& a) {
                {"best_val_accuracy", report->best_val_accuracy},
                {"early_stopped", report->early_stopped},
                {"epochs", epochs}};
+  if (!a.init.empty()) {
+    // A fine-tuning run: the card of the model it started from comes along, so the whole
+    // training history (and its time) stays on record.
+    card["init"] = {{"model", a.init}};
+    if (std::ifstream base(fs::path(a.init).replace_extension(".json")); base) {
+      try {
+        json base_card = json::parse(base);
+        base_card.erase("test");
+        card["init"]["card"] = base_card;
+      } catch (const json::exception&) {
+      }
+    }
+  }
   const fs::path card_path = fs::path(a.out).replace_extension(".json");
   // Keep test metrics an earlier `digfleet eval --card` added.
   if (std::ifstream old(card_path); old) {
@@ -174,6 +189,8 @@ Action add_train_command(CLI::App& app) {
       ->required();
   cmd->add_option("--config", args->config, "Training configuration (JSON; every key optional)");
   cmd->add_flag("--resume", args->resume, "Continue from OUT.ckpt if it exists");
+  cmd->add_option("--init", args->init,
+                  "Fine-tune: start from this model's weights (fresh optimizer and schedule)");
   cmd->add_option("--epochs", args->epochs, "Override the configuration's epochs");
   cmd->add_option("--threads", args->threads, "Override the configuration's threads");
   cmd->add_option("--seed", args->seed, "Override the configuration's seed");

@@ -62,6 +62,10 @@ class HogDetector final : public PersonDetector {
     } else {
       image = bgr;
     }
+    // OpenCV's HOG scan reads past an image smaller than its window: nobody fits in one.
+    if (image.cols < hog_.winSize.width || image.rows < hog_.winSize.height) {
+      return std::vector<Detection>{};
+    }
     std::vector<cv::Rect> found;
     std::vector<double> weights;
     // Raw windows (no grouping inside OpenCV): its parallel scan returns them in an order that
@@ -128,6 +132,9 @@ class DnnDetector final : public PersonDetector {
       }
     }
     for (const cv::Rect& region : regions) {
+      // A tile of a tiny image can round to nothing (or to one pixel, which would be resized
+      // into a degenerate line): skip it.
+      if (region.width < 2 || region.height < 2) continue;
       // Keep the aspect ratio: letterbox the region into the square input.
       const cv::Mat tile = bgr(region);
       const double scale =

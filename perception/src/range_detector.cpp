@@ -113,6 +113,11 @@ class RangeDetector final : public PersonDetector {
     cv::Mat grey, scaled;
     cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
     cv::resize(grey, scaled, {}, options_.upscale, options_.upscale, cv::INTER_LINEAR);
+    // OpenCV's HOG scan reads past an image smaller than its window (it crashed on a 2 m
+    // person's clipped region): nobody fits in such an image anyway.
+    if (scaled.cols < hog_.winSize.width || scaled.rows < hog_.winSize.height) {
+      return std::vector<Detection>{};
+    }
     std::vector<cv::Rect> found;
     std::vector<double> margins;
     const double hit = std::log(options_.candidate_score / (1 - options_.candidate_score));

@@ -121,6 +121,25 @@ TEST_P(DetectorContract, RejectsAnEmptyFrame) {
   EXPECT_FALSE(detector->detect(cv::Mat(10, 10, CV_8UC1)).ok());
 }
 
+// Regions smaller than a detector's window (a tracker's region at a frame's edge, a 2 m person
+// clipped by the frame) answer "nobody", they do not crash the scan.
+TEST_P(DetectorContract, AnswersNobodyInImagesSmallerThanItsWindow) {
+  auto detector = GetParam().make();
+  cv::Mat noise(40, 9, CV_8UC3);  // a thin strip: scanned (or not) but never a crash
+  cv::randu(noise, 0, 255);
+  ASSERT_TRUE(detector->detect(noise).ok());
+  for (const cv::Mat& image : {cv::Mat(cv::Mat(9, 40, CV_8UC3, cv::Scalar(90, 120, 60))),
+                               cv::Mat(cv::Mat(1, 1, CV_8UC3, cv::Scalar(0, 0, 0)))}) {
+    auto found = detector->detect(image);
+    ASSERT_TRUE(found.ok()) << found.error().message;
+    EXPECT_TRUE(found->empty());
+  }
+  cv::Mat frame(240, 320, CV_8UC3, cv::Scalar(90, 120, 60));
+  auto in_region = detector->detect_in(frame, {310, 100, 12, 60});  // 10 px left in the frame
+  ASSERT_TRUE(in_region.ok()) << in_region.error().message;
+  EXPECT_TRUE(in_region->empty());
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, DetectorContract,
                          ::testing::Values(Backend{"hog", [] { return make_hog_detector(); }},
                                            Backend{"darknet", [] { return make_yolo(); }}),

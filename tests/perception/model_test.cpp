@@ -400,6 +400,23 @@ TEST(Training, AdamWControlFitsTheTinyDatasetAndResumes) {
   ASSERT_TRUE(resumed.ok()) << resumed.error().message;
   ASSERT_EQ(resumed->epochs.size(), 13U);
   EXPECT_EQ(resumed->epochs[12].epoch, 13);
+
+  // Fine-tuning starts from the trained weights: its first epoch is already far below the
+  // fresh run's first. A model of another architecture is refused.
+  TrainRun tune = run;
+  tune.resume = false;
+  tune.init = run.out;
+  tune.out = dir.path() / "tuned.pt";
+  config.epochs = 1;
+  const auto tuned = train_model(config, tune);
+  ASSERT_TRUE(tuned.ok()) << tuned.error().message;
+  EXPECT_LT(tuned->epochs.front().train_loss, 0.5 * report->epochs.front().train_loss);
+  config.model.embedding = 8;
+  const auto mismatch = train_model(config, tune);
+  ASSERT_FALSE(mismatch.ok());
+  EXPECT_EQ(
+      mismatch.error().message,
+      "--init " + run.out.string() + ": its architecture differs from the configuration's model");
 }
 
 TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {

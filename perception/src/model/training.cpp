@@ -299,6 +299,15 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
 
     auto created = GestureModel::create(config.model, config.seed);
     if (!created) return created.error();
+    if (!run.init.empty()) {
+      auto initial = GestureModel::load(run.init);
+      if (!initial) return Error{"--init " + initial.error().message};
+      if (model_config_to_json(initial->config()) != model_config_to_json(config.model)) {
+        return Error{"--init " + run.init.string() +
+                     ": its architecture differs from the configuration's model"};
+      }
+      created = std::move(initial);
+    }
     GestureModel& gesture_model = *created;
     model::DigNet& net = gesture_model.impl().net;
     const bool rstdal = config.loss == "rstdal";

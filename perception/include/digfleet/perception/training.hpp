@@ -100,6 +100,9 @@ struct TrainRun {
   std::filesystem::path out;         // the best model (by validation loss)
   std::filesystem::path checkpoint;  // default: out + ".ckpt"
   bool resume = false;               // continue from the checkpoint if there is one
+  // Fine-tuning: start from this model file's weights (same architecture as config.model)
+  // instead of the seed's initialization; optimizer, schedule and early stopping start afresh.
+  std::filesystem::path init;
   std::function<void(const TrainProgress&)> progress;
   std::function<void(const EpochReport&)> epoch_done;
 };
