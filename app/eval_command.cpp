@@ -17,6 +17,7 @@
 
 #include "commands.hpp"
 #include "detector_choice.hpp"
+#include "digfleet/perception/dataset_cache.hpp"
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/perception/gesture_model.hpp"
 #include "digfleet/perception/metrics.hpp"
@@ -59,14 +60,11 @@ struct Prepared {
   bool found = false;
 };
 
-Result<Prepared> classify_window(const std::vector<cv::Mat>& window,
-                                 perception::PersonDetector& detector,
-                                 const perception::FrameEmbedder& embedder,
-                                 const perception::FrontEndConfig& front_end,
+// The model's answer for a window's tensor; no tensor (nobody found) is a confident null.
+Result<Prepared> classify_tensor(const Result<perception::ClipTensor>& tensor,
                                  const perception::GestureModel& model) {
-  auto tensor = perception::window_to_tensor(window, detector, embedder, front_end);
   Prepared out;
-  if (!tensor) {  // no person found: the recognizer says null
+  if (!tensor) {
     out.prediction.label = perception::kClassCount - 1;
     out.prediction.confidence = 1.0;
     out.prediction.probabilities[perception::kClassCount - 1] = 1.0;
@@ -78,6 +76,15 @@ Result<Prepared> classify_window(const std::vector<cv::Mat>& window,
   out.distance_m = tensor->distance_m;
   out.found = true;
   return out;
+}
+
+Result<Prepared> classify_window(const std::vector<cv::Mat>& window,
+                                 perception::PersonDetector& detector,
+                                 const perception::FrameEmbedder& embedder,
+                                 const perception::FrontEndConfig& front_end,
+                                 const perception::GestureModel& model) {
+  return classify_tensor(perception::window_to_tensor(window, detector, embedder, front_end),
+                         model);
 }
 
 // The same classification with the generator's boxes in place of detection and tracking: the
@@ -90,32 +97,8 @@ Result<Prepared> classify_window_with_boxes(const std::vector<cv::Mat>& window,
   auto representative =
       perception::select_representative_frames(embedder.embed(window), front_end.selection);
   if (!representative) return representative.error();
-  auto tensor = perception::build_clip_tensor(window, *representative, boxes, front_end.tensor);
-  Prepared out;
-  if (!tensor) {  // the person is outside every frame: null, as with a detector
-    out.prediction.label = perception::kClassCount - 1;
-    out.prediction.confidence = 1.0;
-    out.prediction.probabilities[perception::kClassCount - 1] = 1.0;
-    return out;
-  }
-  auto prediction = model.predict(*tensor);
-  if (!prediction) return prediction.error();
-  out.prediction = *prediction;
-  out.distance_m = tensor->distance_m;
-  out.found = true;
-  return out;
-}
-
-std::vector<std::optional<cv::Rect2d>> manifest_boxes(const json& entry, std::size_t frames) {
-  std::vector<std::optional<cv::Rect2d>> boxes(frames);
-  const json& b = entry["boxes"];
-  for (std::size_t k = 0; k < frames && k < b.size(); ++k) {
-    if (!b[k].is_null()) {
-      boxes[k] = cv::Rect2d(b[k][0].get<double>(), b[k][1].get<double>(), b[k][2].get<double>(),
-                            b[k][3].get<double>());
-    }
-  }
-  return boxes;
+  return classify_tensor(
+      perception::build_clip_tensor(window, *representative, boxes, front_end.tensor), model);
 }
 
 double percentile(std::vector<double> values, double q) {
@@ -265,7 +248,7 @@ int run_eval(EvalArguments& a) {
       r.truth = e["label_id"].get<int>();
       r.distance_m = e["distance_m"].get<double>();
       const auto started = std::chrono::steady_clock::now();
-      const auto boxes = a.truth_boxes ? manifest_boxes(e, window.size())
+      const auto boxes = a.truth_boxes ? perception::manifest_boxes(e, window.size())
                                        : std::vector<std::optional<cv::Rect2d>>{};
       auto classify = [&](std::size_t start, std::size_t count) {
         const std::vector<cv::Mat> part(window.begin() + static_cast<long>(start),

@@ -101,6 +101,18 @@ Result<CachedClip> read_cached_clip(const fs::path& file) {
   return clip;
 }
 
+std::vector<std::optional<cv::Rect2d>> manifest_boxes(const json& entry, std::size_t frames) {
+  std::vector<std::optional<cv::Rect2d>> boxes(frames);
+  const json& b = entry.at("boxes");
+  for (std::size_t k = 0; k < frames && k < b.size(); ++k) {
+    if (!b[k].is_null()) {
+      boxes[k] = cv::Rect2d(b[k][0].get<double>(), b[k][1].get<double>(), b[k][2].get<double>(),
+                            b[k][3].get<double>());
+    }
+  }
+  return boxes;
+}
+
 std::string cache_fingerprint(const std::string& manifest_text, const CacheOptions& options) {
   std::uint64_t hash = 1469598103934665603ULL;  // FNV-1a, stable across builds and platforms
   for (const unsigned char ch : manifest_text) hash = (hash ^ ch) * 1099511628211ULL;
@@ -221,13 +233,7 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
         for (auto& f : *frames) window.push_back(std::move(f.image));
         Result<ClipTensor> tensor = Error{"unset"};
         if (options.boxes == BoxSource::kTruth) {
-          std::vector<std::optional<cv::Rect2d>> boxes(window.size());
-          const json& b = e["boxes"];
-          for (std::size_t k = 0; k < window.size() && k < b.size(); ++k) {
-            if (!b[k].is_null())
-              boxes[k] = cv::Rect2d(b[k][0].get<double>(), b[k][1].get<double>(),
-                                    b[k][2].get<double>(), b[k][3].get<double>());
-          }
+          const auto boxes = manifest_boxes(e, window.size());
           auto representative =
               select_representative_frames(embedder.embed(window), options.front_end.selection);
           if (!representative) return fail(file.string() + ": " + representative.error().message);

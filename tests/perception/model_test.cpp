@@ -299,25 +299,39 @@ TEST(GestureModel, RejectsClipsOfTheWrongShape) {
 }
 
 // A tiny model learns 13 generated clips (one per class) by heart: loss falls, accuracy 100 %.
-TEST(Training, TinyModelOverfitsATinyGeneratedDataset) {
-  TempDir dir;
+// 13 clean clips (one per class) at 4-8 m, 160x120, cached as 4 frames of 32 px: the data of the
+// training tests. Returns the dataset folder (empty after a failed assertion).
+std::filesystem::path write_tiny_cached_dataset(const TempDir& dir, std::uint64_t seed) {
   synth::DatasetOptions o;
   o.out = dir.path() / "data";
   o.clips = 13;
-  o.seed = 11;
+  o.seed = seed;
   o.frames = 42;
   o.min_distance_m = 4;
   o.max_distance_m = 8;
   o.intrinsics.width_px = 160;
   o.intrinsics.height_px = 120;
   o.clutter = o.degradation = o.sensor = synth::Level::kNone;
-  ASSERT_TRUE(synth::write_dataset(o).ok());
+  if (auto written = synth::write_dataset(o); !written) {
+    ADD_FAILURE() << written.error().message;
+    return {};
+  }
   CacheOptions cache;
   cache.data = o.out;
   cache.front_end.selection.frames = 4;
   cache.front_end.tensor.crop.size_px = 32;
   cache.threads = 2;
-  ASSERT_TRUE(build_cache(cache).ok());
+  if (auto built = build_cache(cache); !built) {
+    ADD_FAILURE() << built.error().message;
+    return {};
+  }
+  return o.out;
+}
+
+TEST(Training, TinyModelOverfitsATinyGeneratedDataset) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 11);
+  ASSERT_FALSE(data.empty());
 
   TrainConfig config;
   config.model = tiny_config();
@@ -329,8 +343,8 @@ TEST(Training, TinyModelOverfitsATinyGeneratedDataset) {
   config.patience = 1000;
   config.augment.enabled = false;
   TrainRun run;
-  run.train_caches = {o.out / "cache"};
-  run.val_caches = {o.out / "cache"};
+  run.train_caches = {data / "cache"};
+  run.val_caches = {data / "cache"};
   run.out = dir.path() / "tiny.pt";
   const auto report = train_model(config, run);
   ASSERT_TRUE(report.ok()) << report.error().message;
@@ -358,23 +372,8 @@ TEST(Training, TinyModelOverfitsATinyGeneratedDataset) {
 // have seen 12 batches).
 TEST(Training, AdamWControlFitsTheTinyDatasetAndResumes) {
   TempDir dir;
-  synth::DatasetOptions o;
-  o.out = dir.path() / "data";
-  o.clips = 13;
-  o.seed = 12;
-  o.frames = 42;
-  o.min_distance_m = 4;
-  o.max_distance_m = 8;
-  o.intrinsics.width_px = 160;
-  o.intrinsics.height_px = 120;
-  o.clutter = o.degradation = o.sensor = synth::Level::kNone;
-  ASSERT_TRUE(synth::write_dataset(o).ok());
-  CacheOptions cache;
-  cache.data = o.out;
-  cache.front_end.selection.frames = 4;
-  cache.front_end.tensor.crop.size_px = 32;
-  cache.threads = 2;
-  ASSERT_TRUE(build_cache(cache).ok());
+  const auto data = write_tiny_cached_dataset(dir, 12);
+  ASSERT_FALSE(data.empty());
 
   TrainConfig config;
   config.model = tiny_config();
@@ -387,8 +386,8 @@ TEST(Training, AdamWControlFitsTheTinyDatasetAndResumes) {
   config.patience = 1000;
   config.augment.enabled = false;
   TrainRun run;
-  run.train_caches = {o.out / "cache"};
-  run.val_caches = {o.out / "cache"};
+  run.train_caches = {data / "cache"};
+  run.val_caches = {data / "cache"};
   run.out = dir.path() / "tiny.pt";
   const auto report = train_model(config, run);
   ASSERT_TRUE(report.ok()) << report.error().message;

@@ -4,7 +4,10 @@
 
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "digfleet/perception/front_end.hpp"
 
@@ -48,6 +51,11 @@ struct CachedClip {
 // setting), as the JSON `build_cache` keeps in CACHE/cache.json. A cache whose record differs is
 // rebuilt rather than silently reused.
 std::string cache_fingerprint(const std::string& manifest_text, const CacheOptions& options);
+
+// The person box of each of a clip's first `frames` frames from its manifest entry (`boxes`:
+// [x, y, w, h] in image pixels, or null where the person is out of view).
+std::vector<std::optional<cv::Rect2d>> manifest_boxes(const nlohmann::json& entry,
+                                                      std::size_t frames);
 
 using CacheProgress = std::function<void(int done, int total)>;
 Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgress& progress = {});
