@@ -18,6 +18,7 @@ struct DetectorChoice {
   double min_score = 0.5;  // range: detection threshold
   std::string dnn_model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
   std::string dnn_config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
+  std::string dnn_flags = "--dnn-model/--dnn-config";  // how errors name the dnn files' flags
 };
 
 // Adds --detector (under `flag`), --range-model, --min-score, --dnn-model and --dnn-config.
@@ -51,7 +52,7 @@ inline Result<std::shared_ptr<perception::PersonDetector>> make_detector(
     options.model = choice.dnn_model;
     options.config = choice.dnn_config;
     auto made = perception::make_dnn_detector(options);
-    if (!made) return Error{"--dnn-model/--dnn-config: " + made.error().message};
+    if (!made) return Error{choice.dnn_flags + ": " + made.error().message};
     return std::shared_ptr<perception::PersonDetector>(std::move(made).value());
   }
   return Error{flag + ": unknown value '" + choice.name + "' (range, hog or dnn)"};

@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "detector_choice.hpp"
 #include "digfleet/perception/dataset_cache.hpp"
-#include "digfleet/perception/range_detector.hpp"
 #include "progress.hpp"
 
 namespace digfleet::app {
@@ -32,21 +32,13 @@ int run_preprocess(PreprocessArguments& a) {
     o.boxes = perception::BoxSource::kDetector;
     o.detector_name = a.boxes;
     // One detector per thread; the first is made here so that a bad model file fails at once.
-    auto factory = [a]() -> Result<std::shared_ptr<perception::PersonDetector>> {
-      if (a.boxes == "range") {
-        auto detector = perception::make_range_detector(a.range_model);
-        if (!detector) return Error{"--range-model " + detector.error().message};
-        return std::shared_ptr<perception::PersonDetector>(std::move(detector).value());
-      }
-      if (a.boxes == "hog")
-        return std::shared_ptr<perception::PersonDetector>(perception::make_hog_detector());
-      perception::DnnDetectorOptions dnn;
-      dnn.model = a.model;
-      dnn.config = a.config;
-      auto detector = perception::make_dnn_detector(dnn);
-      if (!detector) return Error{"--model/--config: " + detector.error().message};
-      return std::shared_ptr<perception::PersonDetector>(std::move(detector).value());
-    };
+    DetectorChoice choice;
+    choice.name = a.boxes;
+    choice.range_model = a.range_model;
+    choice.dnn_model = a.model;
+    choice.dnn_config = a.config;
+    choice.dnn_flags = "--model/--config";  // preprocess's own names for the dnn files
+    auto factory = [choice] { return make_detector(choice, "--boxes"); };
     auto first = factory();
     if (!first) {
       std::cerr << "digfleet preprocess: " << first.error().message << '\n';

@@ -328,24 +328,36 @@ std::filesystem::path write_tiny_cached_dataset(const TempDir& dir, std::uint64_
   return o.out;
 }
 
+// The tiny model trained in one batch of the 13 clips, without augmentation or early stopping.
+TrainConfig tiny_train_config(int epochs) {
+  TrainConfig config;
+  config.model = tiny_config();
+  config.epochs = epochs;
+  config.batch_size = 13;
+  config.learning_rate = 3e-3;
+  config.warmup_steps = 5;
+  config.patience = 1000;
+  config.augment.enabled = false;
+  return config;
+}
+
+// Trains and validates on the same tiny cache, writing DIR/tiny.pt.
+TrainRun tiny_train_run(const TempDir& dir, const std::filesystem::path& data) {
+  TrainRun run;
+  run.train_caches = {data / "cache"};
+  run.val_caches = {data / "cache"};
+  run.out = dir.path() / "tiny.pt";
+  return run;
+}
+
 TEST(Training, TinyModelOverfitsATinyGeneratedDataset) {
   TempDir dir;
   const auto data = write_tiny_cached_dataset(dir, 11);
   ASSERT_FALSE(data.empty());
 
-  TrainConfig config;
-  config.model = tiny_config();
-  config.epochs = 60;
-  config.batch_size = 13;
-  config.learning_rate = 3e-3;
-  config.warmup_steps = 5;
+  TrainConfig config = tiny_train_config(60);
   config.margin_warmup_epochs = 10;
-  config.patience = 1000;
-  config.augment.enabled = false;
-  TrainRun run;
-  run.train_caches = {data / "cache"};
-  run.val_caches = {data / "cache"};
-  run.out = dir.path() / "tiny.pt";
+  TrainRun run = tiny_train_run(dir, data);
   const auto report = train_model(config, run);
   ASSERT_TRUE(report.ok()) << report.error().message;
   ASSERT_EQ(report->epochs.size(), 60U);
@@ -375,20 +387,10 @@ TEST(Training, AdamWControlFitsTheTinyDatasetAndResumes) {
   const auto data = write_tiny_cached_dataset(dir, 12);
   ASSERT_FALSE(data.empty());
 
-  TrainConfig config;
-  config.model = tiny_config();
+  TrainConfig config = tiny_train_config(12);
   config.optimizer = "adamw";
   config.loss = "cross-entropy";
-  config.epochs = 12;
-  config.batch_size = 13;
-  config.learning_rate = 3e-3;
-  config.warmup_steps = 5;
-  config.patience = 1000;
-  config.augment.enabled = false;
-  TrainRun run;
-  run.train_caches = {data / "cache"};
-  run.val_caches = {data / "cache"};
-  run.out = dir.path() / "tiny.pt";
+  TrainRun run = tiny_train_run(dir, data);
   const auto report = train_model(config, run);
   ASSERT_TRUE(report.ok()) << report.error().message;
   ASSERT_EQ(report->epochs.size(), 12U);
