@@ -21,4 +21,5 @@ target_compile_definitions(digfleet PRIVATE
   DIGFLEET_DEFAULT_MOCAP_DIR="${DIGFLEET_SHARED_DIR}/data/mocap/cmu"
   DIGFLEET_DEFAULT_DETECTOR_DIR="${DIGFLEET_SHARED_DIR}/models/yolo-fastest-1.1_body"
   DIGFLEET_DEFAULT_RANGE_MODEL="${CMAKE_SOURCE_DIR}/models/range-detector.yml"
+  DIGFLEET_DEFAULT_CNN_MODEL="${CMAKE_SOURCE_DIR}/models/cnn-detector.pt"
   DIGFLEET_DEFAULT_MODEL="${CMAKE_SOURCE_DIR}/models/dignet.pt")

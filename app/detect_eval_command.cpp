@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "detector_choice.hpp"
 #include "digfleet/perception/clip_tensor.hpp"
 #include "digfleet/perception/person_detector.hpp"
-#include "digfleet/perception/range_detector.hpp"
 #include "digfleet/perception/video_source.hpp"
 
 namespace digfleet::app {
@@ -23,12 +23,8 @@ using nlohmann::json;
 struct DetectEvalArguments {
   std::string data;
   std::string json_out;
-  std::string detector = "range";
-  std::string range_model = DIGFLEET_DEFAULT_RANGE_MODEL;
-  std::string model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
-  std::string config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
+  DetectorChoice detector;
   int stride = 6;
-  double min_score = 0.5;  // range: detection threshold
   int max_clips = 0;
 };
 
@@ -39,32 +35,10 @@ struct Band {
 };
 
 int run_detect_eval(const DetectEvalArguments& a) {
-  std::unique_ptr<perception::PersonDetector> detector;
-  if (a.detector == "range") {
-    perception::RangeDetectorOptions range;
-    range.min_score = a.min_score;
-    auto made = perception::make_range_detector(a.range_model, range);
-    if (!made) {
-      std::cerr << "digfleet detect-eval: --range-model " << made.error().message << '\n';
-      return 1;
-    }
-    detector = std::move(made).value();
-  } else if (a.detector == "hog") {
-    detector = perception::make_hog_detector();
-  } else if (a.detector == "dnn") {
-    perception::DnnDetectorOptions options;
-    options.model = a.model;
-    options.config = a.config;
-    auto made = perception::make_dnn_detector(options);
-    if (!made) {
-      std::cerr << "digfleet detect-eval: --model/--config: " << made.error().message << '\n';
-      return 1;
-    }
-    detector = std::move(made).value();
-  } else {
-    std::cerr << "digfleet detect-eval: --detector: unknown value '" << a.detector
-              << "' (hog or dnn)\n";
-    return 2;
+  auto detector = make_detector(a.detector, "--detector");
+  if (!detector) {
+    std::cerr << "digfleet detect-eval: " << detector.error().message << '\n';
+    return 1;
   }
   const fs::path manifest_path = fs::path(a.data) / "manifest.jsonl";
   std::ifstream manifest(manifest_path);
@@ -120,7 +94,7 @@ int run_detect_eval(const DetectEvalArguments& a) {
       const cv::Rect2d truth(boxes[i][0].get<double>(), boxes[i][1].get<double>(),
                              boxes[i][2].get<double>(), boxes[i][3].get<double>());
       const auto started = std::chrono::steady_clock::now();
-      auto detections = detector->detect((*frame)->image);
+      auto detections = (*detector)->detect((*frame)->image);
       detect_ms +=
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
               .count();
@@ -173,7 +147,7 @@ int run_detect_eval(const DetectEvalArguments& a) {
     median = distance_errors[distance_errors.size() / 2];
   }
   const json result = {
-      {"detector", detector->name()},
+      {"detector", (*detector)->name()},
       {"clips", clips},
       {"frames", frames},
       {"recall_by_distance", recall},
@@ -201,13 +175,8 @@ Action add_detect_eval_command(CLI::App& app) {
       "detect-eval", "Evaluate person detection against a dataset's ground-truth boxes");
   cmd->add_option("--data", args->data, "Dataset folder with manifest.jsonl")->required();
   cmd->add_option("--json", args->json_out, "Write the result JSON here");
-  cmd->add_option("--detector", args->detector, "range (the hyper-range detector), hog or dnn")
-      ->capture_default_str();
-  cmd->add_option("--range-model", args->range_model, "range: model file")->capture_default_str();
-  cmd->add_option("--min-score", args->min_score, "range: detection threshold (0..1)")
-      ->capture_default_str();
-  cmd->add_option("--model", args->model, "dnn: .weights or .onnx file")->capture_default_str();
-  cmd->add_option("--config", args->config, "dnn: Darknet .cfg file")->capture_default_str();
+  add_detector_options(cmd, args->detector, "--detector",
+                       "Person detector: range, cnn, hog or dnn");
   cmd->add_option("--stride", args->stride, "Evaluate every k-th frame")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

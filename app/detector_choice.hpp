@@ -7,26 +7,33 @@
 #include <string>
 
 #include "digfleet/core/result.hpp"
+#include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/person_detector.hpp"
 #include "digfleet/perception/range_detector.hpp"
 
 namespace digfleet::app {
 
 struct DetectorChoice {
-  std::string name = "range";  // range (the hyper-range detector), hog or dnn
+  std::string name = "range";  // range or cnn (the hyper-range detectors), hog or dnn
   std::string range_model = DIGFLEET_DEFAULT_RANGE_MODEL;
   double min_score = 0.5;  // range: detection threshold
+  std::string cnn_model = DIGFLEET_DEFAULT_CNN_MODEL;
+  double cnn_min_score = 0.3;  // cnn: heat-map peak threshold
   std::string dnn_model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
   std::string dnn_config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
   std::string dnn_flags = "--dnn-model/--dnn-config";  // how errors name the dnn files' flags
 };
 
-// Adds --detector (under `flag`), --range-model, --min-score, --dnn-model and --dnn-config.
+// Adds --detector (under `flag`), --range-model, --min-score, --cnn-model, --cnn-min-score,
+// --dnn-model and --dnn-config.
 inline void add_detector_options(CLI::App* cmd, DetectorChoice& choice, const std::string& flag,
                                  const std::string& help) {
   cmd->add_option(flag, choice.name, help)->capture_default_str();
   cmd->add_option("--range-model", choice.range_model, "range: model file")->capture_default_str();
   cmd->add_option("--min-score", choice.min_score, "range: detection threshold (0..1)")
+      ->capture_default_str();
+  cmd->add_option("--cnn-model", choice.cnn_model, "cnn: model file")->capture_default_str();
+  cmd->add_option("--cnn-min-score", choice.cnn_min_score, "cnn: detection threshold (0..1)")
       ->capture_default_str();
   cmd->add_option("--dnn-model", choice.dnn_model, "dnn: .weights or .onnx file")
       ->capture_default_str();
@@ -44,6 +51,13 @@ inline Result<std::shared_ptr<perception::PersonDetector>> make_detector(
     if (!made) return Error{"--range-model " + made.error().message};
     return std::shared_ptr<perception::PersonDetector>(std::move(made).value());
   }
+  if (choice.name == "cnn") {
+    perception::CnnDetectorOptions options;
+    options.min_score = choice.cnn_min_score;
+    auto made = perception::make_cnn_detector(choice.cnn_model, options);
+    if (!made) return Error{"--cnn-model " + made.error().message};
+    return std::shared_ptr<perception::PersonDetector>(std::move(made).value());
+  }
   if (choice.name == "hog") {
     return std::shared_ptr<perception::PersonDetector>(perception::make_hog_detector());
   }
@@ -55,7 +69,7 @@ inline Result<std::shared_ptr<perception::PersonDetector>> make_detector(
     if (!made) return Error{choice.dnn_flags + ": " + made.error().message};
     return std::shared_ptr<perception::PersonDetector>(std::move(made).value());
   }
-  return Error{flag + ": unknown value '" + choice.name + "' (range, hog or dnn)"};
+  return Error{flag + ": unknown value '" + choice.name + "' (range, cnn, hog or dnn)"};
 }
 
 }  // namespace digfleet::app

@@ -17,6 +17,7 @@ struct PreprocessArguments {
   std::string data, out;
   std::string boxes = "truth";
   std::string range_model = DIGFLEET_DEFAULT_RANGE_MODEL;
+  std::string cnn_model = DIGFLEET_DEFAULT_CNN_MODEL;
   std::string model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
   std::string config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
   bool quiet = false;
@@ -28,13 +29,14 @@ int run_preprocess(PreprocessArguments& a) {
   o.out = a.out;
   if (a.boxes == "truth") {
     o.boxes = perception::BoxSource::kTruth;
-  } else if (a.boxes == "range" || a.boxes == "hog" || a.boxes == "dnn") {
+  } else if (a.boxes == "range" || a.boxes == "cnn" || a.boxes == "hog" || a.boxes == "dnn") {
     o.boxes = perception::BoxSource::kDetector;
     o.detector_name = a.boxes;
     // One detector per thread; the first is made here so that a bad model file fails at once.
     DetectorChoice choice;
     choice.name = a.boxes;
     choice.range_model = a.range_model;
+    choice.cnn_model = a.cnn_model;
     choice.dnn_model = a.model;
     choice.dnn_config = a.config;
     choice.dnn_flags = "--model/--config";  // preprocess's own names for the dnn files
@@ -47,7 +49,7 @@ int run_preprocess(PreprocessArguments& a) {
     o.detector_factory = factory;
   } else {
     std::cerr << "digfleet preprocess: --boxes: unknown value '" << a.boxes
-              << "' (truth, range, hog or dnn)\n";
+              << "' (truth, range, cnn, hog or dnn)\n";
     return 2;
   }
   auto summary = perception::build_cache(o, ProgressPrinter("preprocess", a.quiet));
@@ -74,8 +76,11 @@ Action add_preprocess_command(CLI::App& app) {
       "preprocess", "Turn a dataset into cached clip tensors for training (resumable)");
   cmd->add_option("--data", args->data, "Dataset folder with manifest.jsonl")->required();
   cmd->add_option("--out", args->out, "Cache folder (default DATA/cache)");
-  cmd->add_option("--boxes", args->boxes, "Person boxes: truth (the generator's), hog or dnn")
+  cmd->add_option("--boxes", args->boxes,
+                  "Person boxes: truth (the generator's), or a detector: range, cnn, hog or dnn")
       ->capture_default_str();
+  cmd->add_option("--range-model", args->range_model, "range: model file")->capture_default_str();
+  cmd->add_option("--cnn-model", args->cnn_model, "cnn: model file")->capture_default_str();
   cmd->add_option("--model", args->model, "dnn: .weights or .onnx file")->capture_default_str();
   cmd->add_option("--config", args->config, "dnn: Darknet .cfg file")->capture_default_str();
   cmd->add_option("--threads", args->options.threads, "Clips processed in parallel")

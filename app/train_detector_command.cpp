@@ -1,10 +1,11 @@
-// digfleet train-detector: trains the hyper-range person detector on generated datasets.
+// digfleet train-detector: trains a hyper-range person detector (range or cnn) on generated data.
 
 #include <chrono>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
+#include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/range_detector.hpp"
 
 namespace digfleet::app {
@@ -13,14 +14,23 @@ namespace {
 struct TrainDetectorArguments {
   std::vector<std::string> data;
   std::string out;
-  perception::RangeTrainingOptions options;
+  std::string backend = "range";
+  int frames_per_clip = 0;  // 0: the backend's default
+  std::uint64_t seed = 1;
+  perception::RangeTrainingOptions range;
+  perception::CnnTrainingOptions cnn;
 };
 
-int run_train_detector(TrainDetectorArguments& a) {
-  for (const auto& d : a.data) a.options.datasets.emplace_back(d);
+void log_line(const std::string& line) {
+  std::cerr << "train-detector: " << line << '\n';
+}
+
+int train_range(TrainDetectorArguments& a) {
+  for (const auto& d : a.data) a.range.datasets.emplace_back(d);
+  if (a.frames_per_clip > 0) a.range.frames_per_clip = a.frames_per_clip;
+  a.range.seed = a.seed;
   const auto started = std::chrono::steady_clock::now();
-  auto model = perception::train_range_detector(
-      a.options, [](const std::string& line) { std::cerr << "train-detector: " << line << '\n'; });
+  auto model = perception::train_range_detector(a.range, log_line);
   if (!model) {
     std::cerr << "digfleet train-detector: " << model.error().message << '\n';
     return 1;
@@ -37,23 +47,55 @@ int run_train_detector(TrainDetectorArguments& a) {
   return 0;
 }
 
+int train_cnn(TrainDetectorArguments& a) {
+  for (const auto& d : a.data) a.cnn.datasets.emplace_back(d);
+  if (a.frames_per_clip > 0) a.cnn.frames_per_clip = a.frames_per_clip;
+  a.cnn.seed = a.seed;
+  a.cnn.out = a.out;
+  auto report = perception::train_cnn_detector(a.cnn, log_line);
+  if (!report) {
+    std::cerr << "digfleet train-detector: " << report.error().message << '\n';
+    return 1;
+  }
+  std::cout << "train-detector: " << report->frames << " frames with a person, "
+            << report->parameters << " parameters, loss " << report->first_loss << " -> "
+            << report->final_loss << ", " << report->seconds << " s, written to " << a.out << '\n';
+  return 0;
+}
+
 }  // namespace
 
 Action add_train_detector_command(CLI::App& app) {
   auto args = std::make_shared<TrainDetectorArguments>();
-  CLI::App* cmd = app.add_subcommand("train-detector",
-                                     "Train the hyper-range person detector on generated data");
+  CLI::App* cmd = app.add_subcommand(
+      "train-detector", "Train a hyper-range person detector (range or cnn) on generated data");
   cmd->add_option("--data", args->data, "Dataset folder(s) with manifest.jsonl (repeatable)")
       ->required();
-  cmd->add_option("--out", args->out, "Model file to write (.yml)")->required();
-  cmd->add_option("--frames-per-clip", args->options.frames_per_clip, "Frames sampled per clip")
+  cmd->add_option("--out", args->out, "Model file to write (range: .yml, cnn: .pt)")->required();
+  cmd->add_option("--backend", args->backend,
+                  "range (HOG window, linear stage and re-scorer) or cnn (heat-map network)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"range", "cnn"}));
+  cmd->add_option("--frames-per-clip", args->frames_per_clip,
+                  "Frames sampled per clip (default: range 6, cnn 8)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--epochs", args->range.epochs, "range: SGD epochs")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--epochs", args->options.epochs, "SGD epochs")
+  cmd->add_option("--steps", args->cnn.steps, "cnn: optimizer steps")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", args->options.seed, "Seed")->capture_default_str();
-  return [args] { return run_train_detector(*args); };
+  cmd->add_option("--batch-size", args->cnn.batch_size, "cnn: frames per step")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--learning-rate", args->cnn.learning_rate, "cnn: AdamW peak learning rate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", args->cnn.threads, "cnn: threads (frame decoding and libtorch)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", args->seed, "Seed")->capture_default_str();
+  return [args] { return args->backend == "cnn" ? train_cnn(*args) : train_range(*args); };
 }
 
 }  // namespace digfleet::app

@@ -11,6 +11,9 @@ add_library(digfleet_perception
   src/front_end.cpp
   src/dataset_cache.cpp
   src/range_detector.cpp
+  src/cnn_detector.cpp
+  src/cnn_detector_training.cpp
+  src/detector/center_net.cpp
   src/metrics.cpp
   src/stream_recognizer.cpp
   src/model/dignet.cpp

@@ -1,0 +1,67 @@
+#pragma once
+// The learned hyper-range person detector: a small fully convolutional network that predicts,
+// at a quarter of the frame's resolution, a person-centre heat map, the sub-cell offset of the
+// centre and the box's log width and height (the CenterNet formulation). Its 1/32 features reach
+// a 2 m person 470 px tall; its 1/4 output places a 20 px person at 50 m. It is trained on the
+// generator's frames and ground-truth boxes by `digfleet train-detector --backend cnn`;
+// models/cnn-detector.pt ships a trained one. libtorch stays inside the library.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "digfleet/core/result.hpp"
+#include "digfleet/perception/person_detector.hpp"
+
+namespace digfleet::perception {
+
+// Architecture: channels of the five strided stages (1/2 .. 1/32) and of the top-down pathway.
+struct CnnDetectorConfig {
+  std::vector<int> stage_channels = {16, 24, 48, 64, 96};
+  int pyramid_channels = 32;  // lateral and top-down features
+  int head_channels = 16;     // the 3x3 layer before the 1x1 heads, at 1/4
+};
+
+struct CnnDetectorOptions {
+  double min_score = 0.3;  // heat-map peak threshold (0..1)
+  int max_detections = 8;
+  double nms_iou = 0.4;
+};
+
+// Loads a model file written by train_cnn_detector; a missing, foreign or truncated file is an
+// error that names it.
+Result<std::unique_ptr<PersonDetector>> make_cnn_detector(const std::filesystem::path& model_file,
+                                                          CnnDetectorOptions options = {});
+
+struct CnnTrainingOptions {
+  std::vector<std::filesystem::path> datasets;  // folders with manifest.jsonl and the clips
+  std::filesystem::path out;                    // model file to write
+  CnnDetectorConfig config;
+  int frames_per_clip = 8;  // spread evenly over each clip
+  int steps = 1500;         // optimizer steps
+  int batch_size = 16;      // crops per step
+  int crop_px = 256;        // square training crops (a multiple of 32), cut around the person
+  double learning_rate = 2e-3;
+  double min_learning_rate = 1e-5;  // the cosine schedule's floor
+  int warmup_steps = 50;
+  double weight_decay = 1e-4;
+  int threads = 1;
+  std::uint64_t seed = 1;
+};
+
+struct CnnTrainingReport {
+  int frames = 0;         // training frames with a person box
+  double first_loss = 0;  // mean loss of the first 50 steps
+  double final_loss = 0;  // mean loss of the last 50 steps
+  std::int64_t parameters = 0;
+  double seconds = 0;
+};
+
+using CnnTrainingLog = std::function<void(const std::string&)>;
+Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& options,
+                                             const CnnTrainingLog& log = {});
+
+}  // namespace digfleet::perception

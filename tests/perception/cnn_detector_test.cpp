@@ -1,0 +1,177 @@
+// The CNN person detector's pieces: targets, decoding, loss, input, model files and training.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "detector/center_net.hpp"
+#include "digfleet/perception/cnn_detector.hpp"
+#include "digfleet/perception/gesture_model.hpp"
+#include "test_support.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+using testing_support::TempDir;
+using testing_support::write_clips;
+
+TEST(CnnDetectorTargets, PeakAtTheCentreCellWithItsOffsetAndLogSize) {
+  // Centre (48, 44) px: cell (12, 11) at stride 4, offset 0; 16 x 48 px is 4 x 12 cells.
+  const auto t = detector::encode_targets({cv::Rect2d(40, 20, 16, 48)}, 32, 32);
+  EXPECT_EQ(t.heat[0][11][12].item<float>(), 1.0f);
+  EXPECT_EQ(t.mask.sum().item<float>(), 1.0f);
+  EXPECT_EQ(t.mask[0][11][12].item<float>(), 1.0f);
+  EXPECT_EQ(t.regression[0][11][12].item<float>(), 0.0f);
+  EXPECT_EQ(t.regression[1][11][12].item<float>(), 0.0f);
+  EXPECT_FLOAT_EQ(t.regression[2][11][12].item<float>(), std::log(4.0f));
+  EXPECT_FLOAT_EQ(t.regression[3][11][12].item<float>(), std::log(12.0f));
+  // Gaussian spread: sigma 0.667 cells across, 2 cells down.
+  EXPECT_FLOAT_EQ(t.heat[0][11][13].item<float>(),
+                  static_cast<float>(std::exp(-1.0 / (2 * (4.0 / 6) * (4.0 / 6)))));
+  EXPECT_FLOAT_EQ(t.heat[0][13][12].item<float>(), static_cast<float>(std::exp(-4.0 / (2 * 4.0))));
+  EXPECT_EQ(t.heat[0][0][0].item<float>(), 0.0f);
+}
+
+TEST(CnnDetectorTargets, AFrameWithoutAPersonIsAllBackground) {
+  const auto t = detector::encode_targets({}, 8, 10);
+  EXPECT_EQ(t.heat.sum().item<float>(), 0.0f);
+  EXPECT_EQ(t.mask.sum().item<float>(), 0.0f);
+  EXPECT_EQ(t.heat.sizes(), (std::vector<int64_t>{1, 8, 10}));
+}
+
+// A network output that says exactly what the targets say.
+torch::Tensor output_from_targets(const detector::Targets& t) {
+  const auto heat = t.heat.clamp(1e-6, 1 - 1e-6);
+  return torch::cat({torch::log(heat / (1 - heat)), t.regression}, 0);
+}
+
+TEST(CnnDetectorDecode, InvertsTheTargetsOfTwoPeople) {
+  const cv::Rect2d near(21.5, 10.25, 30.5, 90.0), far(150.75, 60.5, 7.25, 19.5);
+  const auto t = detector::encode_targets({near, far}, 40, 50);
+  CnnDetectorOptions options;
+  options.min_score = 0.5;
+  const auto found = detector::decode(output_from_targets(t), 200, 160, options);
+  ASSERT_EQ(found.size(), 2u);
+  for (const auto& d : found) {
+    const cv::Rect2d& truth = d.box.x < 100 ? near : far;
+    EXPECT_NEAR(d.box.x, truth.x, 1e-3);
+    EXPECT_NEAR(d.box.y, truth.y, 1e-3);
+    EXPECT_NEAR(d.box.width, truth.width, 1e-3);
+    EXPECT_NEAR(d.box.height, truth.height, 1e-3);
+    EXPECT_NEAR(d.score, 1.0, 1e-5);
+  }
+}
+
+TEST(CnnDetectorDecode, ClipsBoxesToTheImageAndKeepsTheBestOfMax) {
+  const auto t = detector::encode_targets(
+      {cv::Rect2d(-10, 0, 30, 40), cv::Rect2d(60, 0, 10, 30), cv::Rect2d(100, 0, 10, 30)}, 20, 40);
+  CnnDetectorOptions options;
+  options.min_score = 0.5;
+  options.max_detections = 2;
+  const auto found = detector::decode(output_from_targets(t), 160, 80, options);
+  ASSERT_EQ(found.size(), 2u);
+  for (const auto& d : found) EXPECT_GE(d.box.x, 0.0);
+}
+
+TEST(CnnDetectorLoss, IsNearZeroForAPerfectOutputAndAddsTheRegressionError) {
+  auto t = detector::encode_targets({cv::Rect2d(40, 20, 16, 48)}, 32, 32);
+  auto perfect = output_from_targets(t);
+  // Background pushed to certainty; the centre is certain.
+  perfect[0] = torch::where(t.mask[0] > 0, torch::full_like(perfect[0], 20.0),
+                            torch::full_like(perfect[0], -20.0));
+  const auto loss = detector::center_loss(perfect.unsqueeze(0), t.heat.unsqueeze(0),
+                                          t.regression.unsqueeze(0), t.mask.unsqueeze(0));
+  EXPECT_LT(loss.item<double>(), 1e-3);
+  auto off = perfect.clone();
+  off[3][11][12] += 0.5;  // log width off by 0.5
+  const auto worse = detector::center_loss(off.unsqueeze(0), t.heat.unsqueeze(0),
+                                           t.regression.unsqueeze(0), t.mask.unsqueeze(0));
+  EXPECT_NEAR(worse.item<double>() - loss.item<double>(), 0.5, 1e-5);
+}
+
+TEST(CnnDetectorInput, PadsToMultiplesOf32AndCentresTheValues) {
+  const cv::Mat white(40, 50, CV_8UC3, cv::Scalar(255, 255, 255));
+  const auto input = detector::frame_to_input(white);
+  EXPECT_EQ(input.sizes(), (std::vector<int64_t>{1, 3, 64, 64}));
+  EXPECT_FLOAT_EQ(input.min().item<float>(), 0.5f);  // padding replicates the border
+  const cv::Mat black(32, 32, CV_8UC3, cv::Scalar(0, 0, 0));
+  EXPECT_FLOAT_EQ(detector::frame_to_input(black).max().item<float>(), -0.5f);
+}
+
+TEST(CnnDetectorNetwork, MapsAFrameToFiveChannelsAtAQuarterOfItsSize) {
+  detector::CenterNet net(CnnDetectorConfig{});
+  net->eval();
+  const auto out = net->forward(torch::zeros({2, 3, 96, 128}));
+  EXPECT_EQ(out.sizes(), (std::vector<int64_t>{2, 5, 24, 32}));
+  // The heat map starts at the prior of 0.01.
+  EXPECT_NEAR(torch::sigmoid(out[0][0]).mean().item<double>(), 0.01, 0.01);
+}
+
+TEST(CnnDetectorFile, MissingForeignAndTruncatedFilesGiveTheirOwnErrors) {
+  TempDir dir;
+  auto missing = make_cnn_detector(dir.path() / "none.pt");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message,
+            (dir.path() / "none.pt").string() + ": no such detector model file");
+  const auto dignet = dir.path() / "dignet.pt";
+  ModelConfig config;
+  config.frames = 4;
+  config.size = 32;
+  ASSERT_TRUE(GestureModel::create(config, 1)->save(dignet).ok());
+  auto foreign = make_cnn_detector(dignet);
+  ASSERT_FALSE(foreign.ok());
+  EXPECT_EQ(foreign.error().message,
+            dignet.string() + ": not a CNN detector model file (no digfleet-cnn-detector-1 tag)");
+  const auto garbage = dir.path() / "garbage.pt";
+  std::ofstream(garbage) << "not a torch archive";
+  auto truncated = make_cnn_detector(garbage);
+  ASSERT_FALSE(truncated.ok());
+  EXPECT_NE(truncated.error().message.find(
+                garbage.string() + ": cannot read the detector model (wrong or truncated file)"),
+            std::string::npos);
+}
+
+// A few hundred steps on small generated clips: the loss falls, the model file it writes loads
+// and answers deterministically, and a bad option is refused before any work.
+TEST(CnnDetectorTraining, LossFallsAndTheWrittenModelLoads) {
+  TempDir dir;
+  const auto data = write_clips(dir.path(), 4, 12);
+  CnnTrainingOptions o;
+  o.datasets = {data};
+  o.out = dir.path() / "cnn.pt";
+  o.frames_per_clip = 3;
+  o.steps = 120;
+  o.batch_size = 4;
+  o.crop_px = 64;
+  o.warmup_steps = 10;
+  o.threads = 2;
+  std::vector<std::string> lines;
+  auto report = train_cnn_detector(o, [&](const std::string& l) { lines.push_back(l); });
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_EQ(report->frames, 12);
+  EXPECT_LT(report->final_loss, 0.7 * report->first_loss);
+  EXPECT_FALSE(lines.empty());
+  auto detector = make_cnn_detector(o.out);
+  ASSERT_TRUE(detector.ok()) << detector.error().message;
+  const cv::Mat frame(120, 160, CV_8UC3, cv::Scalar(80, 120, 90));
+  auto a = (*detector)->detect(frame);
+  auto b = (*detector)->detect(frame);
+  ASSERT_TRUE(a.ok());
+  ASSERT_EQ(a->size(), b->size());
+  for (std::size_t i = 0; i < a->size(); ++i) EXPECT_EQ((*a)[i].box, (*b)[i].box);
+
+  o.crop_px = 100;
+  auto bad = train_cnn_detector(o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "train-detector: the crop must be a positive multiple of 32 px");
+  o.crop_px = 64;
+  o.datasets = {dir.path() / "nowhere"};
+  bad = train_cnn_detector(o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message,
+            "--data " + (dir.path() / "nowhere").string() + ": no manifest.jsonl");
+}
+
+}  // namespace
+}  // namespace digfleet::perception
