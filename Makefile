@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean range-detector dignet dignet-eval
+.PHONY: all deps build test demo asan fuzz bench format clean range-detector cnn-detector detector-eval dignet dignet-eval
 
 all: build
 
@@ -81,6 +81,24 @@ range-detector: build
 	  --threads $(JOBS) --force --quiet
 	$(BUILD)/app/digfleet train-detector --data data/det-train --data data/det-train2 --frames-per-clip 8 \
 	  --out models/range-detector.yml
+
+# Retrains the shipped CNN person detector on the same generated clips (models/cnn-detector.pt;
+# about 25 minutes on two cores), then measures it (models/cnn-detector-eval.json).
+cnn-detector: build
+	test -f data/det-train/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-train --clips 260 --seed 101 \
+	  --split train --max-distance 50 --threads $(JOBS) --force --quiet
+	test -f data/det-train2/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-train2 --clips 300 --seed 303 \
+	  --split train --max-distance 50 --threads $(JOBS) --force --quiet
+	$(BUILD)/app/digfleet train-detector --backend cnn --data data/det-train --data data/det-train2 --steps 3000 \
+	  --threads $(JOBS) --out models/cnn-detector.pt
+	$(MAKE) detector-eval
+
+# Person-box recall by distance for both hyper-range detectors on 91 test clips (2-50 m).
+detector-eval: build
+	test -f data/det-test/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-test --clips 91 --seed 202 \
+	  --split test --max-distance 50 --threads $(JOBS) --force --quiet
+	$(BUILD)/app/digfleet detect-eval --data data/det-test --detector cnn --json models/cnn-detector-eval.json
+	$(BUILD)/app/digfleet detect-eval --data data/det-test --detector range --json models/range-detector-eval.json
 
 bench: build
 	$(BUILD)/bench/bench_synth

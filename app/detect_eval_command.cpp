@@ -23,6 +23,7 @@ using nlohmann::json;
 struct DetectEvalArguments {
   std::string data;
   std::string json_out;
+  std::string misses_out;  // one JSON line per missed person box
   DetectorChoice detector;
   int stride = 6;
   int max_clips = 0;
@@ -45,6 +46,14 @@ int run_detect_eval(const DetectEvalArguments& a) {
   if (!manifest) {
     std::cerr << "digfleet detect-eval: --data " << a.data << ": no manifest.jsonl\n";
     return 1;
+  }
+  std::ofstream misses;
+  if (!a.misses_out.empty()) {
+    misses.open(a.misses_out);
+    if (!misses) {
+      std::cerr << "digfleet detect-eval: --misses " << a.misses_out << ": cannot write\n";
+      return 1;
+    }
   }
   std::vector<Band> bands = {{2, 15}, {15, 30}, {30, 50}};
   std::vector<double> distance_errors;
@@ -108,6 +117,15 @@ int run_detect_eval(const DetectEvalArguments& a) {
       for (const auto& d : *detections) {
         const double overlap = perception::iou(d.box, truth);
         if (overlap > best_iou) best_iou = overlap, best = &d;
+      }
+      if (misses && best_iou < 0.5) {
+        json miss = {
+            {"video", entry["video"]}, {"frame", i},
+            {"distance_m", distance},  {"truth", {truth.x, truth.y, truth.width, truth.height}},
+            {"best_iou", best_iou},    {"detections", detections->size()}};
+        if (best != nullptr)
+          miss["best"] = {best->box.x, best->box.y, best->box.width, best->box.height};
+        misses << miss.dump() << '\n';
       }
       const bool top1 =
           !detections->empty() && perception::iou(detections->front().box, truth) >= 0.5;
@@ -175,6 +193,9 @@ Action add_detect_eval_command(CLI::App& app) {
       "detect-eval", "Evaluate person detection against a dataset's ground-truth boxes");
   cmd->add_option("--data", args->data, "Dataset folder with manifest.jsonl")->required();
   cmd->add_option("--json", args->json_out, "Write the result JSON here");
+  cmd->add_option(
+      "--misses", args->misses_out,
+      "Write every missed person box here (JSON lines: video, frame, truth, best match)");
   add_detector_options(cmd, args->detector, "--detector",
                        "Person detector: range, cnn, hog or dnn");
   cmd->add_option("--stride", args->stride, "Evaluate every k-th frame")

@@ -18,7 +18,7 @@ struct DetectorChoice {
   std::string range_model = DIGFLEET_DEFAULT_RANGE_MODEL;
   double min_score = 0.5;  // range: detection threshold
   std::string cnn_model = DIGFLEET_DEFAULT_CNN_MODEL;
-  double cnn_min_score = 0.3;  // cnn: heat-map peak threshold
+  double cnn_min_score = 0.15;  // cnn: heat-map peak threshold
   std::string dnn_model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
   std::string dnn_config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
   std::string dnn_flags = "--dnn-model/--dnn-config";  // how errors name the dnn files' flags

@@ -6,7 +6,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/front_end.hpp"
+#include "digfleet/perception/gesture_model.hpp"
 #include "digfleet/perception/range_detector.hpp"
 #include "digfleet/synth/clip.hpp"
 
@@ -33,6 +35,7 @@ const std::vector<cv::Mat>& window() {
 
 void run(benchmark::State& state, perception::PersonDetector& detector) {
   cv::setNumThreads(1);
+  perception::set_inference_threads(1);  // libtorch, for the cnn detector
   perception::AppearanceMotionEmbedder embedder;
   perception::FrontEndTimings sum;
   int n = 0;
@@ -59,6 +62,17 @@ void BM_FrontEndRange(benchmark::State& state) {
   run(state, **detector);
 }
 BENCHMARK(BM_FrontEndRange)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+void BM_FrontEndCnn(benchmark::State& state) {
+  auto detector =
+      perception::make_cnn_detector(std::string(DIGFLEET_SOURCE_DIR) + "/models/cnn-detector.pt");
+  if (!detector) {
+    state.SkipWithError(detector.error().message.c_str());
+    return;
+  }
+  run(state, **detector);
+}
+BENCHMARK(BM_FrontEndCnn)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
 void BM_FrontEndHog(benchmark::State& state) {
   auto detector = perception::make_hog_detector();

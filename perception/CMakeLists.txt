@@ -13,6 +13,7 @@ add_library(digfleet_perception
   src/range_detector.cpp
   src/cnn_detector.cpp
   src/cnn_detector_training.cpp
+  src/detector_file.cpp
   src/detector/center_net.cpp
   src/metrics.cpp
   src/stream_recognizer.cpp

@@ -106,7 +106,7 @@ Result<std::vector<TrainingFrame>> load_frames(const std::vector<ClipEntry>& cli
 }
 
 // One augmented training crop (crop x crop pixels) of a frame. Usually it holds the whole person:
-// a person taller than 0.8 of the crop (closer than about 5 m) is first shrunk to that, as a
+// a person taller than 0.8 of the crop (closer than about 5 m) is shrunk to that, as a
 // farther person would look; a quarter of the crops fall anywhere, and a person cut by their edge
 // keeps the visible part as the box, as the generator boxes a person cut by the frame. Mirrored
 // half the time, with brightness and contrast jittered.

@@ -1,6 +1,7 @@
 // The shipped recognizer of the runner: DiG-Net on the rendered pixels of each robot's camera.
 
-#include "digfleet/perception/range_detector.hpp"
+#include "digfleet/perception/detector_file.hpp"
+#include "digfleet/perception/gesture_model.hpp"
 #include "digfleet/scenarios/runner.hpp"
 
 namespace digfleet::scenarios {
@@ -24,21 +25,18 @@ class DigNetRecognizer final : public WindowRecognizer {
 Result<RecognizerFactory> make_dignet_recognizers(const Scenario& scenario) {
   Result<perception::GestureModel> model = perception::GestureModel::load(scenario.model_file);
   if (!model) return Error{"model: " + model.error().message};
-  Result<perception::RangeDetectorModel> detector =
-      perception::RangeDetectorModel::load(scenario.detector_file);
-  if (!detector) return Error{"detector: " + detector.error().message};
+  Result<perception::DetectorFactory> detectors =
+      perception::load_detector_file(scenario.detector_file);
+  if (!detectors) return Error{"detector: " + detectors.error().message};
   auto shared_model = std::make_shared<const perception::GestureModel>(std::move(model.value()));
-  auto detector_model =
-      std::make_shared<const perception::RangeDetectorModel>(std::move(detector.value()));
   perception::RecognizerConfig config;
   config.streaming.stride = scenario.recognizer.stride;
   config.streaming.window_frames = scenario.recognizer.window_frames;
   config.threads = scenario.recognizer.threads;
   perception::set_inference_threads(config.threads);
-  return RecognizerFactory([shared_model, detector_model, config](
+  return RecognizerFactory([shared_model, detectors = std::move(detectors).value(), config](
                                const std::string&) -> Result<std::unique_ptr<WindowRecognizer>> {
-    std::shared_ptr<perception::PersonDetector> detector =
-        perception::make_range_detector(*detector_model);
+    std::shared_ptr<perception::PersonDetector> detector = detectors();
     return std::unique_ptr<WindowRecognizer>(std::make_unique<DigNetRecognizer>(
         perception::StreamRecognizer(shared_model, std::move(detector), config)));
   });

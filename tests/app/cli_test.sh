@@ -47,6 +47,11 @@ expect synth_writes 0 'wrote 2 clips' -- "$digfleet" synth --out "$work/ok" --cl
 lines=$(wc -l <"$work/ok/manifest.jsonl")
 [ "$lines" -eq 2 ] || { echo "FAIL manifest has $lines lines"; failures=$((failures + 1)); }
 
+expect detect_eval_missing_cnn 1 '--cnn-model /nonexistent/cnn.pt: detector model file not found' -- "$digfleet" detect-eval --data "$work/ok" --detector cnn --cnn-model /nonexistent/cnn.pt
+expect detect_eval_bad_detector 1 "--detector: unknown value 'yolo9' \(range, cnn, hog or dnn\)" -- "$digfleet" detect-eval --data "$work/ok" --detector yolo9
+expect preprocess_missing_cnn 1 '--cnn-model /nonexistent/cnn.pt: detector model file not found' -- "$digfleet" preprocess --data "$work/ok" --boxes cnn --cnn-model /nonexistent/cnn.pt
+expect train_detector_bad_backend 105 '--backend' -- "$digfleet" train-detector --data "$work/ok" --out "$work/d.pt" --backend svm
+
 grammars="$(dirname "$0")/../../interpreter/grammars"
 expect grammar_check_ok 0 'assistive.gram: ok, 14 rules' -- "$digfleet" grammar check "$grammars/assistive.gram"
 printf 'come = beckoning wave -> approach()\n' >"$work/bad.gram"

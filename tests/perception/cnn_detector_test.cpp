@@ -113,7 +113,7 @@ TEST(CnnDetectorFile, MissingForeignAndTruncatedFilesGiveTheirOwnErrors) {
   auto missing = make_cnn_detector(dir.path() / "none.pt");
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.error().message,
-            (dir.path() / "none.pt").string() + ": no such detector model file");
+            (dir.path() / "none.pt").string() + ": detector model file not found");
   const auto dignet = dir.path() / "dignet.pt";
   ModelConfig config;
   config.frames = 4;

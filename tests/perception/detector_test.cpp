@@ -208,6 +208,7 @@ TEST(Tracker, PrefersTheTrackedPersonOverADistractor) {
 }  // namespace
 }  // namespace digfleet::perception
 
+#include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/range_detector.hpp"
 #include "test_support.hpp"
 
@@ -216,31 +217,43 @@ namespace {
 
 const fs::path kRangeModel = fs::path(DIGFLEET_SOURCE_DIR) / "models/range-detector.yml";
 
-INSTANTIATE_TEST_SUITE_P(HyperRange, DetectorContract,
-                         ::testing::Values(Backend{"range",
-                                                   [] {
-                                                     auto d = make_range_detector(kRangeModel);
-                                                     if (!d)
-                                                       throw std::runtime_error(d.error().message);
-                                                     return std::move(d).value();
-                                                   }}),
-                         [](const auto& info) { return std::string(info.param.name); });
+const fs::path kCnnModel = fs::path(DIGFLEET_SOURCE_DIR) / "models/cnn-detector.pt";
 
-TEST(RangeDetector, TheShippedModelFindsAPersonAtThirtyMetres) {
-  auto detector = make_range_detector(kRangeModel);
-  ASSERT_TRUE(detector.ok()) << detector.error().message;
+template <typename Made>
+std::unique_ptr<PersonDetector> or_throw(Made made) {
+  if (!made) throw std::runtime_error(made.error().message);
+  return std::move(made).value();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    HyperRange, DetectorContract,
+    ::testing::Values(Backend{"range", [] { return or_throw(make_range_detector(kRangeModel)); }},
+                      Backend{"cnn", [] { return or_throw(make_cnn_detector(kCnnModel)); }}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+// People about 30 px tall, 28-31 m away: each shipped hyper-range model finds them.
+class ShippedHyperRangeDetector : public ::testing::TestWithParam<Backend> {};
+
+TEST_P(ShippedHyperRangeDetector, FindsAPersonAtThirtyMetres) {
+  auto detector = GetParam().make();
   int found = 0;
   for (int k = 0; k < 4; ++k) {
     const auto frame = person_at(28.0 + k, 10 + k);
     const cv::Rect2d truth(frame.boxes[0].x, frame.boxes[0].y, frame.boxes[0].width,
                            frame.boxes[0].height);
-    auto detections = (*detector)->detect(frame.image);
+    auto detections = detector->detect(frame.image);
     ASSERT_TRUE(detections.ok());
     for (const auto& d : *detections) found += iou(d.box, truth) >= 0.5 ? 1 : 0;
   }
   // People 30 px tall: Darknet (tiled) finds about 5 % of them at 30-50 m in detect-eval.
-  EXPECT_GE(found, 2);
+  EXPECT_GE(found, 3) << GetParam().name;
 }
+
+INSTANTIATE_TEST_SUITE_P(
+    Shipped, ShippedHyperRangeDetector,
+    ::testing::Values(Backend{"range", [] { return or_throw(make_range_detector(kRangeModel)); }},
+                      Backend{"cnn", [] { return or_throw(make_cnn_detector(kCnnModel)); }}),
+    [](const auto& info) { return std::string(info.param.name); });
 
 TEST(RangeDetector, TrainsOnATinyDatasetAndRoundTripsThroughItsFile) {
   testing_support::TempDir dir;
@@ -278,6 +291,43 @@ TEST(RangeDetector, RejectsMissingAndForeignModelFiles) {
             std::string::npos);
   RangeTrainingOptions none;
   EXPECT_FALSE(train_range_detector(none).ok());
+}
+
+}  // namespace
+}  // namespace digfleet::perception
+
+namespace digfleet::perception {
+namespace {
+
+TEST(DetectorFile, TheExtensionPicksTheKindAndEachFactoryMakesFreshDetectors) {
+  for (const auto& [file, name] : {std::pair{kRangeModel, "range"}, std::pair{kCnnModel, "cnn"}}) {
+    auto factory = load_detector_file(file);
+    ASSERT_TRUE(factory.ok()) << factory.error().message;
+    auto a = (*factory)(), b = (*factory)();
+    EXPECT_EQ(a->name(), name);
+    EXPECT_NE(a.get(), b.get());
+    const auto frame = person_at(7.0, 3);
+    auto found_a = a->detect(frame.image), found_b = b->detect(frame.image);
+    ASSERT_TRUE(found_a.ok() && found_b.ok());
+    ASSERT_EQ(found_a->size(), found_b->size());
+    for (std::size_t i = 0; i < found_a->size(); ++i) {
+      EXPECT_EQ((*found_a)[i].box, (*found_b)[i].box);
+    }
+  }
+}
+
+TEST(DetectorFile, AnUnknownExtensionOrAMissingFileIsNamed) {
+  auto unknown = load_detector_file("/tmp/some-detector.onnx");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.error().message,
+            "/tmp/some-detector.onnx: unknown detector model kind (a range model is .yml, a cnn "
+            "model .pt)");
+  auto missing = load_detector_file("/nonexistent/d.pt");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message, "/nonexistent/d.pt: detector model file not found");
+  missing = load_detector_file("/nonexistent/d.yml");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message, "/nonexistent/d.yml: detector model file not found");
 }
 
 }  // namespace

@@ -212,7 +212,7 @@ Status save_model(CenterNet& net, const CnnDetectorConfig& config,
 Result<LoadedModel> load_model(const std::filesystem::path& file) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
-    return Error{file.string() + ": no such detector model file"};
+    return Error{file.string() + ": detector model file not found"};
   }
   try {
     torch::serialize::InputArchive archive;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "digfleet/core/result.hpp"
+#include "digfleet/perception/detector_file.hpp"
 #include "digfleet/perception/person_detector.hpp"
 
 namespace digfleet::perception {
@@ -26,7 +27,10 @@ struct CnnDetectorConfig {
 };
 
 struct CnnDetectorOptions {
-  double min_score = 0.3;  // heat-map peak threshold (0..1)
+  // The frame is searched at these scales: the network is trained on people up to 0.8 of its
+  // training crop (205 px), so a 2 m person (about 470 px tall) is found at a quarter scale.
+  std::vector<double> scales = {1.0, 0.5, 0.25};
+  double min_score = 0.15;  // heat-map peak threshold (0..1)
   int max_detections = 8;
   double nms_iou = 0.4;
 };
@@ -35,6 +39,9 @@ struct CnnDetectorOptions {
 // error that names it.
 Result<std::unique_ptr<PersonDetector>> make_cnn_detector(const std::filesystem::path& model_file,
                                                           CnnDetectorOptions options = {});
+// The model loaded once; detectors made by the factory share its weights (inference only).
+Result<DetectorFactory> load_cnn_detector(const std::filesystem::path& model_file,
+                                          CnnDetectorOptions options = {});
 
 struct CnnTrainingOptions {
   std::vector<std::filesystem::path> datasets;  // folders with manifest.jsonl and the clips

@@ -37,8 +37,8 @@ class WindowRecognizer {
 using RecognizerFactory =
     std::function<Result<std::unique_ptr<WindowRecognizer>>(const std::string& robot)>;
 
-// DiG-Net from the scenario's model file with the range detector: the model and the detector
-// file are loaded once; each robot gets its own streaming front end.
+// DiG-Net from the scenario's model file with the scenario's person detector (a range .yml or a
+// cnn .pt model): both files are loaded once; each robot gets its own streaming front end.
 Result<RecognizerFactory> make_dignet_recognizers(const Scenario& scenario);
 
 // A webcam (or any video source) in place of one robot's rendered frames.
