@@ -39,7 +39,8 @@ struct EvalArguments {
   int gss_window = 63;  // frames per sliding window for GSS
   int gss_stride = 7;   // frames between GSS windows
   int max_clips = 0;
-  bool truth_boxes = false;  // the manifest's boxes instead of the detector (an oracle)
+  bool truth_boxes = false;      // the manifest's boxes instead of the detector (an oracle)
+  bool per_frame_boxes = false;  // crops at each frame's tracked box, not steadied over the window
   bool quiet = false;
 };
 
@@ -98,7 +99,11 @@ Result<Prepared> classify_window_with_boxes(const std::vector<cv::Mat>& window,
       perception::select_representative_frames(embedder.embed(window), front_end.selection);
   if (!representative) return representative.error();
   return classify_tensor(
-      perception::build_clip_tensor(window, *representative, boxes, front_end.tensor), model);
+      perception::build_clip_tensor(
+          window, *representative,
+          perception::representative_boxes(boxes, *representative, front_end.steady_boxes),
+          front_end.tensor),
+      model);
 }
 
 double percentile(std::vector<double> values, double q) {
@@ -207,6 +212,7 @@ int run_eval(EvalArguments& a) {
   perception::FrontEndConfig front_end;
   front_end.selection.frames = model.config().frames;
   front_end.tensor.crop.size_px = model.config().size;
+  front_end.steady_boxes = !a.per_frame_boxes;
 
   const int workers = std::max(1, std::min<int>(a.threads, static_cast<int>(entries.size())));
   perception::set_inference_threads(workers > 1 ? 1 : 2);
@@ -331,6 +337,7 @@ int run_eval(EvalArguments& a) {
   json out = {{"model", a.model},
               {"data", a.data},
               {"detector", a.truth_boxes ? std::string("truth (oracle boxes)") : a.detector.name},
+              {"boxes", a.per_frame_boxes ? "per-frame" : "steady"},
               {"accuracy", perception::success_rate(truth, predicted)},
               {"dwa", perception::distance_weighted_accuracy(truth, predicted, distances)},
               {"dwa_normalization", "sum(I w) / sum(w), w = 1 + 1.6 (d - 2) / 28"},
@@ -431,6 +438,8 @@ Action add_eval_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-clips", args->max_clips, "Evaluate only the first N clips (0: all)");
+  cmd->add_flag("--per-frame-boxes", args->per_frame_boxes,
+                "Crop at each frame's box as detected or given (the boxes are steadied otherwise)");
   cmd->add_flag("--truth-boxes", args->truth_boxes,
                 "Crop at the manifest's person boxes instead of detecting (an oracle bound)");
   cmd->add_flag("--quiet", args->quiet, "No progress output");

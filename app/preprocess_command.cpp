@@ -21,12 +21,14 @@ struct PreprocessArguments {
   std::string model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
   std::string config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
   bool quiet = false;
+  bool per_frame_boxes = false;
 };
 
 int run_preprocess(PreprocessArguments& a) {
   perception::CacheOptions& o = a.options;
   o.data = a.data;
   o.out = a.out;
+  o.front_end.steady_boxes = !a.per_frame_boxes;
   if (a.boxes == "truth") {
     o.boxes = perception::BoxSource::kTruth;
   } else if (a.boxes == "range" || a.boxes == "cnn" || a.boxes == "hog" || a.boxes == "dnn") {
@@ -93,6 +95,8 @@ Action add_preprocess_command(CLI::App& app) {
   cmd->add_option("--size", args->options.front_end.tensor.crop.size_px, "S: crop size in pixels")
       ->capture_default_str()
       ->check(CLI::Range(16, 512));
+  cmd->add_flag("--per-frame-boxes", args->per_frame_boxes,
+                "Crop at each frame's box as detected or given (the boxes are steadied otherwise)");
   cmd->add_flag("--quiet", args->quiet, "No progress output");
   return [args] { return run_preprocess(*args); };
 }

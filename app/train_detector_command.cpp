@@ -91,6 +91,7 @@ Action add_train_detector_command(CLI::App& app) {
   cmd->add_option("--learning-rate", args->cnn.learning_rate, "cnn: AdamW peak learning rate")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--init", args->cnn.init, "cnn: start from this model (its architecture too)");
   cmd->add_option("--threads", args->cnn.threads, "cnn: threads (frame decoding and libtorch)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

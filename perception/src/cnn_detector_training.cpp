@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <thread>
 
 #include "detector/center_net.hpp"
@@ -174,6 +175,12 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
   }
   auto checked = detector::config_from_json(detector::config_to_json(o.config), "--config");
   if (!checked) return checked.error();
+  std::optional<detector::LoadedModel> base;  // the model to fine-tune, checked before any work
+  if (!o.init.empty()) {
+    auto loaded = detector::load_model(o.init);
+    if (!loaded) return Error{"--init " + loaded.error().message};
+    base = std::move(loaded).value();
+  }
   const auto started = std::chrono::steady_clock::now();
   auto clips = read_manifests(o.datasets);
   if (!clips) return clips.error();
@@ -190,7 +197,15 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
   try {
     torch::manual_seed(o.seed);
     torch::set_num_threads(std::max(1, o.threads));
-    detector::CenterNet net(o.config);
+    CnnDetectorConfig config = o.config;
+    detector::CenterNet net{nullptr};
+    if (o.init.empty()) {
+      net = detector::CenterNet(config);
+    } else {
+      config = base->config;
+      net = base->net;
+      if (log) log("starting from " + o.init.string());
+    }
     net->train();
     for (const auto& p : net->parameters()) report.parameters += p.numel();
     torch::optim::AdamW optimizer(
@@ -241,7 +256,7 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
       }
       if ((step + 1) % 500 == 0 || step + 1 == o.steps) {
         net->eval();
-        if (Status s = detector::save_model(net, o.config, o.out); !s) return s.error();
+        if (Status s = detector::save_model(net, config, o.out); !s) return s.error();
         net->train();
       }
     }

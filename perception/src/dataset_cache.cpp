@@ -131,7 +131,8 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
                   {"person_height_m", f.tensor.depth.person_height_m},
                   {"depth_scale_m", f.tensor.depth_scale_m},
                   {"flow_gap_frames", f.tensor.flow_gap_frames},
-                  {"flow_supersample", f.tensor.flow_supersample}};
+                  {"flow_supersample", f.tensor.flow_supersample},
+                  {"steady_boxes", f.steady_boxes}};
   return j.dump();
 }
 
@@ -237,7 +238,10 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
           auto representative =
               select_representative_frames(embedder.embed(window), options.front_end.selection);
           if (!representative) return fail(file.string() + ": " + representative.error().message);
-          tensor = build_clip_tensor(window, *representative, boxes, options.front_end.tensor);
+          tensor = build_clip_tensor(
+              window, *representative,
+              representative_boxes(boxes, *representative, options.front_end.steady_boxes),
+              options.front_end.tensor);
         } else if (own_detector) {
           tensor = window_to_tensor(window, *own_detector, embedder, options.front_end);
         } else {

@@ -10,6 +10,18 @@ double since_ms(std::chrono::steady_clock::time_point start) {
 }
 }  // namespace
 
+std::vector<std::optional<cv::Rect2d>> representative_boxes(
+    const std::vector<std::optional<cv::Rect2d>>& boxes, const std::vector<int>& representative,
+    bool steady) {
+  std::vector<std::optional<cv::Rect2d>> kept(boxes.size());
+  for (int index : representative) {
+    if (index >= 0 && index < static_cast<int>(boxes.size())) {
+      kept[static_cast<std::size_t>(index)] = boxes[static_cast<std::size_t>(index)];
+    }
+  }
+  return steady ? steady_boxes(kept) : kept;
+}
+
 Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDetector& detector,
                                     const FrameEmbedder& embedder, const FrontEndConfig& config,
                                     FrontEndTimings* timings) {
@@ -38,6 +50,7 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDe
     boxes[static_cast<std::size_t>(index)] = tracker.update(*detections);
     if (boxes[static_cast<std::size_t>(index)]) last = boxes[static_cast<std::size_t>(index)];
   }
+  if (config.steady_boxes) boxes = steady_boxes(boxes);
   if (timings) timings->detection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();
   auto tensor = build_clip_tensor(window, *representative, boxes, config.tensor);

@@ -1,5 +1,6 @@
 #include "digfleet/perception/tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace digfleet::perception {
@@ -51,6 +52,49 @@ std::vector<std::optional<cv::Rect2d>> track_boxes(
   std::vector<std::optional<cv::Rect2d>> out;
   out.reserve(per_frame.size());
   for (const auto& detections : per_frame) out.push_back(tracker.update(detections));
+  return out;
+}
+
+namespace {
+
+double median(std::vector<double> values) {
+  const auto middle = values.begin() + static_cast<long>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  if (values.size() % 2 == 1) return *middle;
+  return 0.5 * (*middle + *std::max_element(values.begin(), middle));
+}
+
+}  // namespace
+
+std::vector<std::optional<cv::Rect2d>> steady_boxes(
+    const std::vector<std::optional<cv::Rect2d>>& boxes) {
+  std::vector<double> t, cx, cy, w, h;
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    if (!boxes[i]) continue;
+    t.push_back(static_cast<double>(i));
+    cx.push_back(boxes[i]->x + boxes[i]->width / 2);
+    cy.push_back(boxes[i]->y + boxes[i]->height / 2);
+    w.push_back(boxes[i]->width);
+    h.push_back(boxes[i]->height);
+  }
+  if (t.size() < 2) return boxes;
+  const double n = static_cast<double>(t.size());
+  double mt = 0, mx = 0, my = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) mt += t[k] / n, mx += cx[k] / n, my += cy[k] / n;
+  double stt = 0, stx = 0, sty = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    stt += (t[k] - mt) * (t[k] - mt);
+    stx += (t[k] - mt) * (cx[k] - mx);
+    sty += (t[k] - mt) * (cy[k] - my);
+  }
+  const double vx = stx / stt, vy = sty / stt;  // pixels per frame
+  const double width = median(w), height = median(h);
+  std::vector<std::optional<cv::Rect2d>> out(boxes.size());
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    if (!boxes[i]) continue;
+    const double dt = static_cast<double>(i) - mt;
+    out[i] = cv::Rect2d(mx + vx * dt - width / 2, my + vy * dt - height / 2, width, height);
+  }
   return out;
 }
 

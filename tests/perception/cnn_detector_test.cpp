@@ -161,6 +161,20 @@ TEST(CnnDetectorTraining, LossFallsAndTheWrittenModelLoads) {
   ASSERT_EQ(a->size(), b->size());
   for (std::size_t i = 0; i < a->size(); ++i) EXPECT_EQ((*a)[i].box, (*b)[i].box);
 
+  // Fine-tuning from the written model starts where the first run ended, not from scratch.
+  CnnTrainingOptions again = o;
+  again.init = o.out;
+  again.out = dir.path() / "cnn-2.pt";
+  again.steps = 50;
+  auto continued = train_cnn_detector(again);
+  ASSERT_TRUE(continued.ok()) << continued.error().message;
+  EXPECT_LT(continued->first_loss, 0.7 * report->first_loss);
+  again.init = dir.path() / "none.pt";
+  auto no_init = train_cnn_detector(again);
+  ASSERT_FALSE(no_init.ok());
+  EXPECT_EQ(no_init.error().message,
+            "--init " + (dir.path() / "none.pt").string() + ": detector model file not found");
+
   o.crop_px = 100;
   auto bad = train_cnn_detector(o);
   ASSERT_FALSE(bad.ok());

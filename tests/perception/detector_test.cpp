@@ -197,6 +197,42 @@ TEST(Tracker, BridgesMissedFramesThenLosesTheTrack) {
   EXPECT_EQ(boxes[5]->x, 300);
 }
 
+TEST(SteadyBoxes, PutsJitteredCentresOnTheirLineAndSizesAtTheMedian) {
+  // A person walking 2 px per frame to the right; the detector's boxes jitter around the path.
+  std::vector<std::optional<cv::Rect2d>> boxes(7);
+  const double jitter_x[] = {1, -1, 0, 0, 2, -2, 0}, heights[] = {50, 54, 0, 48, 52, 50, 0};
+  for (int i : {0, 1, 3, 4, 5}) {
+    const double h = heights[i], w = h / 2;
+    boxes[i] = cv::Rect2d(100 + 2 * i + jitter_x[i] - w / 2, 200 - h / 2, w, h);
+  }
+  const auto steady = steady_boxes(boxes);
+  ASSERT_EQ(steady.size(), boxes.size());
+  EXPECT_FALSE(steady[2].has_value());  // no box stays no box
+  EXPECT_FALSE(steady[6].has_value());
+  // The least-squares line through the jittered centres (x = 101, 101, 106, 110, 108 at frames
+  // 0, 1, 3, 4, 5), by its textbook formula.
+  const std::vector<double> t = {0, 1, 3, 4, 5};
+  const std::vector<double> x = {101, 101, 106, 110, 108};
+  const double mt = 2.6, mx = 105.2;
+  double stt = 0, stx = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    stt += (t[k] - mt) * (t[k] - mt), stx += (t[k] - mt) * (x[k] - mx);
+  for (int i : {0, 1, 3, 4, 5}) {
+    ASSERT_TRUE(steady[i].has_value());
+    EXPECT_DOUBLE_EQ(steady[i]->height, 50.0);  // median of 50, 54, 48, 52, 50
+    EXPECT_DOUBLE_EQ(steady[i]->width, 25.0);
+    EXPECT_NEAR(steady[i]->x + steady[i]->width / 2, mx + stx / stt * (i - mt), 1e-9);
+    EXPECT_NEAR(steady[i]->y + steady[i]->height / 2, 200.0, 1e-9);
+  }
+}
+
+TEST(SteadyBoxes, LeavesFewerThanTwoBoxesAsTheyAre) {
+  std::vector<std::optional<cv::Rect2d>> one(3);
+  one[1] = cv::Rect2d(1, 2, 3, 4);
+  EXPECT_EQ(steady_boxes(one), one);
+  EXPECT_TRUE(steady_boxes({}).empty());
+}
+
 TEST(Tracker, PrefersTheTrackedPersonOverADistractor) {
   PersonTracker tracker;
   (void)tracker.update({{{100, 100, 20, 50}, 0.8}});

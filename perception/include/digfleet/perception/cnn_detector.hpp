@@ -46,11 +46,12 @@ Result<DetectorFactory> load_cnn_detector(const std::filesystem::path& model_fil
 struct CnnTrainingOptions {
   std::vector<std::filesystem::path> datasets;  // folders with manifest.jsonl and the clips
   std::filesystem::path out;                    // model file to write
-  CnnDetectorConfig config;
-  int frames_per_clip = 8;  // spread evenly over each clip
-  int steps = 1500;         // optimizer steps
-  int batch_size = 16;      // crops per step
-  int crop_px = 256;        // square training crops (a multiple of 32), cut around the person
+  std::filesystem::path init;  // start from this model's weights and architecture (empty: fresh)
+  CnnDetectorConfig config;    // the architecture of a fresh model
+  int frames_per_clip = 8;     // spread evenly over each clip
+  int steps = 1500;            // optimizer steps
+  int batch_size = 16;         // crops per step
+  int crop_px = 256;           // square training crops (a multiple of 32), cut around the person
   double learning_rate = 2e-3;
   double min_learning_rate = 1e-5;  // the cosine schedule's floor
   int warmup_steps = 50;

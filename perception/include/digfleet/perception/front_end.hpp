@@ -19,6 +19,7 @@ struct FrontEndConfig {
   FrameSelectionConfig selection;  // r = 8 representative frames
   ClipTensorConfig tensor;         // S = 64 crops
   TrackerConfig tracker;
+  bool steady_boxes = true;  // detected boxes made steady over the window (steady_boxes())
 };
 
 // Stage timings of one clip tensor (milliseconds), for the benchmark.
@@ -33,6 +34,13 @@ struct FrontEndTimings {
 Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDetector& detector,
                                     const FrameEmbedder& embedder, const FrontEndConfig& config,
                                     FrontEndTimings* timings = nullptr);
+
+// Known boxes (the generator's, one per window frame) as the front end would crop them: kept at
+// the representative frames only, and made steady over them when `steady` (steady_boxes()), as
+// window_to_tensor does with the tracked ones. (pure)
+std::vector<std::optional<cv::Rect2d>> representative_boxes(
+    const std::vector<std::optional<cv::Rect2d>>& boxes, const std::vector<int>& representative,
+    bool steady);
 
 struct StreamingConfig {
   int window_frames = 84;  // n

@@ -35,4 +35,11 @@ class PersonTracker {
 std::vector<std::optional<cv::Rect2d>> track_boxes(
     const std::vector<std::vector<Detection>>& per_frame, TrackerConfig config = {});
 
+// A window's tracked boxes made steady, so that detector jitter between frames does not read as
+// motion in the crops: each centre moves to the least-squares line through the centres over the
+// frame index (a person walking across stays framed), each size to the median width and height.
+// Frames without a box stay without; fewer than two boxes are returned as they are. (pure)
+std::vector<std::optional<cv::Rect2d>> steady_boxes(
+    const std::vector<std::optional<cv::Rect2d>>& boxes);
+
 }  // namespace digfleet::perception
