@@ -82,15 +82,18 @@ range-detector: build
 	$(BUILD)/app/digfleet train-detector --data data/det-train --data data/det-train2 --frames-per-clip 8 \
 	  --out models/range-detector.yml
 
-# Retrains the shipped CNN person detector on the same generated clips (models/cnn-detector.pt;
-# about 25 minutes on two cores), then measures it (models/cnn-detector-eval.json).
+# Retrains the shipped CNN person detector on the range detector's generated clips, in two stages
+# (models/cnn-detector.pt; about 57 minutes on two cores), then measures both detectors.
 cnn-detector: build
 	test -f data/det-train/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-train --clips 260 --seed 101 \
 	  --split train --max-distance 50 --threads $(JOBS) --force --quiet
 	test -f data/det-train2/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-train2 --clips 300 --seed 303 \
 	  --split train --max-distance 50 --threads $(JOBS) --force --quiet
 	$(BUILD)/app/digfleet train-detector --backend cnn --data data/det-train --data data/det-train2 --steps 3000 \
-	  --threads $(JOBS) --out models/cnn-detector.pt
+	  --threads $(JOBS) --out models/cnn-detector-stage1.pt
+	$(BUILD)/app/digfleet train-detector --backend cnn --init models/cnn-detector-stage1.pt --data data/det-train \
+	  --data data/det-train2 --steps 2000 --learning-rate 1e-3 --threads 1 --out models/cnn-detector.pt
+	rm -f models/cnn-detector-stage1.pt
 	$(MAKE) detector-eval
 
 # Person-box recall by distance for both hyper-range detectors on 91 test clips (2-50 m).

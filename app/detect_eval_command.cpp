@@ -197,7 +197,7 @@ Action add_detect_eval_command(CLI::App& app) {
       "--misses", args->misses_out,
       "Write every missed person box here (JSON lines: video, frame, truth, best match)");
   add_detector_options(cmd, args->detector, "--detector",
-                       "Person detector: range, cnn, hog or dnn");
+                       "Person detector: cnn, range, hog or dnn");
   cmd->add_option("--stride", args->stride, "Evaluate every k-th frame")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

@@ -14,7 +14,7 @@
 namespace digfleet::app {
 
 struct DetectorChoice {
-  std::string name = "range";  // range or cnn (the hyper-range detectors), hog or dnn
+  std::string name = "cnn";  // cnn or range (the hyper-range detectors), hog or dnn
   std::string range_model = DIGFLEET_DEFAULT_RANGE_MODEL;
   double min_score = 0.5;  // range: detection threshold
   std::string cnn_model = DIGFLEET_DEFAULT_CNN_MODEL;

@@ -2,7 +2,7 @@
 // windows at 640x480 (front end + model; the paper's table tab:realtime_results) on one and two
 // threads, the model alone, and the end-to-end frames per second of the streaming recognizer
 // (window 84, a window every 4 frames) on a 640x480 video.
-// Run: build/bench/bench_recognizer [MODEL]   (default: models/dignet.pt)
+// Run: build/bench/bench_recognizer [MODEL]   (default: models/dignet.pt, with the cnn detector)
 
 #include <chrono>
 #include <cstdio>
@@ -10,7 +10,7 @@
 
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/perception/gesture_model.hpp"
-#include "digfleet/perception/range_detector.hpp"
+#include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/stream_recognizer.hpp"
 #include "digfleet/synth/clip.hpp"
 
@@ -49,8 +49,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   auto model = std::make_shared<const perception::GestureModel>(std::move(*loaded));
-  auto detector_made = perception::make_range_detector(std::string(DIGFLEET_SOURCE_DIR) +
-                                                       "/models/range-detector.yml");
+  auto detector_made =
+      perception::make_cnn_detector(std::string(DIGFLEET_SOURCE_DIR) + "/models/cnn-detector.pt");
   if (!detector_made) {
     std::fprintf(stderr, "bench_recognizer: %s\n", detector_made.error().message.c_str());
     return 1;

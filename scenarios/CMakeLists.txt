@@ -21,5 +21,5 @@ target_link_libraries(digfleet_scenarios
   PRIVATE digfleet_fleet yaml-cpp nlohmann_json::nlohmann_json opencv_imgproc)
 target_compile_definitions(digfleet_scenarios PRIVATE
   DIGFLEET_SCENARIOS_DEFAULT_MODEL="${CMAKE_SOURCE_DIR}/models/dignet.pt"
-  DIGFLEET_SCENARIOS_DEFAULT_DETECTOR="${CMAKE_SOURCE_DIR}/models/range-detector.yml"
+  DIGFLEET_SCENARIOS_DEFAULT_DETECTOR="${CMAKE_SOURCE_DIR}/models/cnn-detector.pt"
   DIGFLEET_SCENARIOS_DEFAULT_GRAMMAR="${CMAKE_SOURCE_DIR}/interpreter/grammars/assistive.gram")

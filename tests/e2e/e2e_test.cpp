@@ -1,5 +1,5 @@
 // The whole chain on one short library scenario: rendered robot-camera frames, the shipped
-// DiG-Net with the range detector, the segmenter and grammar, the fleet driver, the planner and
+// DiG-Net with the cnn person detector, the segmenter and grammar, the fleet driver, the planner and
 // the Box2D world, with the fleet over DDS (the default: coordinator and robot agents on one
 // loopback participant with a partition of its own). Skipped until models/dignet.pt is shipped.
 
