@@ -43,21 +43,24 @@ demo: build
 	@echo "demo: $(DEMO_OUT)/scenario.json (tokens, commands, outcome), $(DEMO_OUT)/scenario.mp4 (top-down replay), $(DEMO_OUT)/preview.png"
 
 # Retrains the shipped DiG-Net in two stages: 5000 training and 500 validation clips generated
-# (2-30 m, every condition) and cached with the generator's boxes, 20 epochs from scratch
-# (models/dignet-truth.pt); then cached again with the range detector's boxes, as at run time, and
-# fine-tuned for 6 epochs (models/dignet.pt, card models/dignet.json).
+# (2-30 m, every condition) and cached at the generator's per-frame boxes, 20 epochs from scratch
+# (models/dignet-truth.pt); then cached again at the range detector's per-frame boxes and
+# fine-tuned for 6 epochs (models/dignet.pt, card models/dignet.json). The shipped model was made
+# before crops were steadied, hence --per-frame-boxes (see docs/results.md).
 dignet: build
 	$(BUILD)/app/digfleet synth --out data/train --clips 5000 --seed 1001 --split train --threads $(JOBS) --force --quiet
 	$(BUILD)/app/digfleet synth --out data/val --clips 500 --seed 1002 --split val --threads $(JOBS) --force --quiet
-	$(BUILD)/app/digfleet preprocess --data data/train --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet preprocess --data data/val --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet preprocess --data data/train --per-frame-boxes --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet preprocess --data data/val --per-frame-boxes --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet train --data data/train --val data/val --out models/dignet-truth.pt --config models/dignet-truth-train.json
-	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-range --boxes range --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-range --boxes range --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-range --boxes range --per-frame-boxes \
+	  --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-range --boxes range --per-frame-boxes \
+	  --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet train --data data/train/cache-range --val data/val/cache-range --init models/dignet-truth.pt \
 	  --out models/dignet.pt --config models/dignet-finetune.json
 
-# The shipped model's test metrics through the full pipeline (range detector, video files):
+# The shipped model's test metrics through the full pipeline (cnn detector, video files):
 # 458 clips at 2-30 m and 200 at 30-50 m, performer- and scene-disjoint from training.
 dignet-eval: build
 	$(BUILD)/app/digfleet synth --out data/test --clips 458 --seed 1003 --split test --threads $(JOBS) --force --quiet
