@@ -22,6 +22,7 @@ add_library(digfleet_perception
   src/model/lion.cpp
   src/model/augment.cpp
   src/model/gesture_model.cpp
+  src/model/tagged_archive.cpp
   src/model/training.cpp
 )
 target_include_directories(digfleet_perception PUBLIC include PRIVATE src)

@@ -5,16 +5,13 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "model/tagged_archive.hpp"
+
 namespace digfleet::perception::detector {
 namespace {
 
-constexpr const char* kFormatKey = "digfleet/format";
 constexpr const char* kFormat = "digfleet-cnn-detector-1";
-constexpr const char* kConfigKey = "digfleet/config";
-
-std::string first_line(const std::string& message) {
-  return message.substr(0, message.find('\n'));
-}
+using model::first_line;
 
 }  // namespace
 
@@ -194,16 +191,8 @@ Status save_model(CenterNet& net, const CnnDetectorConfig& config,
                   const std::filesystem::path& file) {
   try {
     torch::serialize::OutputArchive archive;
-    archive.write(kFormatKey, c10::IValue(std::string(kFormat)));
-    archive.write(kConfigKey, c10::IValue(config_to_json(config)));
     net->save(archive);
-    // Written beside and renamed, so an interrupted save never leaves a truncated model behind.
-    const std::filesystem::path partial = file.string() + ".partial";
-    archive.save_to(partial.string());
-    std::error_code ec;
-    std::filesystem::rename(partial, file, ec);
-    if (ec) return Error{file.string() + ": " + ec.message()};
-    return Status::success();
+    return model::save_tagged_archive(archive, kFormat, config_to_json(config), file);
   } catch (const std::exception& e) {
     return Error{file.string() + ": cannot write the model: " + first_line(e.what())};
   }
@@ -216,17 +205,9 @@ Result<LoadedModel> load_model(const std::filesystem::path& file) {
   }
   try {
     torch::serialize::InputArchive archive;
-    archive.load_from(file.string());
-    c10::IValue format;
-    if (!archive.try_read(kFormatKey, format) || !format.isString() ||
-        format.toStringRef() != kFormat) {
-      return Error{file.string() + ": not a CNN detector model file (no " + kFormat + " tag)"};
-    }
-    c10::IValue config_text;
-    if (!archive.try_read(kConfigKey, config_text) || !config_text.isString()) {
-      return Error{file.string() + ": the model file has no configuration"};
-    }
-    auto config = config_from_json(config_text.toStringRef(), file.string());
+    auto config_text = model::load_tagged_archive(archive, file, kFormat, "CNN detector model");
+    if (!config_text) return config_text.error();
+    auto config = config_from_json(*config_text, file.string());
     if (!config) return config.error();
     LoadedModel loaded{*config, CenterNet(*config)};
     loaded.net->load(archive);

@@ -3,18 +3,13 @@
 #include <nlohmann/json.hpp>
 
 #include "model/model_impl.hpp"
+#include "model/tagged_archive.hpp"
 
 namespace digfleet::perception {
 namespace {
 
-constexpr const char* kFormatKey = "digfleet/format";
 constexpr const char* kFormat = "digfleet-dignet-1";
-constexpr const char* kConfigKey = "digfleet/config";
-
-// libtorch's messages carry a C++ backtrace after the first line; keep the first line.
-std::string first_line(const std::string& message) {
-  return message.substr(0, message.find('\n'));
-}
+using model::first_line;
 
 }  // namespace
 
@@ -194,17 +189,9 @@ Result<GestureModel> GestureModel::load(const std::filesystem::path& file) {
   }
   try {
     torch::serialize::InputArchive archive;
-    archive.load_from(file.string());
-    c10::IValue format;
-    if (!archive.try_read(kFormatKey, format) || !format.isString() ||
-        format.toStringRef() != kFormat) {
-      return Error{file.string() + ": not a DiG-Net model file (no " + kFormat + " tag)"};
-    }
-    c10::IValue config_text;
-    if (!archive.try_read(kConfigKey, config_text) || !config_text.isString()) {
-      return Error{file.string() + ": the model file has no configuration"};
-    }
-    auto config = model_config_from_json(config_text.toStringRef(), file.string());
+    auto config_text = model::load_tagged_archive(archive, file, kFormat, "DiG-Net model");
+    if (!config_text) return config_text.error();
+    auto config = model_config_from_json(*config_text, file.string());
     if (!config) return config.error();
     auto impl = std::make_unique<Impl>();
     impl->config = *config;
@@ -221,16 +208,8 @@ Result<GestureModel> GestureModel::load(const std::filesystem::path& file) {
 Status GestureModel::save(const std::filesystem::path& file) const {
   try {
     torch::serialize::OutputArchive archive;
-    archive.write(kFormatKey, c10::IValue(std::string(kFormat)));
-    archive.write(kConfigKey, c10::IValue(model_config_to_json(impl_->config)));
     impl_->net->save(archive);
-    // Write beside and rename, so an interrupted save never leaves a truncated model behind.
-    const std::filesystem::path partial = file.string() + ".partial";
-    archive.save_to(partial.string());
-    std::error_code ec;
-    std::filesystem::rename(partial, file, ec);
-    if (ec) return Error{file.string() + ": " + ec.message()};
-    return Status::success();
+    return model::save_tagged_archive(archive, kFormat, model_config_to_json(impl_->config), file);
   } catch (const std::exception& e) {
     return Error{file.string() + ": cannot write the model: " + first_line(e.what())};
   }
