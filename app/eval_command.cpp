@@ -428,7 +428,8 @@ Action add_eval_command(CLI::App& app) {
   cmd->add_option("--json", args->json_out, "Write the metrics JSON here");
   cmd->add_option("--plots", args->plots, "Write confusion.png and accuracy_by_distance.png here");
   cmd->add_option("--card", args->card, "Add the metrics to this model card (MODEL.json)");
-  add_detector_options(cmd, args->detector, "--detector", "Person detector: cnn, range, hog or dnn");
+  add_detector_options(cmd, args->detector, "--detector",
+                       "Person detector: cnn, range, hog or dnn");
   cmd->add_option("--threads", args->threads, "Clips evaluated in parallel")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

@@ -135,7 +135,8 @@ Action add_recognize_command(CLI::App& app) {
   cmd->add_option("--video", args->video, "Video file");
   cmd->add_option("--camera", args->camera, "Camera index");
   cmd->add_option("--json", args->json_out, "Write windows and tokens here");
-  add_detector_options(cmd, args->detector, "--detector", "Person detector: cnn, range, hog or dnn");
+  add_detector_options(cmd, args->detector, "--detector",
+                       "Person detector: cnn, range, hog or dnn");
   cmd->add_option("--window", args->recognizer.streaming.window_frames, "n: frames per window")
       ->capture_default_str()
       ->check(CLI::Range(8, 1000));

@@ -8,9 +8,9 @@
 #include <cstdio>
 #include <opencv2/core.hpp>
 
+#include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/perception/gesture_model.hpp"
-#include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/stream_recognizer.hpp"
 #include "digfleet/synth/clip.hpp"
 

@@ -1,6 +1,6 @@
 // The whole chain on one short library scenario: rendered robot-camera frames, the shipped
-// DiG-Net with the cnn person detector, the segmenter and grammar, the fleet driver, the planner and
-// the Box2D world, with the fleet over DDS (the default: coordinator and robot agents on one
+// DiG-Net with the cnn person detector, the segmenter and grammar, the fleet driver, the planner
+// and the Box2D world, with the fleet over DDS (the default: coordinator and robot agents on one
 // loopback participant with a partition of its own). Skipped until models/dignet.pt is shipped.
 
 #include <gtest/gtest.h>
