@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "detector/center_net.hpp"
+#include "model/tagged_archive.hpp"
 
 namespace digfleet::perception {
 namespace {
@@ -45,8 +46,7 @@ class CnnDetector final : public PersonDetector {
       }
       return found;
     } catch (const std::exception& e) {
-      const std::string message = e.what();
-      return Error{"cnn: " + message.substr(0, message.find('\n'))};
+      return Error{"cnn: " + model::first_line(e.what())};
     }
   }
 

@@ -15,6 +15,7 @@
 #include "digfleet/core/rng.hpp"
 #include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/video_source.hpp"
+#include "model/tagged_archive.hpp"
 
 namespace digfleet::perception {
 namespace {
@@ -261,8 +262,7 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
       }
     }
   } catch (const std::exception& e) {
-    const std::string message = e.what();
-    return Error{"train-detector: " + message.substr(0, message.find('\n'))};
+    return Error{"train-detector: " + model::first_line(e.what())};
   }
   report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

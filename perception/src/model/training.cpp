@@ -11,6 +11,7 @@
 #include "model/lion.hpp"
 #include "model/model_impl.hpp"
 #include "model/rstdal.hpp"
+#include "model/tagged_archive.hpp"
 
 namespace digfleet::perception {
 namespace fs = std::filesystem;
@@ -18,9 +19,7 @@ using json = nlohmann::json;
 
 namespace {
 
-std::string first_line(const std::string& message) {
-  return message.substr(0, message.find('\n'));
-}
+using model::first_line;
 
 // --- configuration --------------------------------------------------------------------------
 
