@@ -18,6 +18,8 @@ add_library(digfleet_perception
   src/metrics.cpp
   src/stream_recognizer.cpp
   src/model/dignet.cpp
+  src/model/baselines.cpp
+  src/model/classifier.cpp
   src/model/rstdal.cpp
   src/model/lion.cpp
   src/model/augment.cpp

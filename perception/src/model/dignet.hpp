@@ -9,6 +9,8 @@
 
 #include <string>
 
+#include "model/classifier.hpp"
+
 namespace digfleet::perception::model {
 
 struct DigNetOptions {
@@ -97,16 +99,13 @@ class GraphTransformerLayerImpl : public torch::nn::Module {
 };
 TORCH_MODULE(GraphTransformerLayer);
 
-struct DigNetOutput {
-  torch::Tensor embedding;  // (B, E), unit norm
-  torch::Tensor cosine;     // (B, m): <e, theta_j> with unit prototypes
-};
+using DigNetOutput = ClassifierOutput;
 
-class DigNetImpl : public torch::nn::Module {
+class DigNetImpl : public ClassifierImpl {
  public:
   explicit DigNetImpl(DigNetOptions options = {});
   // clip: (B, T, 6, S, S) as stored by the front end.
-  DigNetOutput forward(const torch::Tensor& clip);
+  DigNetOutput forward(const torch::Tensor& clip) override;
   const DigNetOptions& options() const { return options_; }
 
  private:

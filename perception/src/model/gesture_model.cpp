@@ -1,5 +1,7 @@
 #include "digfleet/perception/gesture_model.hpp"
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "model/model_impl.hpp"
@@ -61,7 +63,8 @@ Result<torch::Tensor> stack_clips(const std::vector<ClipTensor>& clips, const Mo
 }  // namespace model
 
 std::string model_config_to_json(const ModelConfig& c) {
-  const nlohmann::json j = {{"frames", c.frames},
+  const nlohmann::json j = {{"architecture", c.architecture},
+                            {"frames", c.frames},
                             {"size", c.size},
                             {"input_pool", c.input_pool},
                             {"stem_downsample", c.stem_downsample},
@@ -93,7 +96,9 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
   ModelConfig c;
   try {
     for (const auto& [key, value] : j.items()) {
-      if (key == "frames")
+      if (key == "architecture")
+        c.architecture = value.get<std::string>();
+      else if (key == "frames")
         c.frames = value.get<int>();
       else if (key == "size")
         c.size = value.get<int>();
@@ -135,6 +140,12 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
   } catch (const nlohmann::json::exception& e) {
     return Error{source + ": model: " + e.what()};
   }
+  if (std::find(kArchitectures.begin(), kArchitectures.end(), c.architecture) ==
+      kArchitectures.end()) {
+    std::string names;
+    for (const char* name : kArchitectures) names += std::string(names.empty() ? "" : ", ") + name;
+    return Error{source + ": model.architecture '" + c.architecture + "' is not one of " + names};
+  }
   if (c.frames < 2 || c.frames > 128) return Error{source + ": model.frames must be in 2..128"};
   if (c.size < 16 || c.size > 512 || c.size % 8 != 0) {
     return Error{source + ": model.size must be a multiple of 8 in 16..512"};
@@ -174,11 +185,11 @@ Result<GestureModel> GestureModel::create(const ModelConfig& config, std::uint64
     torch::manual_seed(seed);
     auto impl = std::make_unique<Impl>();
     impl->config = config;
-    impl->net = model::DigNet(model::to_options(config));
+    impl->net = model::make_classifier(config);
     impl->net->eval();
     return GestureModel(std::move(impl));
   } catch (const std::exception& e) {
-    return Error{"cannot build DiG-Net: " + first_line(e.what())};
+    return Error{"cannot build " + config.architecture + ": " + first_line(e.what())};
   }
 }
 
@@ -195,7 +206,7 @@ Result<GestureModel> GestureModel::load(const std::filesystem::path& file) {
     if (!config) return config.error();
     auto impl = std::make_unique<Impl>();
     impl->config = *config;
-    impl->net = model::DigNet(model::to_options(*config));
+    impl->net = model::make_classifier(*config);
     impl->net->load(archive);
     impl->net->eval();
     return GestureModel(std::move(impl));

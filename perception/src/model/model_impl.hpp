@@ -2,13 +2,14 @@
 // What GestureModel holds: its configuration and the torch module. Private.
 
 #include "digfleet/perception/gesture_model.hpp"
+#include "model/classifier.hpp"
 #include "model/dignet.hpp"
 
 namespace digfleet::perception {
 
 struct GestureModel::Impl {
   ModelConfig config;
-  model::DigNet net{nullptr};
+  model::Classifier net;  // DiG-Net or a baseline, by config.architecture
 };
 
 namespace model {

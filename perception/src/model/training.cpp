@@ -122,7 +122,7 @@ struct Evaluation {
   double accuracy = 0;
 };
 
-Evaluation evaluate(model::DigNet& net, const ClipSet& set, double scale) {
+Evaluation evaluate(model::Classifier& net, const ClipSet& set, double scale) {
   torch::NoGradGuard no_grad;
   net->eval();
   double loss = 0;
@@ -308,7 +308,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       created = std::move(initial);
     }
     GestureModel& gesture_model = *created;
-    model::DigNet& net = gesture_model.impl().net;
+    model::Classifier& net = gesture_model.impl().net;
     const bool rstdal = config.loss == "rstdal";
     model::RstdalLoss loss_fn(config.margin, config.model.cosine_scale,
                               rstdal && config.learn_margin);

@@ -16,8 +16,17 @@ namespace digfleet::perception {
 
 inline constexpr int kClassCount = 13;
 
-// Architecture (paper section 2.5) and its ablation switches (paper table tab:Ablation).
+// The classifier networks a model file can hold: DiG-Net, and the baselines of the paper's
+// comparison table (an I3D-style inflated 3-D CNN, an X3D-style efficient 3-D CNN, a
+// TimeSformer-style divided space-time transformer, a single-frame 2-D CNN).
+inline constexpr std::array<const char*, 5> kArchitectures = {"dignet", "i3d", "x3d", "timesformer",
+                                                              "frame-cnn"};
+
+// Architecture (paper section 2.5) and its ablation switches (paper table tab:Ablation). The
+// baselines read frames, size, input_pool, stem_channels (their base width), graph_channels,
+// heads and transformer_layers (the TimeSformer's), embedding, dropout and cosine_scale.
 struct ModelConfig {
+  std::string architecture = "dignet";  // one of kArchitectures
   int frames = 8;              // T: representative frames per window
   int size = 64;               // S: crop side (pixels)
   int input_pool = 1;          // the clip is average-pooled by this factor first (1 or 2)

@@ -1,0 +1,33 @@
+#pragma once
+// The one interface every gesture classifier network implements (DiG-Net and the baselines of
+// the paper's comparison table): a clip batch in, unit embeddings and cosines to the class
+// prototypes out, so that the same losses (RSTDAL, cross-entropy), trainer, model files and
+// metrics serve them all. Private to digfleet_perception.
+
+#include <torch/torch.h>
+
+#include <memory>
+
+namespace digfleet::perception {
+struct ModelConfig;
+}
+
+namespace digfleet::perception::model {
+
+struct ClassifierOutput {
+  torch::Tensor embedding;  // (B, E), unit norm
+  torch::Tensor cosine;     // (B, m): <e, theta_j> with unit prototypes
+};
+
+class ClassifierImpl : public torch::nn::Module {
+ public:
+  // clip: (B, T, 6, S, S) as stored by the front end (R, G, B, flow u, v, depth).
+  virtual ClassifierOutput forward(const torch::Tensor& clip) = 0;
+};
+using Classifier = std::shared_ptr<ClassifierImpl>;
+
+// The network `config.architecture` names, freshly initialized from torch's current seed.
+// Throws on an unknown architecture (configurations are validated before they get here).
+Classifier make_classifier(const ModelConfig& config);
+
+}  // namespace digfleet::perception::model

@@ -1,0 +1,182 @@
+// The contract every classifier network passes, DiG-Net and each baseline alike: the shapes of
+// its outputs, a training step that lowers the loss on the batch it saw, gradients reaching every
+// parameter, deterministic inference, and a model file that reproduces its outputs exactly.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+
+#include "digfleet/perception/gesture_model.hpp"
+#include "model/baselines.hpp"
+#include "model/model_impl.hpp"
+#include "model/rstdal.hpp"
+#include "test_support.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+using testing_support::TempDir;
+
+ModelConfig tiny_config(const std::string& architecture) {
+  ModelConfig c;
+  c.architecture = architecture;
+  c.frames = 4;
+  c.size = 32;
+  c.stem_channels = 8;
+  c.graph_channels = 16;
+  c.heads = 2;
+  c.laplacian_dims = 4;
+  c.embedding = 16;
+  c.dropout = 0.0;
+  return c;
+}
+
+ClipTensor random_clip(const ModelConfig& c, std::uint64_t seed) {
+  torch::manual_seed(seed);
+  const auto values = torch::randn({c.frames * ClipTensor::kChannels * c.size * c.size});
+  ClipTensor clip;
+  clip.frames = c.frames;
+  clip.size = c.size;
+  clip.data.assign(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
+  return clip;
+}
+
+class ClassifierContract : public ::testing::TestWithParam<const char*> {
+ protected:
+  ModelConfig config() const { return tiny_config(GetParam()); }
+};
+
+TEST_P(ClassifierContract, OutputsUnitEmbeddingsAndOneCosinePerClass) {
+  auto model = GestureModel::create(config(), 3);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  torch::manual_seed(3);
+  const auto out = model->impl().net->forward(torch::randn({3, 4, 6, 32, 32}));
+  ASSERT_EQ(out.cosine.sizes(), (std::vector<int64_t>{3, kClassCount}));
+  ASSERT_EQ(out.embedding.sizes(), (std::vector<int64_t>{3, 16}));
+  EXPECT_NEAR(out.embedding.norm(2, 1).min().item<double>(), 1.0, 1e-5);
+  EXPECT_NEAR(out.embedding.norm(2, 1).max().item<double>(), 1.0, 1e-5);
+  EXPECT_LE(out.cosine.abs().max().item<double>(), 1.0 + 1e-5);
+}
+
+TEST_P(ClassifierContract, ATrainingStepReachesEveryParameterAndLowersTheLoss) {
+  auto model = GestureModel::create(config(), 4);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  auto& net = model->impl().net;
+  net->train();
+  torch::manual_seed(4);
+  const auto clips = torch::randn({4, 4, 6, 32, 32});
+  const auto labels = torch::tensor({0, 3, 7, 12}, torch::kLong);
+  const auto distance = torch::tensor({5.0F, 12.0F, 20.0F, 28.0F});
+  const auto flow = torch::tensor({1.0F, 0.5F, 0.3F, 0.2F});
+  model::RstdalLoss loss_fn(MarginParameters{}, 16.0, false);
+  torch::optim::AdamW optimizer(net->parameters(),
+                                torch::optim::AdamWOptions(3e-3).weight_decay(0.0));
+  std::map<std::string, torch::Tensor> initial;
+  for (const auto& p : net->named_parameters()) initial[p.key()] = p.value().detach().clone();
+  std::vector<double> losses;
+  for (int step = 0; step < 5; ++step) {
+    optimizer.zero_grad();
+    const auto loss = loss_fn->forward(net->forward(clips).cosine, labels, distance, flow);
+    loss.backward();
+    if (step == 0) {
+      for (const auto& p : net->named_parameters()) {
+        ASSERT_TRUE(p.value().grad().defined()) << GetParam() << ": " << p.key();
+      }
+    }
+    optimizer.step();
+    losses.push_back(loss.item<double>());
+  }
+  EXPECT_LT(losses.back(), losses.front()) << GetParam();
+  // Every parameter moved (a zero-initialized layer passes no gradient to the one before it on
+  // the first step, but does after it has moved).
+  for (const auto& p : net->named_parameters()) {
+    EXPECT_FALSE(torch::equal(p.value(), initial[p.key()])) << GetParam() << ": " << p.key();
+  }
+}
+
+TEST_P(ClassifierContract, InferenceIsDeterministicAndSeeded) {
+  auto a = GestureModel::create(config(), 11);
+  auto b = GestureModel::create(config(), 11);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const ClipTensor clip = random_clip(config(), 12);
+  const auto first = a->predict(clip);
+  const auto again = a->predict(clip);
+  const auto twin = b->predict(clip);
+  ASSERT_TRUE(first.ok() && again.ok() && twin.ok());
+  for (int c = 0; c < kClassCount; ++c) {
+    EXPECT_EQ(again->probabilities[c], first->probabilities[c]);
+    EXPECT_EQ(twin->probabilities[c], first->probabilities[c]);
+  }
+}
+
+TEST_P(ClassifierContract, SaveAndLoadReproducesOutputsExactly) {
+  TempDir dir;
+  auto model = GestureModel::create(config(), 9);
+  ASSERT_TRUE(model.ok());
+  const ClipTensor clip = random_clip(config(), 9);
+  const auto before = model->predict(clip);
+  ASSERT_TRUE(before.ok());
+  ASSERT_TRUE(model->save(dir.path() / "m.pt").ok());
+  auto loaded = GestureModel::load(dir.path() / "m.pt");
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  EXPECT_EQ(loaded->config().architecture, GetParam());
+  const auto after = loaded->predict(clip);
+  ASSERT_TRUE(after.ok());
+  for (int c = 0; c < kClassCount; ++c)
+    EXPECT_EQ(after->probabilities[c], before->probabilities[c]);
+  EXPECT_EQ(loaded->parameter_count(), model->parameter_count());
+}
+
+INSTANTIATE_TEST_SUITE_P(Architectures, ClassifierContract, ::testing::ValuesIn(kArchitectures),
+                         [](const auto& info) {
+                           std::string name = info.param;
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
+
+TEST(Architecture, AnUnknownNameIsRejectedWithTheList) {
+  ModelConfig c = tiny_config("c3d");
+  const auto model = GestureModel::create(c, 1);
+  ASSERT_FALSE(model.ok());
+  EXPECT_EQ(model.error().message,
+            "model configuration: model.architecture 'c3d' is not one of dignet, i3d, x3d, "
+            "timesformer, frame-cnn");
+}
+
+TEST(Architecture, FilesWithoutTheKeyAreDigNet) {
+  const auto c = model_config_from_json(R"({"frames": 4, "size": 32, "laplacian_dims": 4})", "old");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->architecture, "dignet");
+}
+
+TEST(FrameCnn, SeesOnlyTheMiddleFrame) {
+  auto model = GestureModel::create(tiny_config("frame-cnn"), 2);
+  ASSERT_TRUE(model.ok());
+  torch::NoGradGuard no_grad;
+  auto& net = model->impl().net;
+  torch::manual_seed(2);
+  auto clips = torch::randn({1, 4, 6, 32, 32});
+  const auto base = net->forward(clips).cosine;
+  auto changed = clips.clone();
+  changed.select(1, 0).fill_(5.0F);
+  changed.select(1, 3).fill_(-5.0F);
+  EXPECT_TRUE(torch::equal(net->forward(changed).cosine, base));
+  changed.select(1, 2).fill_(1.0F);
+  EXPECT_FALSE(torch::equal(net->forward(changed).cosine, base));
+}
+
+TEST(ChannelsFirstPooled, AveragesPixelsAndScalesFlowWithThem) {
+  auto clip = torch::zeros({1, 1, 6, 4, 4});
+  clip.narrow(2, 0, 1).fill_(2.0F);  // R
+  clip.narrow(2, 3, 1).fill_(1.0F);  // u = 1 crop pixel per frame
+  clip.narrow(2, 5, 1).fill_(0.5F);  // depth
+  const auto x = model::channels_first_pooled(clip, 2);
+  ASSERT_EQ(x.sizes(), (std::vector<int64_t>{1, 6, 1, 2, 2}));
+  EXPECT_EQ(x[0][0][0][1][1].item<float>(), 2.0F);
+  EXPECT_EQ(x[0][3][0][1][1].item<float>(), 0.5F);
+  EXPECT_EQ(x[0][5][0][1][1].item<float>(), 0.5F);
+}
+
+}  // namespace
+}  // namespace digfleet::perception
