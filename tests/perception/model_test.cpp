@@ -444,3 +444,47 @@ TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {
 
 }  // namespace
 }  // namespace digfleet::perception
+
+namespace digfleet::perception {
+namespace {
+
+TEST(SelectClips, KeepsEverythingByDefaultInCacheOrder) {
+  const std::vector<int> labels = {3, 1, 4, 1, 5};
+  EXPECT_EQ(select_clips(labels, {}), (std::vector<int>{0, 1, 2, 3, 4}));
+}
+
+TEST(SelectClips, FiltersLabelsAndCapsEachLabelAndTheTotal) {
+  std::vector<int> labels;
+  for (int i = 0; i < 60; ++i) labels.push_back(i % 6);  // ten clips of each of labels 0..5
+  ClipSelection only;
+  only.labels = {0, 2};
+  const auto kept = select_clips(labels, only);
+  ASSERT_EQ(kept.size(), 20U);
+  for (const int i : kept) EXPECT_TRUE(labels[i] == 0 || labels[i] == 2);
+
+  ClipSelection few_shot;
+  few_shot.per_label_limit = {{4, 1}, {5, 3}};
+  std::map<int, int> count;
+  for (const int i : select_clips(labels, few_shot)) ++count[labels[i]];
+  EXPECT_EQ(count, (std::map<int, int>{{0, 10}, {1, 10}, {2, 10}, {3, 10}, {4, 1}, {5, 3}}));
+
+  ClipSelection subset;
+  subset.max_clips = 7;
+  const auto seven = select_clips(labels, subset);
+  EXPECT_EQ(seven.size(), 7U);
+  EXPECT_TRUE(std::is_sorted(seven.begin(), seven.end()));
+}
+
+TEST(SelectClips, TheDrawIsFixedBySeedAndDiffersAcrossSeeds) {
+  std::vector<int> labels(100, 0);
+  ClipSelection a;
+  a.max_clips = 10;
+  a.seed = 7;
+  ClipSelection b = a;
+  b.seed = 8;
+  EXPECT_EQ(select_clips(labels, a), select_clips(labels, a));
+  EXPECT_NE(select_clips(labels, a), select_clips(labels, b));
+}
+
+}  // namespace
+}  // namespace digfleet::perception

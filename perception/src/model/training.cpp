@@ -1,10 +1,13 @@
 #include "digfleet/perception/training.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <numeric>
+#include <random>
 
 #include "digfleet/perception/dataset_cache.hpp"
 #include "model/augment.hpp"
@@ -56,6 +59,34 @@ json margin_json(const MarginParameters& m) {
 }
 
 // --- data -----------------------------------------------------------------------------------
+}  // namespace
+
+std::vector<int> select_clips(const std::vector<int>& labels, const ClipSelection& selection) {
+  // Fisher-Yates with the generator's raw output: the same draw on every platform.
+  std::vector<int> order(labels.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(selection.seed);
+  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
+  std::map<int, int> taken;
+  std::vector<int> kept;
+  for (const int i : order) {
+    const int label = labels[static_cast<std::size_t>(i)];
+    if (!selection.labels.empty() &&
+        std::find(selection.labels.begin(), selection.labels.end(), label) ==
+            selection.labels.end()) {
+      continue;
+    }
+    const auto limit = selection.per_label_limit.find(label);
+    if (limit != selection.per_label_limit.end() && taken[label] >= limit->second) continue;
+    if (selection.max_clips > 0 && static_cast<int>(kept.size()) >= selection.max_clips) break;
+    ++taken[label];
+    kept.push_back(i);
+  }
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
+namespace {
 
 struct ClipSet {
   torch::Tensor clips;     // (N, T, 6, S, S) float16
@@ -65,8 +96,10 @@ struct ClipSet {
   int64_t size() const { return labels.defined() ? labels.size(0) : 0; }
 };
 
-Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelConfig& config) {
-  std::vector<fs::path> files;
+Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelConfig& config,
+                            const ClipSelection& selection) {
+  std::vector<fs::path> all_files;
+  std::vector<int> all_labels;
   for (const fs::path& folder : folders) {
     std::ifstream index(folder / "index.jsonl");
     if (!index) {
@@ -78,12 +111,18 @@ Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelCon
       ++number;
       if (line.empty()) continue;
       try {
-        files.push_back(folder / json::parse(line).at("file").get<std::string>());
+        const json entry = json::parse(line);
+        all_files.push_back(folder / entry.at("file").get<std::string>());
+        all_labels.push_back(entry.value("label_id", -1));
       } catch (const json::exception& e) {
         return Error{(folder / "index.jsonl").string() + ":" + std::to_string(number) + ": " +
                      e.what()};
       }
     }
+  }
+  std::vector<fs::path> files;
+  for (const int i : select_clips(all_labels, selection)) {
+    files.push_back(all_files[static_cast<std::size_t>(i)]);
   }
   if (files.empty()) return Error{"no clips in the given caches"};
   ClipSet set;
@@ -291,9 +330,9 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
   const auto started = std::chrono::steady_clock::now();
   try {
     torch::set_num_threads(std::max(1, config.threads));
-    auto train = load_caches(run.train_caches, config.model);
+    auto train = load_caches(run.train_caches, config.model, run.train_selection);
     if (!train) return Error{"--data: " + train.error().message};
-    auto val = load_caches(run.val_caches, config.model);
+    auto val = load_caches(run.val_caches, config.model, run.val_selection);
     if (!val) return Error{"--val: " + val.error().message};
 
     auto created = GestureModel::create(config.model, config.seed);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,20 @@ struct TrainProgress {
   double accuracy = 0;  // running mean over the epoch
 };
 
+// Which clips of the caches a run uses (all by default): a class subset, at most so many clips of
+// given classes, at most so many in all. The clips are visited in an order shuffled with `seed`
+// and kept while the limits allow, so a subset is a fixed random draw; kept clips stay in cache
+// order.
+struct ClipSelection {
+  std::vector<int> labels;             // label ids kept (empty: every label)
+  std::map<int, int> per_label_limit;  // label id -> at most this many of its clips
+  int max_clips = 0;                   // at most this many in all (0: no limit)
+  std::uint64_t seed = 1;
+};
+
+// Indices, increasing, of the clips `selection` keeps, given every clip's label id. Pure.
+std::vector<int> select_clips(const std::vector<int>& labels, const ClipSelection& selection);
+
 struct TrainRun {
   std::vector<std::filesystem::path> train_caches;  // folders made by `digfleet preprocess`
   std::vector<std::filesystem::path> val_caches;
@@ -103,6 +118,8 @@ struct TrainRun {
   // Fine-tuning: start from this model file's weights (same architecture as config.model)
   // instead of the seed's initialization; optimizer, schedule and early stopping start afresh.
   std::filesystem::path init;
+  ClipSelection train_selection;  // the training clips used (learning curves, few-shot)
+  ClipSelection val_selection;
   std::function<void(const TrainProgress&)> progress;
   std::function<void(const EpochReport&)> epoch_done;
 };
