@@ -1,7 +1,7 @@
 # The digfleet executable: one main, one file per subcommand; links only public module headers.
 add_executable(digfleet main.cpp synth_command.cpp interpret_command.cpp
   detect_eval_command.cpp preprocess_command.cpp train_detector_command.cpp
-  train_command.cpp eval_command.cpp recognize_command.cpp)
+  train_command.cpp eval_command.cpp recognize_command.cpp experiments_command.cpp)
 # The fleet and scenario subcommands join when their modules are in the build (see
 # DIGFLEET_SKIP_MODULES); a full build always has them.
 if(TARGET digfleet_fleet_sim)
@@ -14,7 +14,7 @@ if(TARGET digfleet_scenarios)
   target_link_libraries(digfleet PRIVATE digfleet_scenarios)
   target_compile_definitions(digfleet PRIVATE DIGFLEET_HAVE_SCENARIOS=1)
 endif()
-target_link_libraries(digfleet PRIVATE digfleet_synth digfleet_interpreter digfleet_perception CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json
+target_link_libraries(digfleet PRIVATE digfleet_synth digfleet_interpreter digfleet_perception digfleet_experiments CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json
   opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(digfleet PRIVATE
   DIGFLEET_VERSION="${PROJECT_VERSION}"

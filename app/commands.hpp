@@ -18,6 +18,8 @@ Action add_preprocess_command(CLI::App& app);
 Action add_train_detector_command(CLI::App& app);
 Action add_train_command(CLI::App& app);
 Action add_eval_command(CLI::App& app);
+Action add_finetune_command(CLI::App& app);
+Action add_experiments_command(CLI::App& app);
 Action add_recognize_command(CLI::App& app);
 Action add_coordinator_command(CLI::App& app);  // `coordinator`: fleet coordinator over DDS
 Action add_robot_command(CLI::App& app);        // `robot --id ID`: one robot agent over DDS

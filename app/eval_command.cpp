@@ -316,23 +316,12 @@ int run_eval(EvalArguments& a) {
   for (int c = 0; c < perception::kClassCount; ++c) {
     classes.push_back(std::string(synth::gesture_name(static_cast<synth::Gesture>(c))));
   }
-  // Accuracy by distance band: 5 m bands to 30 m (the paper's range), 10 m beyond.
   json by_distance = json::array();
-  const double max_distance = *std::max_element(distances.begin(), distances.end());
-  std::vector<double> edges = {0, 5, 10, 15, 20, 25, 30};
-  while (edges.back() < max_distance) edges.push_back(edges.back() + 10);
-  for (std::size_t b = 0; b + 1 < edges.size(); ++b) {
-    int clips = 0, right = 0;
-    for (const ClipResult& r : results) {
-      if (r.distance_m >= edges[b] && r.distance_m < edges[b + 1]) {
-        ++clips;
-        right += r.truth == r.predicted ? 1 : 0;
-      }
-    }
-    by_distance.push_back({{"min", edges[b]},
-                           {"max", edges[b + 1]},
-                           {"clips", clips},
-                           {"accuracy", clips > 0 ? double(right) / clips : 0.0}});
+  for (const auto& band : perception::accuracy_by_distance(truth, predicted, distances)) {
+    by_distance.push_back({{"min", band.min_m},
+                           {"max", band.max_m},
+                           {"clips", band.clips},
+                           {"accuracy", band.accuracy}});
   }
   json out = {{"model", a.model},
               {"data", a.data},

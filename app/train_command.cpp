@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "digfleet/experiments/experiments.hpp"
 #include "digfleet/perception/training.hpp"
 
 namespace digfleet::app {
@@ -31,6 +32,12 @@ struct TrainArguments {
   bool no_dada = false, no_stg = false, no_transformer = false;
   bool quiet = false;
   std::string command_line;
+  // digfleet finetune: few-shot fine-tuning from --init to all 13 gestures.
+  bool few_shot = false;
+  int shots = 0;             // clips of each new gesture
+  int base_classes = 8;      // gestures 0..base_classes-1 are the base model's
+  int base_shots = -1;       // clips of each base gesture (-1: as many as --shots)
+  double learning_rate = 0;  // 0: from the configuration
 };
 
 // A dataset folder holds its cache in cache/; a cache folder holds index.jsonl.
@@ -42,12 +49,27 @@ Result<fs::path> cache_folder(const std::string& folder, const std::string& flag
                folder + " first"};
 }
 
+// The command line as the model card records it.
+void record_command_line(const std::shared_ptr<TrainArguments>& args, CLI::App* cmd) {
+  cmd->final_callback([args, cmd] {
+    args->command_line = "digfleet " + cmd->get_name();
+    for (const auto& o : cmd->get_options()) {
+      if (o->count() == 0 || o->get_name() == "--help") continue;
+      args->command_line += " " + o->get_name();
+      for (const auto& r : o->results()) {
+        if (o->get_expected_min() > 0) args->command_line += " " + r;
+      }
+    }
+  });
+}
+
 int run_train(TrainArguments& a) {
+  const char* who = a.few_shot ? "digfleet finetune" : "digfleet train";
   perception::TrainConfig config;
   if (!a.config.empty()) {
     auto loaded = perception::load_train_config(a.config);
     if (!loaded) {
-      std::cerr << "digfleet train: --config " << loaded.error().message << '\n';
+      std::cerr << who << ": --config " << loaded.error().message << '\n';
       return 2;
     }
     config = *loaded;
@@ -57,12 +79,12 @@ int run_train(TrainArguments& a) {
   if (a.seed >= 0) config.seed = static_cast<std::uint64_t>(a.seed);
   if (!a.loss.empty()) {
     if (a.loss != "rstdal" && a.loss != "cross-entropy") {
-      std::cerr << "digfleet train: --loss: unknown value '" << a.loss
-                << "' (rstdal or cross-entropy)\n";
+      std::cerr << who << ": --loss: unknown value '" << a.loss << "' (rstdal or cross-entropy)\n";
       return 2;
     }
     config.loss = a.loss;
   }
+  if (a.learning_rate > 0) config.learning_rate = a.learning_rate;
   if (a.no_dada) config.model.use_dada = false;
   if (a.no_stg) config.model.use_stg = false;
   if (a.no_transformer) config.model.use_transformer = false;
@@ -73,7 +95,7 @@ int run_train(TrainArguments& a) {
     for (const std::string& folder : *folders) {
       auto cache = cache_folder(folder, flag);
       if (!cache) {
-        std::cerr << "digfleet train: " << cache.error().message << '\n';
+        std::cerr << who << ": " << cache.error().message << '\n';
         return 2;
       }
       target->push_back(*cache);
@@ -82,6 +104,23 @@ int run_train(TrainArguments& a) {
   run.out = a.out;
   run.resume = a.resume;
   run.init = a.init;
+  if (a.few_shot) {
+    if (a.shots < 1 || a.base_classes < 1 || a.base_classes >= perception::kClassCount) {
+      std::cerr << "digfleet finetune: --shots must be at least 1 and --base-classes in 1..12\n";
+      return 2;
+    }
+    run.train_selection = experiments::few_shot_selection(
+        a.base_classes, a.shots, a.base_shots >= 0 ? a.base_shots : a.shots);
+    // The base model's card is the starting point of the configuration: same architecture.
+    if (a.config.empty()) {
+      auto base = perception::GestureModel::load(a.init);
+      if (!base) {
+        std::cerr << "digfleet finetune: --init " << base.error().message << '\n';
+        return 2;
+      }
+      config.model = base->config();
+    }
+  }
   const bool terminal = isatty(fileno(stderr)) != 0;
   if (!a.quiet) {
     run.progress = [terminal](const perception::TrainProgress& p) {
@@ -104,7 +143,7 @@ int run_train(TrainArguments& a) {
   }
   auto report = perception::train_model(config, run);
   if (!report) {
-    std::cerr << "digfleet train: " << report.error().message << '\n';
+    std::cerr << who << ": " << report.error().message << '\n';
     return 1;
   }
 
@@ -128,7 +167,9 @@ int run_train(TrainArguments& a) {
   char date[32];
   std::strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   json card = {{"model", fs::path(a.out).filename().string()},
-               {"architecture", "DiG-Net (DADA + STG + Graph Transformer, cosine prototypes)"},
+               {"architecture", config.model.architecture == "dignet"
+                                    ? "DiG-Net (DADA + STG + Graph Transformer, cosine prototypes)"
+                                    : config.model.architecture + " baseline (cosine prototypes)"},
                {"command", a.command_line},
                {"config", json::parse(perception::train_config_to_json(config))},
                {"seed", config.seed},
@@ -145,6 +186,11 @@ int run_train(TrainArguments& a) {
                {"best_val_accuracy", report->best_val_accuracy},
                {"early_stopped", report->early_stopped},
                {"epochs", epochs}};
+  if (a.few_shot) {
+    card["few_shot"] = {{"shots", a.shots},
+                        {"base_classes", a.base_classes},
+                        {"base_shots", a.base_shots >= 0 ? a.base_shots : a.shots}};
+  }
   if (!a.init.empty()) {
     // A fine-tuning run: the card of the model it started from comes along, so the whole
     // training history (and its time) stays on record.
@@ -200,16 +246,37 @@ Action add_train_command(CLI::App& app) {
   cmd->add_flag("--no-transformer", args->no_transformer,
                 "Ablation: without the Graph Transformer");
   cmd->add_flag("--quiet", args->quiet, "No progress output");
-  cmd->final_callback([args, cmd] {
-    args->command_line = "digfleet train";
-    for (const auto& o : cmd->get_options()) {
-      if (o->count() == 0 || o->get_name() == "--help") continue;
-      args->command_line += " " + o->get_name();
-      for (const auto& r : o->results()) {
-        if (o->get_expected_min() > 0) args->command_line += " " + r;
-      }
-    }
-  });
+  record_command_line(args, cmd);
+  return [args] { return run_train(*args); };
+}
+
+Action add_finetune_command(CLI::App& app) {
+  auto args = std::make_shared<TrainArguments>();
+  args->few_shot = true;
+  args->epochs = 30;
+  CLI::App* cmd = app.add_subcommand(
+      "finetune",
+      "Few-shot fine-tuning: from a model of the first gestures to all 13 with --shots clips of "
+      "each new gesture; writes MODEL and MODEL.json");
+  cmd->add_option("--init", args->init, "The base model to start from")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--data", args->data, "Training datasets (folders with a cache)")->required();
+  cmd->add_option("--val", args->val, "Validation datasets (folders with a cache)")->required();
+  cmd->add_option("--out", args->out, "Model file to write")->required();
+  cmd->add_option("--shots", args->shots, "Clips of each new gesture")->required();
+  cmd->add_option("--base-classes", args->base_classes,
+                  "The base model's gestures are ids 0..N-1 (default 8)");
+  cmd->add_option("--base-shots", args->base_shots,
+                  "Clips of each base gesture replayed (default: as many as --shots)");
+  cmd->add_option("--config", args->config,
+                  "Training configuration (JSON; default: the base model's architecture)");
+  cmd->add_option("--epochs", args->epochs, "Epochs (default 30)");
+  cmd->add_option("--learning-rate", args->learning_rate, "Peak learning rate");
+  cmd->add_option("--threads", args->threads, "Override the configuration's threads");
+  cmd->add_option("--seed", args->seed, "Override the configuration's seed");
+  cmd->add_flag("--quiet", args->quiet, "No progress output");
+  record_command_line(args, cmd);
   return [args] { return run_train(*args); };
 }
 

@@ -34,3 +34,4 @@ target_link_libraries(digfleet_perception
           nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
 # libtorch stays private: no public header of this library includes torch.
 target_include_directories(digfleet_perception SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+add_subdirectory(experiments)

@@ -99,4 +99,26 @@ double mean_average_precision(const std::vector<std::vector<double>>& scores,
   return counted > 0 ? sum / counted : 0.0;
 }
 
+std::vector<DistanceBand> accuracy_by_distance(const std::vector<int>& truth,
+                                               const std::vector<int>& predicted,
+                                               const std::vector<double>& distances_m) {
+  std::vector<DistanceBand> bands;
+  if (distances_m.empty()) return bands;
+  const double farthest = *std::max_element(distances_m.begin(), distances_m.end());
+  std::vector<double> edges = {0, 5, 10, 15, 20, 25, 30};
+  while (edges.back() <= farthest) edges.push_back(edges.back() + 10);
+  for (std::size_t b = 0; b + 1 < edges.size(); ++b) {
+    DistanceBand band{edges[b], edges[b + 1], 0, 0.0};
+    int right = 0;
+    for (std::size_t i = 0; i < distances_m.size(); ++i) {
+      if (distances_m[i] < band.min_m || distances_m[i] >= band.max_m) continue;
+      ++band.clips;
+      right += truth[i] == predicted[i] ? 1 : 0;
+    }
+    band.accuracy = band.clips > 0 ? double(right) / band.clips : 0.0;
+    bands.push_back(band);
+  }
+  return bands;
+}
+
 }  // namespace digfleet::perception

@@ -44,3 +44,28 @@ TEST(Metrics, MeanAveragePrecisionMatchesAHandComputedRanking) {
 
 }  // namespace
 }  // namespace digfleet::perception
+
+namespace digfleet::perception {
+namespace {
+
+TEST(AccuracyByDistance, FiveMetreBandsToThirtyThenTenMetreBands) {
+  const std::vector<int> truth = {1, 1, 2, 3, 4};
+  const std::vector<int> predicted = {1, 0, 2, 3, 0};
+  const std::vector<double> distances = {2.0, 4.9, 12.0, 30.0, 41.0};
+  const auto bands = accuracy_by_distance(truth, predicted, distances);
+  ASSERT_EQ(bands.size(), 8U);  // 0-5 ... 25-30, 30-40, 40-50
+  EXPECT_EQ(bands[0].clips, 2);
+  EXPECT_EQ(bands[0].accuracy, 0.5);
+  EXPECT_EQ(bands[2].clips, 1);
+  EXPECT_EQ(bands[2].accuracy, 1.0);
+  EXPECT_EQ(bands[1].clips, 0);
+  EXPECT_EQ(bands[6].min_m, 30.0);
+  EXPECT_EQ(bands[6].max_m, 40.0);
+  EXPECT_EQ(bands[6].clips, 1);
+  EXPECT_EQ(bands[7].accuracy, 0.0);
+  EXPECT_EQ(bands[7].clips, 1);
+  EXPECT_TRUE(accuracy_by_distance({}, {}, {}).empty());
+}
+
+}  // namespace
+}  // namespace digfleet::perception

@@ -53,8 +53,10 @@ class SqueezeExciteImpl : public torch::nn::Module {
  public:
   explicit SqueezeExciteImpl(int channels) {
     const int hidden = std::max(4, channels / 16);
-    reduce_ = register_module("reduce", torch::nn::Conv3d(torch::nn::Conv3dOptions(channels, hidden, 1)));
-    expand_ = register_module("expand", torch::nn::Conv3d(torch::nn::Conv3dOptions(hidden, channels, 1)));
+    reduce_ =
+        register_module("reduce", torch::nn::Conv3d(torch::nn::Conv3dOptions(channels, hidden, 1)));
+    expand_ =
+        register_module("expand", torch::nn::Conv3d(torch::nn::Conv3dOptions(hidden, channels, 1)));
   }
   torch::Tensor forward(const torch::Tensor& x) {
     const auto s = F::adaptive_avg_pool3d(x, F::AdaptiveAvgPool3dFuncOptions(1));
@@ -127,10 +129,9 @@ class DividedBlockImpl : public torch::nn::Module {
     space_norm_ = register_module("space_norm", LN(LNO({dim})));
     space_ = register_module("space", SelfAttention(dim, heads));
     mlp_norm_ = register_module("mlp_norm", LN(LNO({dim})));
-    mlp_ = register_module("mlp", torch::nn::Sequential(torch::nn::Linear(dim, 2 * dim),
-                                                        torch::nn::GELU(),
-                                                        torch::nn::Dropout(dropout),
-                                                        torch::nn::Linear(2 * dim, dim)));
+    mlp_ = register_module(
+        "mlp", torch::nn::Sequential(torch::nn::Linear(dim, 2 * dim), torch::nn::GELU(),
+                                     torch::nn::Dropout(dropout), torch::nn::Linear(2 * dim, dim)));
   }
   torch::Tensor forward(torch::Tensor x) {
     const auto b = x.size(0), t = x.size(1), p = x.size(2), d = x.size(3);
@@ -178,7 +179,9 @@ class ResidualBlock2dImpl : public torch::nn::Module {
 };
 TORCH_MODULE(ResidualBlock2d);
 
-torch::Tensor global_average(const torch::Tensor& x) { return x.flatten(2).mean(2); }
+torch::Tensor global_average(const torch::Tensor& x) {
+  return x.flatten(2).mean(2);
+}
 
 }  // namespace
 
@@ -260,21 +263,22 @@ ClassifierOutput X3dImpl::forward(const torch::Tensor& clip) {
 TimeSformerImpl::TimeSformerImpl(BaselineOptions o) : options_(o) {
   const int side = o.size / o.input_pool / o.patch;
   embed_ = register_module(
-      "embed", torch::nn::Conv3d(torch::nn::Conv3dOptions(o.in_channels, o.tokens,
-                                                          {1, o.patch, o.patch})
-                                     .stride({1, o.patch, o.patch})));
+      "embed",
+      torch::nn::Conv3d(torch::nn::Conv3dOptions(o.in_channels, o.tokens, {1, o.patch, o.patch})
+                            .stride({1, o.patch, o.patch})));
   space_position_ =
       register_parameter("space_position", 0.02 * torch::randn({side * side, o.tokens}));
   time_position_ = register_parameter("time_position", 0.02 * torch::randn({o.frames, o.tokens}));
   blocks_ = register_module("blocks", torch::nn::ModuleList());
-  for (int i = 0; i < o.layers; ++i) blocks_->push_back(DividedBlock(o.tokens, o.heads, o.dropout / 2));
+  for (int i = 0; i < o.layers; ++i)
+    blocks_->push_back(DividedBlock(o.tokens, o.heads, o.dropout / 2));
   norm_ = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({o.tokens})));
   head_ = register_module("head", CosineHead(o.tokens, o.embedding, o.classes, o.dropout));
 }
 
 ClassifierOutput TimeSformerImpl::forward(const torch::Tensor& clip) {
   const auto patches = embed_(channels_first_pooled(clip, options_.input_pool));  // (B, D, T, h, w)
-  auto x = patches.flatten(3).permute({0, 2, 3, 1});                               // (B, T, P, D)
+  auto x = patches.flatten(3).permute({0, 2, 3, 1});                              // (B, T, P, D)
   x = x + space_position_.unsqueeze(0).unsqueeze(0) + time_position_.unsqueeze(0).unsqueeze(2);
   for (const auto& block : *blocks_) x = block->as<DividedBlock>()->forward(x);
   return head_(norm_(x).mean({1, 2}));

@@ -146,7 +146,7 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
     for (const char* name : kArchitectures) names += std::string(names.empty() ? "" : ", ") + name;
     return Error{source + ": model.architecture '" + c.architecture + "' is not one of " + names};
   }
-  if (c.frames < 2 || c.frames > 128) return Error{source + ": model.frames must be in 2..128"};
+  if (c.frames < 1 || c.frames > 128) return Error{source + ": model.frames must be in 1..128"};
   if (c.size < 16 || c.size > 512 || c.size % 8 != 0) {
     return Error{source + ": model.size must be a multiple of 8 in 16..512"};
   }

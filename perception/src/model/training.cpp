@@ -8,6 +8,7 @@
 #include <numbers>
 #include <numeric>
 #include <random>
+#include <sstream>
 
 #include "digfleet/perception/dataset_cache.hpp"
 #include "model/augment.hpp"
@@ -71,9 +72,8 @@ std::vector<int> select_clips(const std::vector<int>& labels, const ClipSelectio
   std::vector<int> kept;
   for (const int i : order) {
     const int label = labels[static_cast<std::size_t>(i)];
-    if (!selection.labels.empty() &&
-        std::find(selection.labels.begin(), selection.labels.end(), label) ==
-            selection.labels.end()) {
+    if (!selection.labels.empty() && std::find(selection.labels.begin(), selection.labels.end(),
+                                               label) == selection.labels.end()) {
       continue;
     }
     const auto limit = selection.per_label_limit.find(label);
@@ -218,14 +218,20 @@ EpochReport epoch_from_json(const json& j) {
 Result<TrainConfig> load_train_config(const fs::path& file) {
   std::ifstream in(file);
   if (!in) return Error{file.string() + ": cannot open the training configuration"};
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_train_config(text.str(), file.string());
+}
+
+Result<TrainConfig> parse_train_config(const std::string& text, const std::string& source) {
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text);
   } catch (const json::exception& e) {
-    return Error{file.string() + ": " + e.what()};
+    return Error{source + ": " + e.what()};
   }
   TrainConfig c;
-  const std::string w = file.string();
+  const std::string& w = source;
   std::map<std::string, std::function<Status(const json&)>> fields = {
       {"loss", field("loss", c.loss, w)},
       {"learn_margin", field("learn_margin", c.learn_margin, w)},

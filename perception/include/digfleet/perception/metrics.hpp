@@ -45,4 +45,16 @@ double macro_f1(const ConfusionMatrix& confusion);
 double mean_average_precision(const std::vector<std::vector<double>>& scores,
                               const std::vector<int>& truth, int classes);
 
+struct DistanceBand {
+  double min_m = 0;
+  double max_m = 0;  // the band is [min, max)
+  int clips = 0;
+  double accuracy = 0;  // 0 for an empty band
+};
+// Accuracy in 5 m bands to 30 m (the paper's range) and 10 m bands beyond, up to the farthest
+// clip. Pure.
+std::vector<DistanceBand> accuracy_by_distance(const std::vector<int>& truth,
+                                               const std::vector<int>& predicted,
+                                               const std::vector<double>& distances_m);
+
 }  // namespace digfleet::perception

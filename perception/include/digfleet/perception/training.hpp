@@ -61,6 +61,8 @@ struct TrainConfig {
 
 // Reads a JSON configuration; every key is optional, an unknown key is an error naming it.
 Result<TrainConfig> load_train_config(const std::filesystem::path& file);
+// The same from JSON text; errors name `source`.
+Result<TrainConfig> parse_train_config(const std::string& text, const std::string& source);
 std::string train_config_to_json(const TrainConfig& config);
 
 struct EpochReport {

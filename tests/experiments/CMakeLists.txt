@@ -1,0 +1,6 @@
+add_executable(test_experiments experiments_test.cpp)
+target_link_libraries(test_experiments PRIVATE digfleet_experiments digfleet_synth GTest::gtest_main
+                                               nlohmann_json::nlohmann_json)
+target_include_directories(test_experiments PRIVATE ${CMAKE_SOURCE_DIR}/perception/experiments/src
+                                                    ${CMAKE_SOURCE_DIR}/tests/perception)
+gtest_discover_tests(test_experiments DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -1,0 +1,153 @@
+// The experiments runner end to end on a tiny configuration: every table and plot is made, a
+// second call reuses every run, and bad configurations are errors naming the key.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "digfleet/experiments/experiments.hpp"
+#include "digfleet/synth/dataset.hpp"
+#include "run_plan.hpp"
+#include "test_support.hpp"
+
+namespace digfleet::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+using perception::testing_support::TempDir;
+
+// A small clean dataset at 4-8 m, 160x120, 42 frames a clip, `clips` clips (a class each, cycling).
+fs::path write_dataset(const TempDir& dir, const std::string& name, int clips, std::uint64_t seed) {
+  synth::DatasetOptions o;
+  o.out = dir.path() / name;
+  o.clips = clips;
+  o.seed = seed;
+  o.frames = 42;
+  o.min_distance_m = 4;
+  o.max_distance_m = 8;
+  o.intrinsics.width_px = 160;
+  o.intrinsics.height_px = 120;
+  o.clutter = o.degradation = o.sensor = synth::Level::kNone;
+  if (auto written = synth::write_dataset(o); !written) ADD_FAILURE() << written.error().message;
+  return o.out;
+}
+
+ExperimentsConfig tiny_config(const TempDir& dir) {
+  ExperimentsConfig c;
+  c.train_data = write_dataset(dir, "train", 26, 1);
+  c.val_data = write_dataset(dir, "val", 13, 2);
+  c.test_data = write_dataset(dir, "test", 13, 3);
+  c.out = dir.path() / "experiments";
+  perception::TrainConfig& t = c.training;
+  t.model.frames = 4;
+  t.model.size = 32;
+  t.model.stem_channels = 8;
+  t.model.graph_channels = 16;
+  t.model.heads = 2;
+  t.model.laplacian_dims = 3;
+  t.model.embedding = 16;
+  t.epochs = 2;
+  t.batch_size = 13;
+  t.warmup_steps = 1;
+  t.optimizer = "adamw";
+  t.augment.enabled = false;
+  t.threads = 2;
+  c.short_window_frames = 2;
+  c.training_sizes = {13, 26};
+  c.subsets = 2;
+  c.window_lengths = {1, 2, 4};
+  c.shots = {1, 2};
+  c.finetune_epochs = 2;
+  return c;
+}
+
+TEST(Experiments, ATinyConfigurationMakesEveryTableAndPlotAndResumes) {
+  TempDir dir;
+  const ExperimentsConfig config = tiny_config(dir);
+  int progress_calls = 0;
+  const auto summary =
+      run_experiments(config, [&](const ExperimentsProgress&) { ++progress_calls; });
+  ASSERT_TRUE(summary.ok()) << summary.error().message;
+  // 5 architectures, 5 ablations, 2 sizes x 2 subsets, 3 window lengths, a base and 2 shots.
+  EXPECT_EQ(summary->runs, 5 + 5 + 4 + 3 + 1 + 2);
+  EXPECT_EQ(summary->trained, summary->runs);
+  EXPECT_GT(progress_calls, summary->runs);
+  const fs::path tables = config.out / "tables";
+  for (const char* name :
+       {"comparison.md", "distance.md", "ablation.md", "training-size.md", "window.md",
+        "few-shot.md", "robustness.md", "tables.md", "accuracy-vs-distance.png",
+        "accuracy-vs-training-clips.png", "accuracy-vs-window.png", "few-shot.png"}) {
+    EXPECT_TRUE(fs::is_regular_file(tables / name)) << name;
+    EXPECT_GT(fs::file_size(tables / name), 100U) << name;
+  }
+  std::ifstream results_file(config.out / "results.json");
+  const auto results = nlohmann::json::parse(results_file);
+  ASSERT_EQ(results.size(), static_cast<std::size_t>(summary->runs));
+  for (const auto& [name, r] : results.items()) {
+    EXPECT_GE(r["accuracy"].get<double>(), 0.0) << name;
+    EXPECT_LE(r["accuracy"].get<double>(), 1.0) << name;
+    EXPECT_GT(r["inference_ms"].get<double>(), 0.0) << name;
+  }
+  EXPECT_EQ(results["compare-timesformer"]["architecture"], "timesformer");
+  EXPECT_EQ(results["window-1"]["frames"], 1);
+  EXPECT_EQ(results["size-13-2"]["train_clips"], 13);
+  EXPECT_EQ(results["few-shot-base"]["train_clips"], 16);  // 2 clips of each of gestures 0..7
+  EXPECT_EQ(results["few-shot-base"]["clips"], 8);         // its test: the base gestures
+  EXPECT_EQ(results["few-shot-1"]["train_clips"], 13);     // one clip of every gesture
+  EXPECT_EQ(results["few-shot-2"]["clips"], 13);
+
+  std::ifstream comparison(tables / "comparison.md");
+  const std::string text((std::istreambuf_iterator<char>(comparison)), {});
+  for (const char* architecture :
+       {"| dignet |", "| i3d |", "| x3d |", "| timesformer |", "| frame-cnn |"}) {
+    EXPECT_NE(text.find(architecture), std::string::npos) << architecture;
+  }
+
+  const auto again = run_experiments(config);
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  EXPECT_EQ(again->trained, 0);
+  EXPECT_EQ(again->reused, summary->runs);
+}
+
+TEST(ExperimentsConfig, UnknownKeysArchitecturesAndAblationsAreNamed) {
+  TempDir dir;
+  auto write = [&](const std::string& text) {
+    std::ofstream(dir.path() / "c.json") << text;
+    return load_experiments_config(dir.path() / "c.json");
+  };
+  const std::string file = (dir.path() / "c.json").string();
+  EXPECT_EQ(write(R"({"subset": 3})").error().message, file + ": unknown key 'subset'");
+  EXPECT_EQ(write(R"({"architectures": ["c3d"]})").error().message,
+            file + ": architectures: unknown architecture 'c3d'");
+  EXPECT_NE(write(R"({"ablations": ["without-head"]})").error().message.find("unknown ablation"),
+            std::string::npos);
+  EXPECT_EQ(write(R"({"window_lengths": [0, 8]})").error().message,
+            file + ": window_lengths: every value must be at least 1");
+  EXPECT_NE(write(R"({"training": {"epochs": "many"}})").error().message.find("training"),
+            std::string::npos);
+  const auto good = write(R"({"training": {"epochs": 3}, "shots": [5], "test_clips": 100})");
+  ASSERT_TRUE(good.ok()) << good.error().message;
+  EXPECT_EQ(good->training.epochs, 3);
+  EXPECT_EQ(good->shots, std::vector<int>{5});
+  EXPECT_EQ(good->test_clips, 100);
+}
+
+TEST(RunPlan, FineTuningRunsFollowTheirBaseAndShareItsArchitecture) {
+  ExperimentsConfig c;
+  c.architectures = {"dignet"};
+  c.ablations = {};
+  c.training_sizes = {};
+  c.window_lengths = {};
+  c.shots = {1, 5};
+  const auto runs = plan_runs(c);
+  ASSERT_EQ(runs.size(), 4U);
+  EXPECT_EQ(runs[1].name, "few-shot-base");
+  EXPECT_EQ(runs[2].init_run, "few-shot-base");
+  EXPECT_EQ(runs[3].train.per_label_limit.at(12), 5);
+  EXPECT_EQ(runs[3].train.per_label_limit.at(0), 5);
+  EXPECT_EQ(runs[1].train.labels, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
+}
+
+}  // namespace
+}  // namespace digfleet::experiments
