@@ -60,6 +60,10 @@ int run_preprocess(PreprocessArguments& a) {
     return 1;
   }
   if (!a.quiet) {
+    if (summary->nobody > 0) {
+      std::printf("preprocess: %d clips with nobody in view (indexed, no tensor)\n",
+                  summary->nobody);
+    }
     if (summary->discarded > 0) {
       std::printf("preprocess: %d cached clips came from another manifest or front end: redone\n",
                   summary->discarded);

@@ -60,7 +60,7 @@ Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
         }
       }
     }
-    if (best < 0) return Error{"clip tensor: no person was found in the window"};
+    if (best < 0) return Error{kNobodyInWindow};
     filled[i] = *boxes[static_cast<std::size_t>(best)];
   }
   const int S = config.crop.size_px;

@@ -181,7 +181,8 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
     if (recorded != fingerprint) {
       for (const auto& entry : fs::directory_iterator(out, ec)) {
         const auto ext = entry.path().extension();
-        if (ext == ".dgc" || ext == ".partial" || entry.path().filename() == "index.jsonl") {
+        if (ext == ".dgc" || ext == ".nobody" || ext == ".partial" ||
+            entry.path().filename() == "index.jsonl") {
           if (ext == ".dgc") ++summary.discarded;
           fs::remove(entry.path(), ec);
         }
@@ -223,7 +224,9 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
         std::lock_guard lock(mutex);
         if (!failure) failure = Error{message};
       };
-      if (complete(file)) {
+      fs::path nobody_marker = file;
+      nobody_marker.replace_extension(".nobody");
+      if (complete(file) || fs::exists(nobody_marker)) {
         ++reused;
       } else {
         auto source = open_video_file(options.data / e["video"].get<std::string>());
@@ -247,6 +250,19 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
         } else {
           std::lock_guard lock(mutex);  // one shared detector, used in turn
           tensor = window_to_tensor(window, *options.detector, embedder, options.front_end);
+        }
+        if (!tensor && tensor.error().message == kNobodyInWindow) {
+          // Nobody in view (a walker who never enters the frame): recorded, not an error. The
+          // run-time recognizer answers null for such a window; training skips it.
+          std::ofstream marker(nobody_marker);
+          if (!marker) return fail(nobody_marker.string() + ": cannot write");
+          ++written;
+          const int finished = done.fetch_add(1) + 1;
+          if (progress) {
+            std::lock_guard lock(mutex);
+            progress(finished, summary.clips);
+          }
+          continue;
         }
         if (!tensor) return fail(e["video"].get<std::string>() + ": " + tensor.error().message);
         if (Status s =
@@ -273,13 +289,18 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
   for (std::size_t i = 0; i < entries.size(); ++i) {
     char name[32];
     std::snprintf(name, sizeof(name), "%06d.dgc", static_cast<int>(i));
-    json row = {{"file", name}};
+    fs::path nobody_marker = out / name;
+    nobody_marker.replace_extension(".nobody");
+    const bool nobody = fs::exists(nobody_marker, ec);
+    json row = {{"file", nobody ? json(nullptr) : json(name)}};
+    if (nobody) row["nobody"] = true;
     for (const char* key : {"video", "label", "label_id", "distance_m", "environment", "lighting",
                             "clutter", "degradation", "sensor"}) {
       if (entries[i].contains(key)) row[key] = entries[i][key];
     }
     index << row.dump() << '\n';
-    summary.bytes += static_cast<long long>(fs::file_size(out / name, ec));
+    if (!nobody) summary.bytes += static_cast<long long>(fs::file_size(out / name, ec));
+    summary.nobody += nobody ? 1 : 0;
   }
   index.close();
   fs::rename(out / "index.jsonl.partial", out / "index.jsonl", ec);

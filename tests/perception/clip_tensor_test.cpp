@@ -198,6 +198,8 @@ TEST(FrontEnd, StreamingEmitsEveryStrideFramesOnceTheWindowIsFull) {
 #include <atomic>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "digfleet/perception/dataset_cache.hpp"
 #include "test_support.hpp"
 
@@ -230,6 +232,37 @@ TEST(DatasetCache, BuildsReadsBackAndResumesAfterAnInterruption) {
   EXPECT_EQ(second->reused, 1);
   auto again = read_cached_clip(data / "cache/000001.dgc");
   EXPECT_EQ(again->tensor.data, clip->tensor.data);
+}
+
+TEST(DatasetCache, AClipWithNobodyInViewIsIndexedWithoutATensorAndReused) {
+  testing_support::TempDir dir;
+  const auto data = testing_support::write_clips(dir.path(), 2, 16, 320, 240);
+  // The second clip's person never enters the frame: every manifest box is null.
+  std::ifstream in(data / "manifest.jsonl");
+  std::string first_line, second_line;
+  std::getline(in, first_line);
+  std::getline(in, second_line);
+  in.close();
+  auto entry = nlohmann::json::parse(second_line);
+  for (auto& box : entry["boxes"]) box = nullptr;
+  std::ofstream(data / "manifest.jsonl") << first_line << '\n' << entry.dump() << '\n';
+  CacheOptions options;
+  options.data = data;
+  auto built = build_cache(options);
+  ASSERT_TRUE(built.ok()) << built.error().message;
+  EXPECT_EQ(built->clips, 2);
+  EXPECT_EQ(built->nobody, 1);
+  std::ifstream index(data / "cache/index.jsonl");
+  std::string line;
+  std::getline(index, line);
+  EXPECT_EQ(nlohmann::json::parse(line)["file"], "000000.dgc");
+  std::getline(index, line);
+  EXPECT_TRUE(nlohmann::json::parse(line)["file"].is_null());
+  EXPECT_EQ(nlohmann::json::parse(line)["nobody"], true);
+  auto again = build_cache(options);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->reused, 2);
+  EXPECT_EQ(again->nobody, 1);
 }
 
 TEST(DatasetCache, RedoesTensorsMadeByAnotherFrontEndOrManifest) {

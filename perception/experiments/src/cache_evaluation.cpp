@@ -28,8 +28,10 @@ Result<std::vector<json>> read_index(const fs::path& cache) {
     if (line.empty()) continue;
     try {
       entries.push_back(json::parse(line));
-      (void)entries.back().at("file").get<std::string>();
       (void)entries.back().at("label_id").get<int>();
+      if (!entries.back().value("nobody", false)) {
+        (void)entries.back().at("file").get<std::string>();
+      }
     } catch (const json::exception& e) {
       return Error{(cache / "index.jsonl").string() + ":" + std::to_string(number) + ": " +
                    e.what()};
@@ -66,6 +68,17 @@ Result<json> evaluate_on_cache(const p::GestureModel& model, const fs::path& cac
   };
   for (const int i : kept) {
     const json& entry = (*entries)[static_cast<std::size_t>(i)];
+    if (entry.value("nobody", false)) {
+      // Nobody in view: the recognizer's answer is a confident null, as at run time.
+      if (Status s = flush(); !s) return s.error();
+      truth.push_back(entry["label_id"].get<int>());
+      distances.push_back(entry.value("distance_m", 0.0));
+      predicted.push_back(p::kClassCount - 1);
+      std::vector<double> null_scores(p::kClassCount, 0.0);
+      null_scores.back() = 1.0;
+      scores.push_back(null_scores);
+      continue;
+    }
     auto clip = p::read_cached_clip(cache / entry["file"].get<std::string>());
     if (!clip) return clip.error();
     truth.push_back(clip->label_id);

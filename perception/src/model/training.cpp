@@ -112,6 +112,7 @@ Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelCon
       if (line.empty()) continue;
       try {
         const json entry = json::parse(line);
+        if (entry.value("nobody", false)) continue;  // nobody in view: no tensor to learn from
         all_files.push_back(folder / entry.at("file").get<std::string>());
         all_labels.push_back(entry.value("label_id", -1));
       } catch (const json::exception& e) {

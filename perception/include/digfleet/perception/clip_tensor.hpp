@@ -64,6 +64,9 @@ struct ClipTensor {
   }
 };
 
+// The error of a window in which nobody was found (no box in any representative frame).
+inline constexpr const char* kNobodyInWindow = "clip tensor: no person was found in the window";
+
 // Builds the tensor from a window of frames, the representative frame indices into it, and the
 // person box for each window frame (tracked; frames without a box borrow the nearest one).
 Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,

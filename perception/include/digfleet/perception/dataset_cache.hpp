@@ -36,6 +36,7 @@ struct CacheSummary {
   int written = 0;    // made by this run
   int reused = 0;     // already complete from an earlier run
   int discarded = 0;  // cached by an earlier run from another manifest or front end, redone
+  int nobody = 0;     // clips with nobody in view: in the index with "file": null, "nobody": true
   long long bytes = 0;
   double seconds = 0;
 };
