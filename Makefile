@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean range-detector cnn-detector detector-eval dignet dignet-eval
+.PHONY: all deps build test demo asan fuzz bench format clean range-detector cnn-detector detector-eval dignet dignet-eval experiments
 
 all: build
 
@@ -69,6 +69,11 @@ dignet-eval: build
 	$(BUILD)/app/digfleet eval --data data/test --json models/eval-test.json --plots docs/plots --card models/dignet.json
 	$(BUILD)/app/digfleet eval --data data/test-far --json models/eval-test-far.json --card models/dignet.json
 	$(BUILD)/app/digfleet eval --data data/test --json models/eval-test-truth.json --truth-boxes --gss-window 0
+
+# The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
+# and `make dignet-eval`; resumable: run it again after an interruption.
+experiments: build
+	$(BUILD)/app/digfleet experiments --out data/experiments --config experiments/cpu-budget.json
 
 # The same tests under AddressSanitizer and UndefinedBehaviorSanitizer.
 asan: deps

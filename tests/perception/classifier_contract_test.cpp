@@ -128,6 +128,35 @@ TEST_P(ClassifierContract, SaveAndLoadReproducesOutputsExactly) {
   EXPECT_EQ(loaded->parameter_count(), model->parameter_count());
 }
 
+TEST_P(ClassifierContract, WithoutFlowTheFlowChannelsDoNotMatter) {
+  ModelConfig c = config();
+  c.use_flow = false;
+  auto model = GestureModel::create(c, 6);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  torch::NoGradGuard no_grad;
+  auto& net = model->impl().net;
+  torch::manual_seed(6);
+  const auto clips = torch::randn({2, 4, 6, 32, 32});
+  auto other_flow = clips.clone();
+  other_flow.narrow(2, 3, 2).normal_();
+  EXPECT_TRUE(torch::equal(net->forward(other_flow).cosine, net->forward(clips).cosine));
+  auto other_rgb = clips.clone();
+  other_rgb.narrow(2, 0, 1).normal_();
+  EXPECT_FALSE(torch::equal(net->forward(other_rgb).cosine, net->forward(clips).cosine));
+}
+
+TEST_P(ClassifierContract, TakesASingleFrameWindow) {
+  ModelConfig c = config();
+  c.frames = 1;
+  auto model = GestureModel::create(c, 7);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  const auto prediction = model->predict(random_clip(c, 7));
+  ASSERT_TRUE(prediction.ok()) << prediction.error().message;
+  double total = 0;
+  for (const double p : prediction->probabilities) total += p;
+  EXPECT_NEAR(total, 1.0, 1e-5);
+}
+
 INSTANTIATE_TEST_SUITE_P(Architectures, ClassifierContract, ::testing::ValuesIn(kArchitectures),
                          [](const auto& info) {
                            std::string name = info.param;

@@ -197,16 +197,17 @@ BaselineOptions baseline_options(const ModelConfig& c) {
   o.layers = c.transformer_layers;
   o.embedding = c.embedding;
   o.dropout = c.dropout;
+  o.use_flow = c.use_flow;
   return o;
 }
 
-torch::Tensor channels_first_pooled(const torch::Tensor& clip, int input_pool) {
-  auto x = clip.permute({0, 2, 1, 3, 4});  // (B, 6, T, S, S)
-  if (input_pool <= 1) return x;
-  const int64_t k = input_pool;
-  x = F::avg_pool3d(x, F::AvgPool3dFuncOptions({1, k, k}));
-  return torch::cat({x.narrow(1, 0, 3), x.narrow(1, 3, 2) / double(k), x.narrow(1, 5, 1)}, 1);
+namespace {
+// The clip as every baseline takes it: channels first, pooled, flow zeroed where asked.
+torch::Tensor baseline_input(const torch::Tensor& clip, const BaselineOptions& o) {
+  const auto x = channels_first_pooled(clip, o.input_pool);
+  return o.use_flow ? x : without_flow(x);
 }
+}  // namespace
 
 CosineHeadImpl::CosineHeadImpl(int features, int embedding, int classes, double dropout) {
   dropout_ = register_module("dropout", torch::nn::Dropout(dropout));
@@ -230,7 +231,7 @@ I3dImpl::I3dImpl(BaselineOptions o) : options_(o) {
 }
 
 ClassifierOutput I3dImpl::forward(const torch::Tensor& clip) {
-  auto x = stem_->forward(channels_first_pooled(clip, options_.input_pool));
+  auto x = stem_->forward(baseline_input(clip, options_));
   // Spatial max pool after the stem, then a space-time one between the Inception blocks.
   x = F::max_pool3d(x, F::MaxPool3dFuncOptions({1, 3, 3}).stride({1, 2, 2}).padding({0, 1, 1}));
   x = inception_[0]->as<InflatedInception>()->forward(x);
@@ -255,7 +256,7 @@ X3dImpl::X3dImpl(BaselineOptions o) : options_(o) {
 }
 
 ClassifierOutput X3dImpl::forward(const torch::Tensor& clip) {
-  auto x = stem_->forward(channels_first_pooled(clip, options_.input_pool));
+  auto x = stem_->forward(baseline_input(clip, options_));
   x = conv5_->forward(stages_->forward(x));
   return head_(global_average(x));
 }
@@ -277,8 +278,8 @@ TimeSformerImpl::TimeSformerImpl(BaselineOptions o) : options_(o) {
 }
 
 ClassifierOutput TimeSformerImpl::forward(const torch::Tensor& clip) {
-  const auto patches = embed_(channels_first_pooled(clip, options_.input_pool));  // (B, D, T, h, w)
-  auto x = patches.flatten(3).permute({0, 2, 3, 1});                              // (B, T, P, D)
+  const auto patches = embed_(baseline_input(clip, options_));  // (B, D, T, h, w)
+  auto x = patches.flatten(3).permute({0, 2, 3, 1});            // (B, T, P, D)
   x = x + space_position_.unsqueeze(0).unsqueeze(0) + time_position_.unsqueeze(0).unsqueeze(2);
   for (const auto& block : *blocks_) x = block->as<DividedBlock>()->forward(x);
   return head_(norm_(x).mean({1, 2}));
@@ -299,7 +300,7 @@ FrameCnnImpl::FrameCnnImpl(BaselineOptions o) : options_(o) {
 
 ClassifierOutput FrameCnnImpl::forward(const torch::Tensor& clip) {
   // One frame: the middle representative frame, (B, 6, S, S).
-  const auto frame = channels_first_pooled(clip, options_.input_pool).select(2, clip.size(1) / 2);
+  const auto frame = baseline_input(clip, options_).select(2, clip.size(1) / 2);
   return head_(global_average(body_->forward(frame)));
 }
 

@@ -30,6 +30,7 @@ struct BaselineOptions {
   int patch = 8;         // TimeSformer patch side (pixels after pooling)
   int embedding = 64;    // normalized embedding e
   double dropout = 0.2;  // before the embedding
+  bool use_flow = true;  // false: flow channels zeroed at the input
 };
 BaselineOptions baseline_options(const ModelConfig& config);
 
@@ -96,9 +97,5 @@ class FrameCnnImpl : public ClassifierImpl {
   torch::nn::Sequential body_ = nullptr;
   CosineHead head_ = nullptr;
 };
-
-// (B, T, 6, S, S) -> (B, 6, T, S / pool, S / pool), flow divided by the pool factor (it is in
-// crop pixels per frame). Pure.
-torch::Tensor channels_first_pooled(const torch::Tensor& clip, int input_pool);
 
 }  // namespace digfleet::perception::model

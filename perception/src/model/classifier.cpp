@@ -6,6 +6,20 @@
 #include "model/model_impl.hpp"
 
 namespace digfleet::perception::model {
+namespace F = torch::nn::functional;
+
+torch::Tensor without_flow(const torch::Tensor& x) {
+  return torch::cat({x.narrow(1, 0, 3), torch::zeros_like(x.narrow(1, 3, 2)), x.narrow(1, 5, 1)},
+                    1);
+}
+
+torch::Tensor channels_first_pooled(const torch::Tensor& clip, int input_pool) {
+  auto x = clip.permute({0, 2, 1, 3, 4});  // (B, 6, T, S, S)
+  if (input_pool <= 1) return x;
+  const int64_t k = input_pool;
+  x = F::avg_pool3d(x, F::AvgPool3dFuncOptions({1, k, k}));
+  return torch::cat({x.narrow(1, 0, 3), x.narrow(1, 3, 2) / double(k), x.narrow(1, 5, 1)}, 1);
+}
 
 Classifier make_classifier(const ModelConfig& config) {
   const std::string& a = config.architecture;

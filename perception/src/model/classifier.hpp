@@ -26,6 +26,12 @@ class ClassifierImpl : public torch::nn::Module {
 };
 using Classifier = std::shared_ptr<ClassifierImpl>;
 
+// (B, T, 6, S, S) -> (B, 6, T, S / pool, S / pool), flow divided by the pool factor (it is in
+// crop pixels per frame). Pure.
+torch::Tensor channels_first_pooled(const torch::Tensor& clip, int input_pool);
+// The channels-first clip (B, 6, T, S, S) with its flow channels (u, v) zeroed. Pure.
+torch::Tensor without_flow(const torch::Tensor& x);
+
 // The network `config.architecture` names, freshly initialized from torch's current seed.
 // Throws on an unknown architecture (configurations are validated before they get here).
 Classifier make_classifier(const ModelConfig& config);

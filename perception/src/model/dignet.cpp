@@ -283,6 +283,7 @@ DigNetOutput DigNetImpl::forward(const torch::Tensor& clip) {
   TORCH_CHECK(clip.dim() == 5 && clip.size(2) == options_.in_channels, "DiG-Net expects (B, T, ",
               options_.in_channels, ", S, S), got ", clip.sizes());
   auto x = clip.permute({0, 2, 1, 3, 4});  // (B, 6, T, S, S)
+  if (!options_.use_flow) x = without_flow(x);
   if (options_.input_pool > 1) {
     // Pooled input: flow (crop pixels per frame) shrinks with the image.
     const int64_t k = options_.input_pool;

@@ -34,6 +34,7 @@ struct DigNetOptions {
   bool use_dada = true;
   bool use_stg = true;
   bool use_transformer = true;
+  bool use_flow = true;  // false: flow channels zeroed at the input
 };
 
 // Contextual offset net + ray sampling + tap weights + attenuation correction (eqs. 1-3).

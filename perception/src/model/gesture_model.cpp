@@ -37,6 +37,7 @@ DigNetOptions to_options(const ModelConfig& c) {
   o.use_dada = c.use_dada;
   o.use_stg = c.use_stg;
   o.use_transformer = c.use_transformer;
+  o.use_flow = c.use_flow;
   return o;
 }
 
@@ -81,7 +82,8 @@ std::string model_config_to_json(const ModelConfig& c) {
                             {"cosine_scale", c.cosine_scale},
                             {"use_dada", c.use_dada},
                             {"use_stg", c.use_stg},
-                            {"use_transformer", c.use_transformer}};
+                            {"use_transformer", c.use_transformer},
+                            {"use_flow", c.use_flow}};
   return j.dump();
 }
 
@@ -134,6 +136,8 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
         c.use_stg = value.get<bool>();
       else if (key == "use_transformer")
         c.use_transformer = value.get<bool>();
+      else if (key == "use_flow")
+        c.use_flow = value.get<bool>();
       else
         return Error{source + ": model: unknown key '" + key + "'"};
     }

@@ -45,6 +45,7 @@ struct ModelConfig {
   bool use_dada = true;
   bool use_stg = true;
   bool use_transformer = true;
+  bool use_flow = true;  // false: the flow channels are zeroed at the input (an ablation)
 };
 
 struct Prediction {
