@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <string>
 
 #include "digfleet/synth/dataset.hpp"
 
@@ -13,8 +15,12 @@ class TempDir {
  public:
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            (std::string("digfleet-perception-") + info->test_suite_name() + "-" + info->name());
+    // Parameterized names hold '/' ("Suite/Test/Param"): one folder, not nested ones that would
+    // outlive the test.
+    std::string name = std::string("digfleet-perception-") + info->test_suite_name() + "-" +
+                       info->name();
+    std::replace(name.begin(), name.end(), '/', '_');
+    path_ = std::filesystem::temp_directory_path() / name;
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }
