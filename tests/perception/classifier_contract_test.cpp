@@ -12,6 +12,7 @@
 #include "model/model_impl.hpp"
 #include "model/rstdal.hpp"
 #include "test_support.hpp"
+#include "tiny_model.hpp"
 
 namespace digfleet::perception {
 namespace {
@@ -19,17 +20,7 @@ namespace {
 using testing_support::TempDir;
 
 ModelConfig tiny_config(const std::string& architecture) {
-  ModelConfig c;
-  c.architecture = architecture;
-  c.frames = 4;
-  c.size = 32;
-  c.stem_channels = 8;
-  c.graph_channels = 16;
-  c.heads = 2;
-  c.laplacian_dims = 4;
-  c.embedding = 16;
-  c.dropout = 0.0;
-  return c;
+  return testing_support::tiny_model_config(architecture);
 }
 
 ClipTensor random_clip(const ModelConfig& c, std::uint64_t seed) {

@@ -14,24 +14,14 @@
 #include "model/model_impl.hpp"
 #include "model/rstdal.hpp"
 #include "test_support.hpp"
+#include "tiny_model.hpp"
 
 namespace digfleet::perception {
 namespace {
 
 using testing_support::TempDir;
 
-ModelConfig tiny_config() {
-  ModelConfig c;
-  c.frames = 4;
-  c.size = 32;
-  c.stem_channels = 8;
-  c.graph_channels = 16;
-  c.heads = 2;
-  c.laplacian_dims = 4;
-  c.embedding = 16;
-  c.dropout = 0.0;
-  return c;
-}
+ModelConfig tiny_config() { return testing_support::tiny_model_config(); }
 
 torch::Tensor random_clips(int batch, const ModelConfig& c) {
   return torch::randn({batch, c.frames, 6, c.size, c.size});
