@@ -51,6 +51,13 @@ expect detect_eval_missing_cnn 1 '--cnn-model /nonexistent/cnn.pt: detector mode
 expect detect_eval_bad_detector 1 "--detector: unknown value 'yolo9' \(range, cnn, hog or dnn\)" -- "$digfleet" detect-eval --data "$work/ok" --detector yolo9
 expect preprocess_missing_cnn 1 '--cnn-model /nonexistent/cnn.pt: detector model file not found' -- "$digfleet" preprocess --data "$work/ok" --boxes cnn --cnn-model /nonexistent/cnn.pt
 expect train_detector_bad_backend 105 '--backend' -- "$digfleet" train-detector --data "$work/ok" --out "$work/d.pt" --backend svm
+echo '{"training": {"epochs": 2}, "subset": 3}' >"$work/exp.json"
+expect experiments_bad_key 2 "exp.json: unknown key 'subset'" -- "$digfleet" experiments --out "$work/exp" --config "$work/exp.json"
+[ -e "$work/exp" ] && { echo "FAIL experiments wrote $work/exp after a bad configuration"; failures=$((failures + 1)); }
+expect experiments_missing_data 1 'no manifest' -- "$digfleet" experiments --out "$work/exp2" --train "$work/none" --val "$work/ok" --test "$work/ok"
+expect experiments_missing_detector 1 'test_detector: .*nope.pt' -- "$digfleet" experiments --out "$work/exp3" --test-detector "$work/nope.pt"
+expect finetune_missing_init 105 '--init' -- "$digfleet" finetune --init "$work/none.pt" --data "$work/ok" --val "$work/ok" --out "$work/f.pt" --shots 5
+expect finetune_needs_shots 106 '--shots' -- "$digfleet" finetune --init "$work/ok/manifest.jsonl" --data "$work/ok" --val "$work/ok" --out "$work/f.pt"
 
 grammars="$(dirname "$0")/../../interpreter/grammars"
 expect grammar_check_ok 0 'assistive.gram: ok, 14 rules' -- "$digfleet" grammar check "$grammars/assistive.gram"
