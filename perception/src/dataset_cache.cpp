@@ -133,6 +133,13 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
                   {"flow_gap_frames", f.tensor.flow_gap_frames},
                   {"flow_supersample", f.tensor.flow_supersample},
                   {"steady_boxes", f.steady_boxes}};
+  if (options.window_start != 0 || options.window_frames != 0) {
+    // Only sub-window caches carry these keys: whole-clip caches keep their earlier record.
+    json windowed = j;
+    windowed["window_start"] = options.window_start;
+    windowed["window_frames"] = options.window_frames;
+    return windowed.dump();
+  }
   return j.dump();
 }
 
@@ -233,11 +240,23 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
         if (!source) return fail(source.error().message);
         auto frames = read_all(**source);
         if (!frames) return fail(frames.error().message);
+        const std::size_t first = static_cast<std::size_t>(options.window_start);
+        const std::size_t length = options.window_frames > 0
+                                       ? static_cast<std::size_t>(options.window_frames)
+                                       : frames->size() - std::min(first, frames->size());
+        if (first + length > frames->size() || length == 0) {
+          return fail(e["video"].get<std::string>() + ": " + std::to_string(frames->size()) +
+                      " frames, the window needs frames " + std::to_string(first) + " to " +
+                      std::to_string(first + length));
+        }
         std::vector<cv::Mat> window;
-        for (auto& f : *frames) window.push_back(std::move(f.image));
+        for (std::size_t k = first; k < first + length; ++k) {
+          window.push_back(std::move((*frames)[k].image));
+        }
         Result<ClipTensor> tensor = Error{"unset"};
         if (options.boxes == BoxSource::kTruth) {
-          const auto boxes = manifest_boxes(e, window.size());
+          auto boxes = manifest_boxes(e, first + length);
+          boxes.erase(boxes.begin(), boxes.begin() + static_cast<std::ptrdiff_t>(first));
           auto representative =
               select_representative_frames(embedder.embed(window), options.front_end.selection);
           if (!representative) return fail(file.string() + ": " + representative.error().message);

@@ -59,6 +59,8 @@ ExperimentsConfig tiny_config(const TempDir& dir) {
   c.window_lengths = {1, 2, 4};
   c.shots = {1, 2};
   c.finetune_epochs = 2;
+  c.gss_window_frames = 28;  // windows at frames 0, 7 and 14 of the 42-frame clips
+  c.gss_stride_frames = 7;
   return c;
 }
 
@@ -90,6 +92,10 @@ TEST(Experiments, ATinyConfigurationMakesEveryTableAndPlotAndResumes) {
     EXPECT_GT(r["inference_ms"].get<double>(), 0.0) << name;
   }
   EXPECT_EQ(results["compare-timesformer"]["architecture"], "timesformer");
+  EXPECT_EQ(results["compare-x3d"]["gss_windows"], 3);
+  EXPECT_GE(results["compare-x3d"]["gss"].get<double>(), 0.0);
+  EXPECT_LE(results["compare-x3d"]["gss"].get<double>(), 1.0);
+  EXPECT_FALSE(results["ablation-without-stg"].contains("gss"));
   EXPECT_EQ(results["window-1"]["frames"], 1);
   EXPECT_EQ(results["size-13-2"]["train_clips"], 13);
   EXPECT_EQ(results["few-shot-base"]["train_clips"], 16);  // 2 clips of each of gestures 0..7

@@ -42,8 +42,8 @@ Result<std::vector<json>> read_index(const fs::path& cache) {
 
 }  // namespace
 
-Result<json> evaluate_on_cache(const p::GestureModel& model, const fs::path& cache,
-                               const p::ClipSelection& selection) {
+Result<CacheClassification> classify_cache(const p::GestureModel& model, const fs::path& cache,
+                                           const p::ClipSelection& selection) {
   auto entries = read_index(cache);
   if (!entries) return entries.error();
   std::vector<int> labels;
@@ -51,9 +51,12 @@ Result<json> evaluate_on_cache(const p::GestureModel& model, const fs::path& cac
   const std::vector<int> kept = p::select_clips(labels, selection);
   if (kept.empty()) return Error{cache.string() + ": no test clips selected"};
 
-  std::vector<int> truth, predicted;
-  std::vector<double> distances, latencies;
-  std::vector<std::vector<double>> scores;
+  CacheClassification out;
+  std::vector<int>& truth = out.truth;
+  std::vector<int>& predicted = out.predicted;
+  std::vector<double>& distances = out.distances_m;
+  std::vector<double>& latencies = out.latencies_ms;
+  std::vector<std::vector<double>>& scores = out.scores;
   std::vector<p::ClipTensor> batch;
   auto flush = [&]() -> Status {
     if (batch.empty()) return Status::success();
@@ -68,6 +71,7 @@ Result<json> evaluate_on_cache(const p::GestureModel& model, const fs::path& cac
   };
   for (const int i : kept) {
     const json& entry = (*entries)[static_cast<std::size_t>(i)];
+    out.entries.push_back(entry);
     if (entry.value("nobody", false)) {
       // Nobody in view: the recognizer's answer is a confident null, as at run time.
       if (Status s = flush(); !s) return s.error();
@@ -97,6 +101,18 @@ Result<json> evaluate_on_cache(const p::GestureModel& model, const fs::path& cac
   }
   if (Status s = flush(); !s) return s.error();
 
+  return out;
+}
+
+Result<json> evaluate_on_cache(const p::GestureModel& model, const fs::path& cache,
+                               const p::ClipSelection& selection) {
+  auto classified = classify_cache(model, cache, selection);
+  if (!classified) return classified.error();
+  const std::vector<int>& truth = classified->truth;
+  const std::vector<int>& predicted = classified->predicted;
+  const std::vector<double>& distances = classified->distances_m;
+  const std::vector<double>& latencies = classified->latencies_ms;
+  const std::vector<std::vector<double>>& scores = classified->scores;
   const auto confusion = p::confusion_matrix(truth, predicted, p::kClassCount);
   json per_class = json::array();
   for (int c = 0; c < p::kClassCount; ++c) {
@@ -125,8 +141,8 @@ Result<json> evaluate_on_cache(const p::GestureModel& model, const fs::path& cac
               {"parameters", model.parameter_count()}};
   for (const char* key : {"lighting", "clutter", "degradation", "sensor"}) {
     std::map<std::string, std::pair<int, int>> groups;  // value -> (clips, right)
-    for (std::size_t k = 0; k < kept.size(); ++k) {
-      const json& entry = (*entries)[static_cast<std::size_t>(kept[k])];
+    for (std::size_t k = 0; k < classified->entries.size(); ++k) {
+      const json& entry = classified->entries[k];
       if (!entry.contains(key) || !entry[key].is_string()) continue;
       auto& g = groups[entry[key].get<std::string>()];
       ++g.first;

@@ -106,6 +106,11 @@ Result<ExperimentsConfig> load_experiments_config(const fs::path& file) {
       s = read_value(value, c.finetune_learning_rate_scale, where);
     } else if (key == "finetune_epochs") {
       s = read_value(value, c.finetune_epochs, where);
+    } else if (key == "gss_window_frames") {
+      s = read_value(value, c.gss_window_frames, where);
+    } else if (key == "gss_stride_frames") {
+      s = read_value(value, c.gss_stride_frames, where);
+      if (s && c.gss_stride_frames < 1) return Error{where + ": must be at least 1"};
     } else if (key == "threads") {
       s = read_value(value, c.threads, where);
     } else {

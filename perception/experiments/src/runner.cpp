@@ -8,6 +8,7 @@
 #include "digfleet/experiments/experiments.hpp"
 #include "digfleet/perception/dataset_cache.hpp"
 #include "digfleet/perception/detector_file.hpp"
+#include "digfleet/perception/metrics.hpp"
 #include "run_plan.hpp"
 #include "tables.hpp"
 
@@ -124,13 +125,18 @@ class Runner {
 
   Result<fs::path> cache(const fs::path& data, const std::string& split, int clips, int frames,
                          int crop_px, bool through_detector, const std::string& run, int index,
-                         int runs) {
+                         int runs, int window_start = 0, int window_frames = 0) {
     const std::string staged_name = split + "-" + (clips > 0 ? std::to_string(clips) : "all");
     auto staged = stage_dataset(data, c_.out / "data" / staged_name, clips);
     if (!staged) return staged.error();
     p::CacheOptions o;
     o.data = *staged;
     o.out = c_.out / "cache" / frames_folder(frames, crop_px) / staged_name;
+    if (window_frames > 0) {
+      o.out += "-window" + std::to_string(window_start) + "+" + std::to_string(window_frames);
+      o.window_start = window_start;
+      o.window_frames = window_frames;
+    }
     o.front_end.selection.frames = frames;
     o.front_end.tensor.crop.size_px = crop_px;
     o.threads = c_.threads;
@@ -154,12 +160,23 @@ class Runner {
     const fs::path dir = c_.out / "runs" / spec.name;
     const fs::path eval_file = dir / "eval.json";
     if (std::ifstream done(eval_file); done) {
+      json result;
       try {
-        json result = json::parse(done);
-        ++summary.reused;
-        return result;
+        result = json::parse(done);
       } catch (const json::exception&) {
         // A damaged result is redone below (the model's checkpoint resumes the training).
+      }
+      if (result.is_object()) {
+        ++summary.reused;
+        if (!wants_gss(spec) || result.contains("gss")) return result;
+        // A result from before GSS was measured: add it from the finished model.
+        auto model = p::GestureModel::load(dir / "model.pt");
+        if (!model) return model.error();
+        if (Status s = add_gss(*model, spec, index, runs, result); !s) return s.error();
+        if (Status s = write_text_atomically(eval_file, result.dump(2) + "\n"); !s) {
+          return s.error();
+        }
+        return result;
       }
     }
     const int crop = spec.training.model.size;
@@ -208,9 +225,69 @@ class Runner {
     r["best_val_accuracy"] = trained->best_val_accuracy;
     r["training_seconds"] = trained->total_seconds;
     r["test_boxes"] = detector_ ? c_.test_detector.string() : "generator (steady)";
+    if (wants_gss(spec)) {
+      if (Status s = add_gss(*model, spec, index, runs, r); !s) return s.error();
+    }
     if (Status s = write_text_atomically(eval_file, r.dump(2) + "\n"); !s) return s.error();
     ++summary.trained;
     return r;
+  }
+
+  bool wants_gss(const RunSpec& spec) const {
+    return spec.group == "comparison" && c_.gss_window_frames > 0;
+  }
+
+  Status add_gss(const p::GestureModel& model, const RunSpec& spec, int index, int runs,
+                 json& result) {
+    auto gss = stability_score(model, spec, index, runs);
+    if (!gss) return gss.error();
+    result["gss"] = gss->first;
+    result["gss_windows"] = gss->second;
+    result["gss_window_frames"] = c_.gss_window_frames;
+    result["gss_stride_frames"] = c_.gss_stride_frames;
+    return Status::success();
+  }
+
+  // GSS over sliding windows along each test clip (each window a cache of its own), and the
+  // number of windows per clip.
+  Result<std::pair<double, int>> stability_score(const p::GestureModel& model, const RunSpec& spec,
+                                                 int index, int runs) {
+    const int clip_frames = test_clip_frames();
+    std::vector<std::vector<int>> windows;
+    std::vector<int> truth;
+    int count = 0;
+    for (int start = 0; start + c_.gss_window_frames <= clip_frames;
+         start += c_.gss_stride_frames) {
+      auto cached =
+          cache(c_.test_data, "test", c_.test_clips, spec.frames, spec.training.model.size,
+                detector_ != nullptr, spec.name, index, runs, start, c_.gss_window_frames);
+      if (!cached) return cached.error();
+      auto classified = classify_cache(model, *cached, spec.test);
+      if (!classified) return classified.error();
+      if (windows.empty()) windows.resize(classified->predicted.size());
+      for (std::size_t i = 0; i < windows.size() && i < classified->predicted.size(); ++i) {
+        windows[i].push_back(classified->predicted[i]);
+      }
+      truth = classified->truth;
+      ++count;
+    }
+    if (count == 0) {
+      return Error{"gss_window_frames " + std::to_string(c_.gss_window_frames) +
+                   " is longer than the test clips (" + std::to_string(clip_frames) + " frames)"};
+    }
+    return std::pair{p::gesture_stability_score(windows, truth), count};
+  }
+
+  // The frame count of the first test clip (the generator's clips are all of one length).
+  int test_clip_frames() const {
+    std::ifstream manifest(c_.test_data / "manifest.jsonl");
+    std::string line;
+    std::getline(manifest, line);
+    try {
+      return json::parse(line).value("frames", 0);
+    } catch (const json::exception&) {
+      return 0;
+    }
   }
 
   const ExperimentsConfig& c_;

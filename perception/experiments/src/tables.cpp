@@ -139,13 +139,15 @@ class Writer {
   void comparison() {
     const auto rows = group(runs_, results_, "comparison");
     if (rows.empty()) return;
-    Table t{{"model", "parameters", "success rate", "DWA", "F1", "mAP", "inference ms (1 core)",
-             "training s"},
+    Table t{{"model", "parameters", "success rate", "DWA", "GSS", "F1", "mAP",
+             "inference ms (1 core)", "training s"},
             {}};
     std::vector<ChartSeries> by_distance;
     std::set<std::pair<double, double>> bands;
     for (const auto& [spec, r] : rows) {
       auto cells = metric_cells(*r);
+      cells.insert(cells.begin() + 2,
+                   r->contains("gss") ? fixed((*r)["gss"].get<double>(), 3) : "");
       cells.insert(cells.begin(), std::to_string((*r)["parameters"].get<long long>()));
       cells.insert(cells.begin(), spec->label);
       cells.push_back(fixed((*r)["inference_ms"].get<double>(), 1));
@@ -160,7 +162,13 @@ class Writer {
       }
       by_distance.push_back(s);
     }
-    table("comparison", "Comparison with the baselines", t);
+    const json& first = *rows.front().second;
+    table("comparison", "Comparison with the baselines", t,
+          first.contains("gss_windows")
+              ? "GSS over " + std::to_string(first["gss_windows"].get<int>()) + " windows of " +
+                    std::to_string(first["gss_window_frames"].get<int>()) + " frames every " +
+                    std::to_string(first["gss_stride_frames"].get<int>()) + " along each test clip."
+              : "");
     Table d{{"distance"}, {}};
     for (const auto& [spec, r] : rows) d.header.push_back(spec->label);
     for (const auto& [lo, hi] : bands) {

@@ -28,6 +28,10 @@ struct CacheOptions {
   std::function<Result<std::shared_ptr<PersonDetector>>()> detector_factory;
   std::string detector_name;  // recorded in cache.json (a cache from another detector is redone)
   FrontEndConfig front_end;
+  // A sub-window of each clip instead of the whole clip (frames window_start ..
+  // window_start + window_frames - 1; 0 frames: to the end): the windows of the stability score.
+  int window_start = 0;
+  int window_frames = 0;
   int threads = 1;
 };
 

@@ -42,6 +42,10 @@ struct ExperimentsConfig {
   // Test crops: through this detector file (.pt or .yml), as at run time, or (empty) at the
   // generator's boxes made steady. Training crops always use the generator's boxes.
   std::filesystem::path test_detector;
+  // GSS of the comparison runs: windows of this many frames every `gss_stride_frames` along each
+  // test clip (digfleet eval's defaults; 0: no GSS).
+  int gss_window_frames = 63;
+  int gss_stride_frames = 7;
   int threads = 2;  // preprocessing and evaluation threads (training uses training.threads)
 };
 
