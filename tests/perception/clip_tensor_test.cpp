@@ -265,6 +265,35 @@ TEST(DatasetCache, AClipWithNobodyInViewIsIndexedWithoutATensorAndReused) {
   EXPECT_EQ(again->nobody, 1);
 }
 
+TEST(DatasetCache, CachesASubWindowOfEachClipAndRejectsOneBeyondTheClip) {
+  testing_support::TempDir dir;
+  const auto data = testing_support::write_clips(dir.path(), 1, 16, 320, 240);
+  CacheOptions options;
+  options.data = data;
+  options.out = dir.path() / "whole";
+  ASSERT_TRUE(build_cache(options).ok());
+  options.out = dir.path() / "late";
+  options.window_start = 6;
+  options.window_frames = 10;
+  auto late = build_cache(options);
+  ASSERT_TRUE(late.ok()) << late.error().message;
+  const auto whole = read_cached_clip(dir.path() / "whole/000000.dgc");
+  const auto part = read_cached_clip(dir.path() / "late/000000.dgc");
+  ASSERT_TRUE(whole.ok() && part.ok());
+  EXPECT_EQ(part->tensor.frames, 8);
+  EXPECT_NE(part->tensor.data, whole->tensor.data);
+  EXPECT_NE(cache_fingerprint("m", options).find("window_start"), std::string::npos);
+  EXPECT_EQ(cache_fingerprint("m", CacheOptions{}).find("window_start"), std::string::npos)
+      << "whole-clip caches keep the record they had before sub-windows";
+  options.out = dir.path() / "beyond";
+  options.window_start = 10;
+  const auto beyond = build_cache(options);
+  ASSERT_FALSE(beyond.ok());
+  EXPECT_NE(beyond.error().message.find("16 frames, the window needs frames 10 to 20"),
+            std::string::npos)
+      << beyond.error().message;
+}
+
 TEST(DatasetCache, RedoesTensorsMadeByAnotherFrontEndOrManifest) {
   testing_support::TempDir dir;
   const auto data = testing_support::write_clips(dir.path(), 2, 16, 320, 240);
