@@ -17,18 +17,10 @@ namespace {
 namespace fs = std::filesystem;
 using perception::testing_support::TempDir;
 
-// A small clean dataset at 4-8 m, 160x120, 42 frames a clip, `clips` clips (a class each, cycling).
+// A small clean dataset (see clean_near_dataset) in DIR/NAME.
 fs::path write_dataset(const TempDir& dir, const std::string& name, int clips, std::uint64_t seed) {
-  synth::DatasetOptions o;
-  o.out = dir.path() / name;
-  o.clips = clips;
-  o.seed = seed;
-  o.frames = 42;
-  o.min_distance_m = 4;
-  o.max_distance_m = 8;
-  o.intrinsics.width_px = 160;
-  o.intrinsics.height_px = 120;
-  o.clutter = o.degradation = o.sensor = synth::Level::kNone;
+  const synth::DatasetOptions o =
+      perception::testing_support::clean_near_dataset(dir.path() / name, clips, seed);
   if (auto written = synth::write_dataset(o); !written) ADD_FAILURE() << written.error().message;
   return o.out;
 }

@@ -21,7 +21,9 @@ namespace {
 
 using testing_support::TempDir;
 
-ModelConfig tiny_config() { return testing_support::tiny_model_config(); }
+ModelConfig tiny_config() {
+  return testing_support::tiny_model_config();
+}
 
 torch::Tensor random_clips(int batch, const ModelConfig& c) {
   return torch::randn({batch, c.frames, 6, c.size, c.size});
@@ -292,16 +294,8 @@ TEST(GestureModel, RejectsClipsOfTheWrongShape) {
 // 13 clean clips (one per class) at 4-8 m, 160x120, cached as 4 frames of 32 px: the data of the
 // training tests. Returns the dataset folder (empty after a failed assertion).
 std::filesystem::path write_tiny_cached_dataset(const TempDir& dir, std::uint64_t seed) {
-  synth::DatasetOptions o;
-  o.out = dir.path() / "data";
-  o.clips = 13;
-  o.seed = seed;
-  o.frames = 42;
-  o.min_distance_m = 4;
-  o.max_distance_m = 8;
-  o.intrinsics.width_px = 160;
-  o.intrinsics.height_px = 120;
-  o.clutter = o.degradation = o.sensor = synth::Level::kNone;
+  const synth::DatasetOptions o =
+      testing_support::clean_near_dataset(dir.path() / "data", 13, seed);
   if (auto written = synth::write_dataset(o); !written) {
     ADD_FAILURE() << written.error().message;
     return {};

@@ -17,8 +17,8 @@ class TempDir {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     // Parameterized names hold '/' ("Suite/Test/Param"): one folder, not nested ones that would
     // outlive the test.
-    std::string name = std::string("digfleet-perception-") + info->test_suite_name() + "-" +
-                       info->name();
+    std::string name =
+        std::string("digfleet-perception-") + info->test_suite_name() + "-" + info->name();
     std::replace(name.begin(), name.end(), '/', '_');
     path_ = std::filesystem::temp_directory_path() / name;
     std::filesystem::remove_all(path_);
@@ -44,6 +44,23 @@ inline std::filesystem::path write_clips(const std::filesystem::path& dir, int c
   auto summary = synth::write_dataset(o);
   EXPECT_TRUE(summary.ok()) << (summary ? "" : summary.error().message);
   return o.out;
+}
+
+// The training tests' data: `clips` clean clips (no clutter, degradation or sensor noise) at
+// 4-8 m, 160x120, 42 frames each, the classes in turn.
+inline synth::DatasetOptions clean_near_dataset(const std::filesystem::path& out, int clips,
+                                                std::uint64_t seed) {
+  synth::DatasetOptions o;
+  o.out = out;
+  o.clips = clips;
+  o.seed = seed;
+  o.frames = 42;
+  o.min_distance_m = 4;
+  o.max_distance_m = 8;
+  o.intrinsics.width_px = 160;
+  o.intrinsics.height_px = 120;
+  o.clutter = o.degradation = o.sensor = synth::Level::kNone;
+  return o;
 }
 
 }  // namespace digfleet::perception::testing_support
