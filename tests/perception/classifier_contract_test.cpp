@@ -19,8 +19,20 @@ namespace {
 
 using testing_support::TempDir;
 
-ModelConfig tiny_config(const std::string& architecture) {
-  return testing_support::tiny_model_config(architecture);
+// An architecture name, or "dignet-deep": DiG-Net with the deep stem, motion RGB and a flow gain.
+ModelConfig tiny_config(const std::string& variant) {
+  if (variant != "dignet-deep") return testing_support::tiny_model_config(variant);
+  ModelConfig c = testing_support::tiny_model_config("dignet");
+  c.stem = "deep";
+  c.motion_rgb = true;
+  c.flow_gain = 4.0;
+  return c;
+}
+
+std::vector<const char*> variants() {
+  std::vector<const char*> names(kArchitectures.begin(), kArchitectures.end());
+  names.push_back("dignet-deep");
+  return names;
 }
 
 ClipTensor random_clip(const ModelConfig& c, std::uint64_t seed) {
@@ -111,7 +123,10 @@ TEST_P(ClassifierContract, SaveAndLoadReproducesOutputsExactly) {
   ASSERT_TRUE(model->save(dir.path() / "m.pt").ok());
   auto loaded = GestureModel::load(dir.path() / "m.pt");
   ASSERT_TRUE(loaded.ok()) << loaded.error().message;
-  EXPECT_EQ(loaded->config().architecture, GetParam());
+  EXPECT_EQ(loaded->config().architecture, config().architecture);
+  EXPECT_EQ(loaded->config().stem, config().stem);
+  EXPECT_EQ(loaded->config().motion_rgb, config().motion_rgb);
+  EXPECT_EQ(loaded->config().flow_gain, config().flow_gain);
   const auto after = loaded->predict(clip);
   ASSERT_TRUE(after.ok());
   for (int c = 0; c < kClassCount; ++c)
@@ -136,6 +151,25 @@ TEST_P(ClassifierContract, WithoutFlowTheFlowChannelsDoNotMatter) {
   EXPECT_FALSE(torch::equal(net->forward(other_rgb).cosine, net->forward(clips).cosine));
 }
 
+TEST_P(ClassifierContract, WithMotionRgbWhatStaysStillDoesNotMatter) {
+  ModelConfig c = config();
+  c.motion_rgb = true;
+  auto model = GestureModel::create(c, 8);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  torch::NoGradGuard no_grad;
+  auto& net = model->impl().net;
+  torch::manual_seed(8);
+  const auto clips = torch::randn({2, 4, 6, 32, 32});
+  // The same still image added to every frame: a different background or clothing.
+  auto repainted = clips.clone();
+  repainted.narrow(2, 0, 3).add_(torch::randn({2, 1, 3, 32, 32}));
+  EXPECT_TRUE(
+      torch::allclose(net->forward(repainted).cosine, net->forward(clips).cosine, 1e-5, 1e-5));
+  auto moved = clips.clone();
+  moved.select(1, 0).narrow(1, 0, 3).add_(1.0F);  // one frame changes
+  EXPECT_FALSE(torch::allclose(net->forward(moved).cosine, net->forward(clips).cosine, 1e-5, 1e-5));
+}
+
 TEST_P(ClassifierContract, TakesASingleFrameWindow) {
   ModelConfig c = config();
   c.frames = 1;
@@ -148,7 +182,7 @@ TEST_P(ClassifierContract, TakesASingleFrameWindow) {
   EXPECT_NEAR(total, 1.0, 1e-5);
 }
 
-INSTANTIATE_TEST_SUITE_P(Architectures, ClassifierContract, ::testing::ValuesIn(kArchitectures),
+INSTANTIATE_TEST_SUITE_P(Architectures, ClassifierContract, ::testing::ValuesIn(variants()),
                          [](const auto& info) {
                            std::string name = info.param;
                            std::replace(name.begin(), name.end(), '-', '_');
@@ -196,6 +230,48 @@ TEST(ChannelsFirstPooled, AveragesPixelsAndScalesFlowWithThem) {
   EXPECT_EQ(x[0][0][0][1][1].item<float>(), 2.0F);
   EXPECT_EQ(x[0][3][0][1][1].item<float>(), 0.5F);
   EXPECT_EQ(x[0][5][0][1][1].item<float>(), 0.5F);
+}
+
+TEST(WithMotionRgb, SubtractsEachPixelsMeanOverTheFramesFromRgbOnly) {
+  auto x = torch::zeros({1, 6, 2, 1, 1});  // channels first: (B, 6, T, H, W)
+  x[0][0][0][0][0] = 1.0F;                 // R: 1 then 3
+  x[0][0][1][0][0] = 3.0F;
+  x[0][2][0][0][0] = 5.0F;  // B: 5 in both frames
+  x[0][2][1][0][0] = 5.0F;
+  x.narrow(1, 3, 3).fill_(0.25F);  // flow u, v and depth
+  const auto y = model::with_motion_rgb(x);
+  EXPECT_EQ(y[0][0][0][0][0].item<float>(), -1.0F);
+  EXPECT_EQ(y[0][0][1][0][0].item<float>(), 1.0F);
+  EXPECT_EQ(y[0][2][0][0][0].item<float>(), 0.0F);
+  EXPECT_TRUE(torch::equal(y.narrow(1, 3, 3), x.narrow(1, 3, 3)));
+}
+
+TEST(WithFlowGain, MultipliesTheFlowChannelsOnly) {
+  auto x = torch::ones({1, 6, 1, 2, 2});
+  const auto y = model::with_flow_gain(x, 4.0);
+  EXPECT_TRUE(torch::equal(y.narrow(1, 3, 2), torch::full({1, 2, 1, 2, 2}, 4.0F)));
+  EXPECT_TRUE(torch::equal(y.narrow(1, 0, 3), x.narrow(1, 0, 3)));
+  EXPECT_TRUE(torch::equal(y.narrow(1, 5, 1), x.narrow(1, 5, 1)));
+}
+
+TEST(ModelConfigStem, AnUnknownStemIsRejected) {
+  const auto c = model_config_from_json(R"({"stem": "resnet"})", "m.json");
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.error().message, "m.json: model.stem 'resnet' is not one of basic, deep");
+}
+
+TEST(ModelConfigStem, FilesWithoutTheNewKeysKeepTheFirstModelsInput) {
+  const auto c = model_config_from_json(R"({"frames": 4, "size": 32, "laplacian_dims": 4})", "old");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->stem, "basic");
+  EXPECT_FALSE(c->motion_rgb);
+  EXPECT_EQ(c->flow_gain, 1.0);
+}
+
+TEST(ModelConfigFlowGain, MustBePositive) {
+  const auto c = model_config_from_json(R"({"flow_gain": 0})", "m.json");
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.error().message, "m.json: model.flow_gain must be in (0, 100]");
 }
 
 }  // namespace

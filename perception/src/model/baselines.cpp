@@ -198,13 +198,17 @@ BaselineOptions baseline_options(const ModelConfig& c) {
   o.embedding = c.embedding;
   o.dropout = c.dropout;
   o.use_flow = c.use_flow;
+  o.motion_rgb = c.motion_rgb;
+  o.flow_gain = c.flow_gain;
   return o;
 }
 
 namespace {
 // The clip as every baseline takes it: channels first, pooled, flow zeroed where asked.
 torch::Tensor baseline_input(const torch::Tensor& clip, const BaselineOptions& o) {
-  const auto x = channels_first_pooled(clip, o.input_pool);
+  auto x = channels_first_pooled(clip, o.input_pool);
+  if (o.motion_rgb) x = with_motion_rgb(x);
+  if (o.flow_gain != 1.0) x = with_flow_gain(x, o.flow_gain);
   return o.use_flow ? x : without_flow(x);
 }
 }  // namespace

@@ -22,15 +22,17 @@ struct BaselineOptions {
   int classes = 13;
   int frames = 8;
   int size = 64;
-  int input_pool = 1;    // average-pool the crops by this factor first (flow scaled with them)
-  int width = 32;        // CNN base width (channels after the stem)
-  int tokens = 64;       // TimeSformer token width
-  int heads = 4;         // TimeSformer attention heads
-  int layers = 2;        // TimeSformer blocks
-  int patch = 8;         // TimeSformer patch side (pixels after pooling)
-  int embedding = 64;    // normalized embedding e
-  double dropout = 0.2;  // before the embedding
-  bool use_flow = true;  // false: flow channels zeroed at the input
+  int input_pool = 1;       // average-pool the crops by this factor first (flow scaled with them)
+  int width = 32;           // CNN base width (channels after the stem)
+  int tokens = 64;          // TimeSformer token width
+  int heads = 4;            // TimeSformer attention heads
+  int layers = 2;           // TimeSformer blocks
+  int patch = 8;            // TimeSformer patch side (pixels after pooling)
+  int embedding = 64;       // normalized embedding e
+  double dropout = 0.2;     // before the embedding
+  bool use_flow = true;     // false: flow channels zeroed at the input
+  bool motion_rgb = false;  // true: RGB minus its mean over the frames
+  double flow_gain = 1.0;   // the flow channels are multiplied by this at the input
 };
 BaselineOptions baseline_options(const ModelConfig& config);
 

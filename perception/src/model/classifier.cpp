@@ -13,6 +13,15 @@ torch::Tensor without_flow(const torch::Tensor& x) {
                     1);
 }
 
+torch::Tensor with_motion_rgb(const torch::Tensor& x) {
+  const auto rgb = x.narrow(1, 0, 3);
+  return torch::cat({rgb - rgb.mean(2, /*keepdim=*/true), x.narrow(1, 3, 3)}, 1);
+}
+
+torch::Tensor with_flow_gain(const torch::Tensor& x, double gain) {
+  return torch::cat({x.narrow(1, 0, 3), x.narrow(1, 3, 2) * gain, x.narrow(1, 5, 1)}, 1);
+}
+
 torch::Tensor channels_first_pooled(const torch::Tensor& clip, int input_pool) {
   auto x = clip.permute({0, 2, 1, 3, 4});  // (B, 6, T, S, S)
   if (input_pool <= 1) return x;

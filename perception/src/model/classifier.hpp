@@ -31,6 +31,11 @@ using Classifier = std::shared_ptr<ClassifierImpl>;
 torch::Tensor channels_first_pooled(const torch::Tensor& clip, int input_pool);
 // The channels-first clip (B, 6, T, S, S) with its flow channels (u, v) zeroed. Pure.
 torch::Tensor without_flow(const torch::Tensor& x);
+// The channels-first clip with each RGB channel minus its mean over the T frames (what stays
+// still cancels); flow and depth unchanged. Pure.
+torch::Tensor with_motion_rgb(const torch::Tensor& x);
+// The channels-first clip with its flow channels multiplied by `gain`. Pure.
+torch::Tensor with_flow_gain(const torch::Tensor& x, double gain);
 
 // The network `config.architecture` names, freshly initialized from torch's current seed.
 // Throws on an unknown architecture (configurations are validated before they get here).

@@ -244,12 +244,23 @@ DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
   const int c0 = options.stem_channels;
   const int c = options.graph_channels;
   stem_ = register_module("stem", torch::nn::Sequential());
-  add_conv_bn_relu(stem_, options.in_channels, 16, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
-  add_conv_bn_relu(stem_, 16, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
-  if (options.stem_downsample == 8) {
-    add_conv_bn_relu(stem_, c0, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
+  if (options.deep_stem) {
+    // Space-time from the first layer (motion between neighbouring frames), and a 3x3
+    // convolution at each scale before its stride, as inflated image networks have.
+    add_conv_bn_relu(stem_, options.in_channels, c0, {3, 3, 3}, {1, 2, 2}, {1, 1, 1});
+    for (int reach = 4; reach <= options.stem_downsample; reach *= 2) {
+      add_conv_bn_relu(stem_, c0, c0, {1, 3, 3}, {1, 1, 1}, {0, 1, 1});
+      add_conv_bn_relu(stem_, c0, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
+    }
+    add_conv_bn_relu(stem_, c0, c0, {3, 3, 3}, {1, 1, 1}, {1, 1, 1});
+  } else {
+    add_conv_bn_relu(stem_, options.in_channels, 16, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
+    add_conv_bn_relu(stem_, 16, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
+    if (options.stem_downsample == 8) {
+      add_conv_bn_relu(stem_, c0, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
+    }
+    add_conv_bn_relu(stem_, c0, c0, {3, 1, 1}, {1, 1, 1}, {1, 0, 0});
   }
-  add_conv_bn_relu(stem_, c0, c0, {3, 1, 1}, {1, 1, 1}, {1, 0, 0});
   dada_ = register_module("dada", torch::nn::ModuleList());
   for (int i = 0; i < options.dada_blocks; ++i)
     dada_->push_back(DadaBlock(c0, options.ray_half_taps));
@@ -284,6 +295,8 @@ DigNetOutput DigNetImpl::forward(const torch::Tensor& clip) {
               options_.in_channels, ", S, S), got ", clip.sizes());
   auto x = clip.permute({0, 2, 1, 3, 4});  // (B, 6, T, S, S)
   if (!options_.use_flow) x = without_flow(x);
+  if (options_.motion_rgb) x = with_motion_rgb(x);
+  if (options_.flow_gain != 1.0) x = with_flow_gain(x, options_.flow_gain);
   if (options_.input_pool > 1) {
     // Pooled input: flow (crop pixels per frame) shrinks with the image.
     const int64_t k = options_.input_pool;

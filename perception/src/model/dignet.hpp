@@ -21,6 +21,7 @@ struct DigNetOptions {
   int input_pool = 1;          // average-pool the clip by this factor before the stem
   int stem_downsample = 4;     // the stem's stride: DADA runs at S / input_pool / this
   int stem_channels = 32;      // C0 after the stem, at S/4 x S/4
+  bool deep_stem = false;      // ModelConfig::stem == "deep"
   int graph_channels = 64;     // C of the graph nodes, at T/2 x S/8 x S/8
   int dada_blocks = 2;         // successive DADA modules
   int ray_half_taps = 2;       // K: taps k in [-K, K]
@@ -34,7 +35,9 @@ struct DigNetOptions {
   bool use_dada = true;
   bool use_stg = true;
   bool use_transformer = true;
-  bool use_flow = true;  // false: flow channels zeroed at the input
+  bool use_flow = true;     // false: flow channels zeroed at the input
+  bool motion_rgb = false;  // true: RGB minus its mean over the frames
+  double flow_gain = 1.0;   // the flow channels are multiplied by this at the input
 };
 
 // Contextual offset net + ray sampling + tap weights + attenuation correction (eqs. 1-3).

@@ -25,6 +25,7 @@ DigNetOptions to_options(const ModelConfig& c) {
   o.input_pool = c.input_pool;
   o.stem_downsample = c.stem_downsample;
   o.stem_channels = c.stem_channels;
+  o.deep_stem = c.stem == "deep";
   o.graph_channels = c.graph_channels;
   o.dada_blocks = c.dada_blocks;
   o.ray_half_taps = c.ray_half_taps;
@@ -38,6 +39,8 @@ DigNetOptions to_options(const ModelConfig& c) {
   o.use_stg = c.use_stg;
   o.use_transformer = c.use_transformer;
   o.use_flow = c.use_flow;
+  o.motion_rgb = c.motion_rgb;
+  o.flow_gain = c.flow_gain;
   return o;
 }
 
@@ -70,6 +73,7 @@ std::string model_config_to_json(const ModelConfig& c) {
                             {"input_pool", c.input_pool},
                             {"stem_downsample", c.stem_downsample},
                             {"stem_channels", c.stem_channels},
+                            {"stem", c.stem},
                             {"graph_channels", c.graph_channels},
                             {"dada_blocks", c.dada_blocks},
                             {"ray_half_taps", c.ray_half_taps},
@@ -83,7 +87,9 @@ std::string model_config_to_json(const ModelConfig& c) {
                             {"use_dada", c.use_dada},
                             {"use_stg", c.use_stg},
                             {"use_transformer", c.use_transformer},
-                            {"use_flow", c.use_flow}};
+                            {"use_flow", c.use_flow},
+                            {"motion_rgb", c.motion_rgb},
+                            {"flow_gain", c.flow_gain}};
   return j.dump();
 }
 
@@ -110,6 +116,8 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
         c.stem_downsample = value.get<int>();
       else if (key == "stem_channels")
         c.stem_channels = value.get<int>();
+      else if (key == "stem")
+        c.stem = value.get<std::string>();
       else if (key == "graph_channels")
         c.graph_channels = value.get<int>();
       else if (key == "dada_blocks")
@@ -138,6 +146,10 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
         c.use_transformer = value.get<bool>();
       else if (key == "use_flow")
         c.use_flow = value.get<bool>();
+      else if (key == "motion_rgb")
+        c.motion_rgb = value.get<bool>();
+      else if (key == "flow_gain")
+        c.flow_gain = value.get<double>();
       else
         return Error{source + ": model: unknown key '" + key + "'"};
     }
@@ -154,6 +166,9 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
   if (c.size < 16 || c.size > 512 || c.size % 8 != 0) {
     return Error{source + ": model.size must be a multiple of 8 in 16..512"};
   }
+  if (std::find(kStems.begin(), kStems.end(), c.stem) == kStems.end()) {
+    return Error{source + ": model.stem '" + c.stem + "' is not one of basic, deep"};
+  }
   if (c.graph_channels % c.heads != 0) {
     return Error{source + ": model.graph_channels must be a multiple of model.heads"};
   }
@@ -162,6 +177,9 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
   }
   if (c.stem_downsample != 4 && c.stem_downsample != 8) {
     return Error{source + ": model.stem_downsample must be 4 or 8"};
+  }
+  if (!(c.flow_gain > 0 && c.flow_gain <= 100)) {
+    return Error{source + ": model.flow_gain must be in (0, 100]"};
   }
   const int reach = 2 * c.stem_downsample;
   if ((c.size / c.input_pool) % reach != 0) {

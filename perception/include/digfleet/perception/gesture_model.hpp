@@ -19,6 +19,7 @@ inline constexpr int kClassCount = 13;
 // The classifier networks a model file can hold: DiG-Net, and the baselines of the paper's
 // comparison table (an I3D-style inflated 3-D CNN, an X3D-style efficient 3-D CNN, a
 // TimeSformer-style divided space-time transformer, a single-frame 2-D CNN).
+inline constexpr std::array<const char*, 2> kStems = {"basic", "deep"};
 inline constexpr std::array<const char*, 5> kArchitectures = {"dignet", "i3d", "x3d", "timesformer",
                                                               "frame-cnn"};
 
@@ -27,11 +28,14 @@ inline constexpr std::array<const char*, 5> kArchitectures = {"dignet", "i3d", "
 // heads and transformer_layers (the TimeSformer's), embedding, dropout and cosine_scale.
 struct ModelConfig {
   std::string architecture = "dignet";  // one of kArchitectures
-  int frames = 8;              // T: representative frames per window
-  int size = 64;               // S: crop side (pixels)
-  int input_pool = 1;          // the clip is average-pooled by this factor first (1 or 2)
-  int stem_downsample = 4;     // the stem's strided convolutions reach S / input_pool / this (4, 8)
-  int stem_channels = 32;      // channels after the 3-D stem (at S/4)
+  int frames = 8;                       // T: representative frames per window
+  int size = 64;                        // S: crop side (pixels)
+  int input_pool = 1;                   // the clip is average-pooled by this factor first (1 or 2)
+  int stem_downsample = 4;  // the stem's strided convolutions reach S / input_pool / this (4, 8)
+  int stem_channels = 32;   // channels after the 3-D stem (at S/4)
+  // DiG-Net's stem: "basic", two strided 3x3 convolutions and a temporal one; "deep", a 3x3x3
+  // convolution first, a 3x3 one at each scale before its stride, and a 3x3x3 one last.
+  std::string stem = "basic";
   int graph_channels = 64;     // channels of the graph nodes (at T/2 x S/8 x S/8)
   int dada_blocks = 2;         // successive DADA modules
   int ray_half_taps = 2;       // K: ray taps k in [-K, K] (eq. 1)
@@ -46,6 +50,12 @@ struct ModelConfig {
   bool use_stg = true;
   bool use_transformer = true;
   bool use_flow = true;  // false: the flow channels are zeroed at the input (an ablation)
+  // true: the RGB channels minus their mean over the window's frames, so that what stays still
+  // (background, clothing, the resting body) cancels and the moving arm remains.
+  bool motion_rgb = false;
+  // The flow channels (crop pixels per frame, a far arm moves well under one) are multiplied by
+  // this at the input, to the RGB channels' unit scale.
+  double flow_gain = 1.0;
 };
 
 struct Prediction {
