@@ -42,23 +42,27 @@ demo: build
 	  --quiet --preview $(DEMO_OUT)/preview.png
 	@echo "demo: $(DEMO_OUT)/scenario.json (tokens, commands, outcome), $(DEMO_OUT)/scenario.mp4 (top-down replay), $(DEMO_OUT)/preview.png"
 
-# Retrains the shipped DiG-Net in two stages: 5000 training and 500 validation clips generated
-# (2-30 m, every condition) and cached at the generator's per-frame boxes, 20 epochs from scratch
-# (models/dignet-truth.pt); then cached again at the range detector's per-frame boxes and
-# fine-tuned for 6 epochs (models/dignet.pt, card models/dignet.json). The shipped model was made
-# before crops were steadied, hence --per-frame-boxes (see docs/results.md).
+# Retrains the shipped DiG-Net in two stages (a curriculum; from scratch on every distance at once
+# it stayed at chance, see docs/results.md). Stage 1: 650 training and 200 validation clips at
+# 2-6 m in clean conditions, 15 epochs from scratch (models/dignet-near-train.json). Stage 2: 5000
+# training and 500 validation clips (2-30 m, every condition), 12 epochs from stage 1
+# (models/dignet-train.json) to models/dignet.pt and its card models/dignet.json. Crops at the
+# generator's boxes steadied over each window, as the front end steadies the detector's.
+NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
+  --degradation none --sensor none --threads $(JOBS) --force --quiet
 dignet: build
+	$(BUILD)/app/digfleet synth --out data/near-train --clips 650 --seed 61 --split train $(NEAR_CLIPS)
+	$(BUILD)/app/digfleet synth --out data/near-val --clips 200 --seed 62 --split val $(NEAR_CLIPS)
+	$(BUILD)/app/digfleet preprocess --data data/near-train --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet preprocess --data data/near-val --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet train --data data/near-train/cache --val data/near-val/cache \
+	  --out models/dignet-near.pt --config models/dignet-near-train.json
 	$(BUILD)/app/digfleet synth --out data/train --clips 5000 --seed 1001 --split train --threads $(JOBS) --force --quiet
 	$(BUILD)/app/digfleet synth --out data/val --clips 500 --seed 1002 --split val --threads $(JOBS) --force --quiet
-	$(BUILD)/app/digfleet preprocess --data data/train --per-frame-boxes --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet preprocess --data data/val --per-frame-boxes --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet train --data data/train --val data/val --out models/dignet-truth.pt --config models/dignet-truth-train.json
-	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-range --boxes range --per-frame-boxes \
-	  --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-range --boxes range --per-frame-boxes \
-	  --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet train --data data/train/cache-range --val data/val/cache-range --init models/dignet-truth.pt \
-	  --out models/dignet.pt --config models/dignet-finetune.json
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-steady --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet train --data data/train/cache-steady --val data/val/cache-steady \
+	  --init models/dignet-near.pt --out models/dignet.pt --config models/dignet-train.json
 
 # The shipped model's test metrics through the full pipeline (cnn detector, video files):
 # 458 clips at 2-30 m and 200 at 30-50 m, performer- and scene-disjoint from training.
