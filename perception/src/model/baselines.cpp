@@ -206,10 +206,8 @@ BaselineOptions baseline_options(const ModelConfig& c) {
 namespace {
 // The clip as every baseline takes it: channels first, pooled, flow zeroed where asked.
 torch::Tensor baseline_input(const torch::Tensor& clip, const BaselineOptions& o) {
-  auto x = channels_first_pooled(clip, o.input_pool);
-  if (o.motion_rgb) x = with_motion_rgb(x);
-  if (o.flow_gain != 1.0) x = with_flow_gain(x, o.flow_gain);
-  return o.use_flow ? x : without_flow(x);
+  return with_input_options(channels_first_pooled(clip, o.input_pool), o.use_flow, o.motion_rgb,
+                            o.flow_gain);
 }
 }  // namespace
 

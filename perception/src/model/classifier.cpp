@@ -22,6 +22,14 @@ torch::Tensor with_flow_gain(const torch::Tensor& x, double gain) {
   return torch::cat({x.narrow(1, 0, 3), x.narrow(1, 3, 2) * gain, x.narrow(1, 5, 1)}, 1);
 }
 
+torch::Tensor with_input_options(const torch::Tensor& x, bool use_flow, bool motion_rgb,
+                                 double flow_gain) {
+  auto y = use_flow ? x : without_flow(x);
+  if (motion_rgb) y = with_motion_rgb(y);
+  if (flow_gain != 1.0) y = with_flow_gain(y, flow_gain);
+  return y;
+}
+
 torch::Tensor channels_first_pooled(const torch::Tensor& clip, int input_pool) {
   auto x = clip.permute({0, 2, 1, 3, 4});  // (B, 6, T, S, S)
   if (input_pool <= 1) return x;

@@ -36,6 +36,10 @@ torch::Tensor without_flow(const torch::Tensor& x);
 torch::Tensor with_motion_rgb(const torch::Tensor& x);
 // The channels-first clip with its flow channels multiplied by `gain`. Pure.
 torch::Tensor with_flow_gain(const torch::Tensor& x, double gain);
+// What every network's first layer takes from the channels-first (pooled) clip: the flow zeroed
+// unless `use_flow`, then motion RGB and the flow gain where asked. Pure.
+torch::Tensor with_input_options(const torch::Tensor& x, bool use_flow, bool motion_rgb,
+                                 double flow_gain);
 
 // The network `config.architecture` names, freshly initialized from torch's current seed.
 // Throws on an unknown architecture (configurations are validated before they get here).

@@ -293,17 +293,12 @@ DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
 DigNetOutput DigNetImpl::forward(const torch::Tensor& clip) {
   TORCH_CHECK(clip.dim() == 5 && clip.size(2) == options_.in_channels, "DiG-Net expects (B, T, ",
               options_.in_channels, ", S, S), got ", clip.sizes());
-  auto x = clip.permute({0, 2, 1, 3, 4});  // (B, 6, T, S, S)
+  // DADA samples along the flow as measured (zeroed when the flow is switched off); the stem sees
+  // the input options applied.
+  auto x = channels_first_pooled(clip, options_.input_pool);  // (B, 6, T, S', S')
   if (!options_.use_flow) x = without_flow(x);
-  if (options_.motion_rgb) x = with_motion_rgb(x);
-  if (options_.flow_gain != 1.0) x = with_flow_gain(x, options_.flow_gain);
-  if (options_.input_pool > 1) {
-    // Pooled input: flow (crop pixels per frame) shrinks with the image.
-    const int64_t k = options_.input_pool;
-    x = F::avg_pool3d(x, F::AvgPool3dFuncOptions({1, k, k}));
-    x = torch::cat({x.narrow(1, 0, 3), x.narrow(1, 3, 2) / double(k), x.narrow(1, 5, 1)}, 1);
-  }
-  auto features = stem_->forward(x);
+  auto features = stem_->forward(
+      with_input_options(x, options_.use_flow, options_.motion_rgb, options_.flow_gain));
   if (options_.use_dada) {
     // Depth and flow at the feature resolution; flow in feature pixels (the stem's stride).
     const int64_t k = options_.stem_downsample;
