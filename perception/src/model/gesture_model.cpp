@@ -13,6 +13,19 @@ namespace {
 constexpr const char* kFormat = "digfleet-dignet-1";
 using model::first_line;
 
+// "a, b, c" from a list of names.
+template <std::size_t N>
+std::string joined(const std::array<const char*, N>& names) {
+  std::string out;
+  for (const char* name : names) out += std::string(out.empty() ? "" : ", ") + name;
+  return out;
+}
+
+template <std::size_t N>
+bool is_one_of(const std::array<const char*, N>& names, const std::string& value) {
+  return std::find(names.begin(), names.end(), value) != names.end();
+}
+
 }  // namespace
 
 namespace model {
@@ -156,18 +169,16 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
   } catch (const nlohmann::json::exception& e) {
     return Error{source + ": model: " + e.what()};
   }
-  if (std::find(kArchitectures.begin(), kArchitectures.end(), c.architecture) ==
-      kArchitectures.end()) {
-    std::string names;
-    for (const char* name : kArchitectures) names += std::string(names.empty() ? "" : ", ") + name;
-    return Error{source + ": model.architecture '" + c.architecture + "' is not one of " + names};
+  if (!is_one_of(kArchitectures, c.architecture)) {
+    return Error{source + ": model.architecture '" + c.architecture + "' is not one of " +
+                 joined(kArchitectures)};
   }
   if (c.frames < 1 || c.frames > 128) return Error{source + ": model.frames must be in 1..128"};
   if (c.size < 16 || c.size > 512 || c.size % 8 != 0) {
     return Error{source + ": model.size must be a multiple of 8 in 16..512"};
   }
-  if (std::find(kStems.begin(), kStems.end(), c.stem) == kStems.end()) {
-    return Error{source + ": model.stem '" + c.stem + "' is not one of basic, deep"};
+  if (!is_one_of(kStems, c.stem)) {
+    return Error{source + ": model.stem '" + c.stem + "' is not one of " + joined(kStems)};
   }
   if (c.graph_channels % c.heads != 0) {
     return Error{source + ": model.graph_channels must be a multiple of model.heads"};
