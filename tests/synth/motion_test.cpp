@@ -49,8 +49,9 @@ TEST(GestureKinematics, GoUpRaisesTheHandDuringTheActiveInterval) {
   const double t0 = m.timing().active_start_s;
   const double period = gesture_period_s(Gesture::kGoUp);
   const double low = f.wrist_rel(m, t0).y();
-  const double high = f.wrist_rel(m, t0 + 0.65 * period).y();
-  EXPECT_GT(high - low, 0.4 * f.skeleton.arm_reach_m());
+  const double high = f.wrist_rel(m, t0 + 0.35 * period).y();
+  EXPECT_GT(high - low, 0.7 * f.skeleton.arm_reach_m());
+  EXPECT_GT(high, 0.4 * f.skeleton.arm_reach_m());  // above the shoulder
 }
 
 TEST(GestureKinematics, GoDownLowersTheHandDuringTheActiveInterval) {
@@ -58,8 +59,53 @@ TEST(GestureKinematics, GoDownLowersTheHandDuringTheActiveInterval) {
   const auto m = f.motion(Gesture::kGoDown);
   const double t0 = m.timing().active_start_s;
   const double period = gesture_period_s(Gesture::kGoDown);
-  EXPECT_LT(f.wrist_rel(m, t0 + 0.65 * period).y() - f.wrist_rel(m, t0).y(),
-            -0.4 * f.skeleton.arm_reach_m());
+  EXPECT_LT(f.wrist_rel(m, t0 + 0.35 * period).y() - f.wrist_rel(m, t0).y(),
+            -0.55 * f.skeleton.arm_reach_m());
+}
+
+// Each command strokes fast in its direction and returns slower: the hand's peak speed during the
+// stroke is higher than during the return.
+double peak_speed(const Fixture& f, const GestureMotion& m, double from, double to, int axis) {
+  double peak = 0;
+  for (double t = from; t + 0.005 <= to; t += 0.005) {
+    peak =
+        std::max(peak, std::abs(f.wrist_rel(m, t + 0.005)[axis] - f.wrist_rel(m, t)[axis]) / 0.005);
+  }
+  return peak;
+}
+
+TEST(GestureKinematics, CommandsStrokeFastInTheirDirectionAndReturnSlower) {
+  struct Case {
+    Gesture gesture;
+    int axis;
+  };
+  for (const Case c : {Case{Gesture::kGoUp, 1}, Case{Gesture::kGoDown, 1},
+                       Case{Gesture::kMoveRight, 0}, Case{Gesture::kMoveLeft, 0}}) {
+    Fixture f;
+    const auto m = f.motion(c.gesture);
+    const double t0 = m.timing().active_start_s + gesture_period_s(c.gesture);  // a middle cycle
+    const double period = gesture_period_s(c.gesture);
+    const double stroke = peak_speed(f, m, t0, t0 + 0.35 * period, c.axis);
+    const double back = peak_speed(f, m, t0 + 0.35 * period, t0 + period, c.axis);
+    EXPECT_GT(stroke, 1.5 * back) << gesture_name(c.gesture);
+  }
+}
+
+// Seen from far away, the hand's height tells go-up from go-down, and thumbs-up from thumbs-down.
+TEST(GestureKinematics, GoUpWorksAboveGoDownAndThumbsUpAboveThumbsDown) {
+  Fixture f;
+  auto mean_height = [&](Gesture g) {
+    const auto m = f.motion(g);
+    double sum = 0;
+    int n = 0;
+    for (double t = m.timing().active_start_s; t <= m.timing().active_end_s; t += 0.02, ++n) {
+      sum += f.wrist_rel(m, t).y();
+    }
+    return sum / n;
+  };
+  const double L = f.skeleton.arm_reach_m();
+  EXPECT_GT(mean_height(Gesture::kGoUp) - mean_height(Gesture::kGoDown), 0.5 * L);
+  EXPECT_GT(mean_height(Gesture::kThumbsUp) - mean_height(Gesture::kThumbsDown), 0.5 * L);
 }
 
 // The stroke of move-right goes towards the performer's right (-x), of move-left to the left (+x),
@@ -72,11 +118,15 @@ TEST(GestureKinematics, MoveLeftAndMoveRightSweepOppositeWays) {
       const auto m = f.motion(g);
       const double t0 = m.timing().active_start_s;
       const double period = gesture_period_s(g);
-      const double dx = f.wrist_rel(m, t0 + 0.42 * period).x() - f.wrist_rel(m, t0).x();
+      const double dx = f.wrist_rel(m, t0 + 0.35 * period).x() - f.wrist_rel(m, t0).x();
+      // At the end of the stroke the hand is out on the commanded side of the body.
+      const double end_x = m.at(t0 + 0.35 * period).body.joints[wrist_joint(arm)].x();
       if (g == Gesture::kMoveRight) {
-        EXPECT_LT(dx, -0.4 * f.skeleton.arm_reach_m()) << side_name(arm);
+        EXPECT_LT(dx, -0.25 * f.skeleton.arm_reach_m()) << side_name(arm);
+        EXPECT_LT(end_x, -0.15 * f.skeleton.arm_reach_m()) << side_name(arm);
       } else {
-        EXPECT_GT(dx, 0.4 * f.skeleton.arm_reach_m()) << side_name(arm);
+        EXPECT_GT(dx, 0.25 * f.skeleton.arm_reach_m()) << side_name(arm);
+        EXPECT_GT(end_x, 0.15 * f.skeleton.arm_reach_m()) << side_name(arm);
       }
     }
   }

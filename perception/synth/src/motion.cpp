@@ -10,6 +10,9 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kRaiseS = 0.45;  // arm raise and lower time at speed 1 (s)
+// Fraction of a cycle that the commanding stroke of go-up, go-down, move-right and move-left takes:
+// fast in the commanded direction, slower back.
+constexpr double kCommandStroke = 0.35;
 
 double smoothstep(double x) {
   x = std::clamp(x, 0.0, 1.0);
@@ -216,22 +219,28 @@ ArmTarget active_target(Gesture gesture, const GestureStyle& style, const Skelet
       break;
     }
     case Gesture::kGoUp: {
-      const double lift = stroke_cycle(cycles, 0.65);
-      t.wrist = shoulder + Vec3{sx * 0.02 * L, (-0.55 + 0.55 * A * lift) * L, 0.55 * L};
+      // The upturned palm strokes fast upwards, from the chest to above the head, and sinks back
+      // slower: the hand works in the upper half of the reach.
+      const double lift = stroke_cycle(cycles, kCommandStroke);
+      t.wrist = shoulder + Vec3{sx * 0.06 * L, (-0.28 + 0.78 * A * lift) * L, 0.4 * L};
       t.finger_direction = forward;
       t.palm_normal = up;
       break;
     }
     case Gesture::kGoDown: {
-      const double drop = stroke_cycle(cycles, 0.65);
-      t.wrist = shoulder + Vec3{sx * 0.02 * L, (-0.02 - 0.55 * A * drop) * L, 0.55 * L};
+      // The downturned palm strokes fast downwards, from the waist to beside the thigh, and rises
+      // back slower: the hand works in the lower half of the reach.
+      const double drop = stroke_cycle(cycles, kCommandStroke);
+      t.wrist = shoulder + Vec3{sx * 0.1 * L, (-0.22 - 0.62 * A * drop) * L, 0.45 * L};
       t.finger_direction = forward;
       t.palm_normal = -up;
       break;
     }
     case Gesture::kBeckoning: {
+      // The fingers of the upturned palm curl towards the body, and the forearm draws in with them.
       const double curl = 0.5 - 0.5 * std::cos(2 * kPi * cycles);
-      t.wrist = shoulder + Vec3{-sx * 0.05 * L, -0.45 * L, (0.52 - 0.05 * A * curl) * L};
+      t.wrist = shoulder +
+                Vec3{-sx * 0.05 * L, (-0.45 + 0.1 * A * curl) * L, (0.6 - 0.18 * A * curl) * L};
       t.finger_direction = forward;
       t.palm_normal = up;
       t.shape = HandShape::kFlexing;
@@ -240,12 +249,16 @@ ArmTarget active_target(Gesture gesture, const GestureStyle& style, const Skelet
     }
     case Gesture::kMoveRight:
     case Gesture::kMoveLeft: {
-      // Fast stroke towards the performer's right (-x) or left (+x), slower return.
+      // A fast stroke out towards the performer's right (-x) or left (+x), a slower return: the
+      // sweep runs from in front of the body to the arm held out on that side, whichever arm
+      // makes it (the other arm crosses the body).
       const double direction = gesture == Gesture::kMoveRight ? -1.0 : 1.0;
-      const double stroke = stroke_cycle(cycles, 0.42);
-      const double half_sweep = 0.32 * A * L;
-      const double x = -direction * half_sweep + direction * 2 * half_sweep * stroke;
-      t.wrist = {x + sx * 0.05 * L, shoulder.y() - 0.2 * L, shoulder.z() + 0.5 * L};
+      const double stroke = stroke_cycle(cycles, kCommandStroke);
+      const double own_side = direction == sx ? 1.0 : 0.0;
+      const double start = (0.05 - 0.1 * own_side) * L;  // behind the midline when crossing
+      const double reach = (0.3 + 0.35 * own_side) * A * L;
+      const double x = direction * (start + reach * stroke);
+      t.wrist = {x, shoulder.y() - 0.15 * L, shoulder.z() + (0.45 - 0.15 * own_side) * L};
       t.finger_direction = up;
       t.palm_normal = {direction, 0, 0};
       t.pole = {sx * 1.0, -1.0, -0.2};
@@ -253,7 +266,7 @@ ArmTarget active_target(Gesture gesture, const GestureStyle& style, const Skelet
     }
     case Gesture::kTurnAround: {
       const double turn = (style.circle_clockwise ? -1.0 : 1.0) * 2 * kPi * cycles;
-      const double radius = 0.14 * A * L;
+      const double radius = 0.2 * A * L;
       const Vec3 centre = shoulder + Vec3{-sx * 0.05 * L, 0.2 * L, 0.45 * L};
       // Circle in the frontal plane, seen by the performer as (clockwise ? cw : ccw).
       t.wrist = centre + radius * Vec3{-std::cos(turn), std::sin(turn), 0};
@@ -275,8 +288,11 @@ ArmTarget active_target(Gesture gesture, const GestureStyle& style, const Skelet
     }
     case Gesture::kThumbsUp:
     case Gesture::kThumbsDown: {
+      // Thumbs-up holds the fist raised beside the shoulder, thumbs-down the forearm lowered in
+      // front of the waist: the arm differs as well as the thumb, as people show it far away.
       const bool thumb_up = gesture == Gesture::kThumbsUp;
-      t.wrist = shoulder + Vec3{-sx * 0.12 * L, (thumb_up ? -0.42 : -0.5) * L, 0.6 * L};
+      t.wrist = thumb_up ? shoulder + Vec3{sx * 0.12 * L, -0.02 * L, 0.42 * L}
+                         : shoulder + Vec3{-sx * 0.08 * L, -0.62 * L, 0.55 * L};
       t.finger_direction = forward;
       t.palm_normal = {-sx, 0, 0};  // fist with the palm towards the midline
       t.shape = thumb_up ? HandShape::kThumbUp : HandShape::kThumbDown;
