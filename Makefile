@@ -42,14 +42,12 @@ demo: build
 	  --quiet --preview $(DEMO_OUT)/preview.png
 	@echo "demo: $(DEMO_OUT)/scenario.json (tokens, commands, outcome), $(DEMO_OUT)/scenario.mp4 (top-down replay), $(DEMO_OUT)/preview.png"
 
-# Retrains the shipped DiG-Net in three stages (a curriculum; from scratch on every distance at
-# once it stayed at chance, see docs/results.md). Stage 1: 650 training and 200 validation clips
-# at 2-6 m in clean conditions, 15 epochs from scratch (models/dignet-near-train.json). Stage 2:
-# 5000 training and 500 validation clips (2-30 m, every condition), 12 epochs from stage 1
-# (models/dignet-train.json). Stages 1 and 2 crop at the generator's boxes steadied over each
-# window. Stage 3: the same clips cropped at the cnn detector's steadied boxes, as the pipeline
-# sees them, 6 epochs from stage 2 (models/dignet-detector-train.json) to models/dignet.pt and its
-# card models/dignet.json.
+# Retrains the shipped DiG-Net in two stages (a curriculum; from scratch on every distance at once
+# it stayed at chance, see docs/results.md). Stage 1: 650 training and 200 validation clips at 2-6 m
+# in clean conditions, 15 epochs from scratch (models/dignet-near-train.json) to
+# models/dignet-near.pt. Stage 2: 5000 training and 500 validation clips (2-30 m, every
+# condition), 15 epochs from stage 1 (models/dignet-train.json) to models/dignet.pt and its card
+# models/dignet.json. Both crop at the generator's boxes steadied over each window.
 NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
   --degradation none --sensor none --threads $(JOBS) --force --quiet
 dignet: build
@@ -64,11 +62,7 @@ dignet: build
 	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-steady --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet train --data data/train/cache-steady --val data/val/cache-steady \
-	  --init models/dignet-near.pt --out data/dignet-all.pt --config models/dignet-train.json
-	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn --boxes cnn --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn --boxes cnn --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet train --data data/train/cache-cnn --val data/val/cache-cnn \
-	  --init data/dignet-all.pt --out models/dignet.pt --config models/dignet-detector-train.json
+	  --init models/dignet-near.pt --out models/dignet.pt --config models/dignet-train.json
 
 # The shipped model's test metrics through the full pipeline (cnn detector, video files):
 # 458 clips at 2-30 m and 200 at 30-50 m, performer- and scene-disjoint from training.
