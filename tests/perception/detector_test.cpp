@@ -345,9 +345,9 @@ TEST(DetectorFile, TheExtensionPicksTheKindAndEachFactoryMakesFreshDetectors) {
     const auto frame = person_at(7.0, 3);
     auto found_a = a->detect(frame.image), found_b = b->detect(frame.image);
     ASSERT_TRUE(found_a.ok() && found_b.ok());
-    ASSERT_EQ(found_a->size(), found_b->size());
+    ASSERT_EQ(found_a->size(), found_b->size()) << name;
     for (std::size_t i = 0; i < found_a->size(); ++i) {
-      EXPECT_EQ((*found_a)[i].box, (*found_b)[i].box);
+      EXPECT_EQ((*found_a)[i].box, (*found_b)[i].box) << name << " detection " << i;
     }
   }
 }
