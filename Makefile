@@ -42,14 +42,18 @@ demo: build
 	  --quiet --preview $(DEMO_OUT)/preview.png
 	@echo "demo: $(DEMO_OUT)/scenario.json (tokens, commands, outcome), $(DEMO_OUT)/scenario.mp4 (top-down replay), $(DEMO_OUT)/preview.png"
 
-# Retrains the shipped DiG-Net in two stages (a curriculum; from scratch on every distance at once
-# it stayed at chance, see docs/results.md). Stage 1: 650 training and 200 validation clips at 2-6 m
-# in clean conditions, 15 epochs from scratch (models/dignet-near-train.json) to
+# Retrains the shipped DiG-Net in three stages (a curriculum; from scratch on every distance at
+# once it stayed at chance, see docs/results.md). Stage 1: 650 training and 200 validation clips
+# at 2-6 m in clean conditions, 15 epochs from scratch (models/dignet-near-train.json) to
 # models/dignet-near.pt. Stage 2: 5000 training and 500 validation clips (2-30 m, every
-# condition), 15 epochs from stage 1 (models/dignet-train.json) to models/dignet.pt and its card
-# models/dignet.json. Both crop at the generator's boxes steadied over each window.
+# condition), 15 epochs from stage 1 (models/dignet-train.json) to data/dignet-all.pt; both crop
+# at the generator's boxes steadied over each window. Stage 3: the first 2000 of those training
+# clips and the 500 validation clips cropped at the cnn detector's steadied boxes, as the
+# pipeline sees them, 6 epochs from stage 2 (models/dignet-detector-train.json) to
+# models/dignet.pt and its card models/dignet.json.
 NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
   --degradation none --sensor none --threads $(JOBS) --force --quiet
+DETECTOR_BOX_CLIPS := 2000
 dignet: build
 	$(BUILD)/app/digfleet synth --out data/near-train --clips 650 --seed 61 --split train $(NEAR_CLIPS)
 	$(BUILD)/app/digfleet synth --out data/near-val --clips 200 --seed 62 --split val $(NEAR_CLIPS)
@@ -62,7 +66,15 @@ dignet: build
 	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-steady --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet train --data data/train/cache-steady --val data/val/cache-steady \
-	  --init models/dignet-near.pt --out models/dignet.pt --config models/dignet-train.json
+	  --init models/dignet-near.pt --out data/dignet-all.pt --config models/dignet-train.json
+	mkdir -p data/train-$(DETECTOR_BOX_CLIPS)
+	head -n $(DETECTOR_BOX_CLIPS) data/train/manifest.jsonl > data/train-$(DETECTOR_BOX_CLIPS)/manifest.jsonl
+	ln -sfn ../train/clips data/train-$(DETECTOR_BOX_CLIPS)/clips
+	$(BUILD)/app/digfleet preprocess --data data/train-$(DETECTOR_BOX_CLIPS) --out data/train-$(DETECTOR_BOX_CLIPS)/cache-cnn \
+	  --boxes cnn --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn --boxes cnn --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet train --data data/train-$(DETECTOR_BOX_CLIPS)/cache-cnn --val data/val/cache-cnn \
+	  --init data/dignet-all.pt --out models/dignet.pt --config models/dignet-detector-train.json
 
 # The shipped model's test metrics through the full pipeline (cnn detector, video files):
 # 458 clips at 2-30 m and 200 at 30-50 m, performer- and scene-disjoint from training.
