@@ -15,6 +15,7 @@ add_library(digfleet_perception
   src/cnn_detector_training.cpp
   src/detector_file.cpp
   src/detector/center_net.cpp
+  src/detector/hog_pyramid.cpp
   src/metrics.cpp
   src/stream_recognizer.cpp
   src/model/dignet.cpp

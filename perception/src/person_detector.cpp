@@ -7,6 +7,8 @@
 #include <opencv2/objdetect.hpp>
 #include <tuple>
 
+#include "detector/hog_pyramid.hpp"
+
 namespace digfleet::perception {
 
 double iou(const cv::Rect2d& a, const cv::Rect2d& b) {
@@ -68,10 +70,10 @@ class HogDetector final : public PersonDetector {
     }
     std::vector<cv::Rect> found;
     std::vector<double> weights;
-    // Raw windows (no grouping inside OpenCV): its parallel scan returns them in an order that
-    // depends on thread timing, so they are sorted before grouping to make detection deterministic.
-    hog_.detectMultiScale(image, found, weights, options_.hit_threshold, {8, 8}, {16, 16}, 1.05,
-                          0.0);
+    // Raw windows, level by level (OpenCV's parallel scan can pair windows with other windows'
+    // margins), sorted into one canonical order before grouping.
+    detector::scan_hog_pyramid(hog_, image, {options_.hit_threshold, {8, 8}, {16, 16}, 1.05}, found,
+                               weights);
     {
       std::vector<std::size_t> order(found.size());
       for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 
+#include "detector/hog_pyramid.hpp"
 #include "digfleet/core/rng.hpp"
 #include "digfleet/perception/video_source.hpp"
 
@@ -121,7 +122,8 @@ class RangeDetector final : public PersonDetector {
     std::vector<cv::Rect> found;
     std::vector<double> margins;
     const double hit = std::log(options_.candidate_score / (1 - options_.candidate_score));
-    scan_scales(scaled, hit, found, margins);
+    detector::scan_hog_pyramid(hog_, scaled, {hit, {4, 4}, {0, 0}, options_.scale_step}, found,
+                               margins);
     std::vector<Detection> windows;
     for (std::size_t i = 0; i < found.size(); ++i) {
       const cv::Rect2d w(found[i].x / options_.upscale, found[i].y / options_.upscale,
@@ -155,37 +157,6 @@ class RangeDetector final : public PersonDetector {
   std::string name() const override { return "range"; }
 
  private:
-  // HOGDescriptor::detectMultiScale's pyramid, one level after the other. OpenCV's own parallel
-  // scan appends a level's windows and their margins under two separate locks, so under load
-  // another level's windows can slip in between and the margins no longer belong to their
-  // windows (seen as two detectors giving 3 and 5 boxes on one frame). Same levels, same rounding.
-  void scan_scales(const cv::Mat& grey, double hit, std::vector<cv::Rect>& found,
-                   std::vector<double>& margins) const {
-    std::vector<cv::Point> locations;
-    std::vector<double> weights;
-    cv::Mat level;
-    double scale = 1.0;
-    for (int i = 0; i < hog_.nlevels; ++i) {
-      const cv::Size size(cvRound(grey.cols / scale), cvRound(grey.rows / scale));
-      if (size.width < hog_.winSize.width || size.height < hog_.winSize.height) break;
-      if (size == grey.size()) {
-        level = grey;
-      } else {
-        cv::resize(grey, level, size, 0, 0, cv::INTER_LINEAR_EXACT);
-      }
-      hog_.detect(level, locations, weights, hit, {4, 4}, {0, 0});
-      const cv::Size window(cvRound(hog_.winSize.width * scale),
-                            cvRound(hog_.winSize.height * scale));
-      for (std::size_t j = 0; j < locations.size(); ++j) {
-        found.emplace_back(cvRound(locations[j].x * scale), cvRound(locations[j].y * scale),
-                           window.width, window.height);
-        margins.push_back(j < weights.size() ? weights[j] : 0.0);
-      }
-      if (options_.scale_step <= 1) break;
-      scale *= options_.scale_step;
-    }
-  }
-
   Model model_;
   RangeDetectorOptions options_;
   cv::HOGDescriptor hog_;
