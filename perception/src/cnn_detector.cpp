@@ -2,6 +2,7 @@
 
 #include "digfleet/perception/cnn_detector.hpp"
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 
 #include "detector/center_net.hpp"
@@ -13,19 +14,57 @@ namespace {
 // Smaller images hold no person the network can place (a 50 m person is about 20 px tall).
 constexpr int kMinSide = 16;  // pixels
 
+}  // namespace
+
+double region_scale(cv::Size region, const std::vector<double>& scales) {
+  const int side = std::max(region.width, region.height);
+  double best = 0;
+  for (double scale : scales) {
+    if (side * scale <= kCnnRegionSide && scale > best) best = scale;
+  }
+  if (best > 0) return best;
+  return scales.empty() ? 1.0 : *std::min_element(scales.begin(), scales.end());
+}
+
+namespace {
+
 class CnnDetector final : public PersonDetector {
  public:
   CnnDetector(std::shared_ptr<detector::LoadedModel> model, CnnDetectorOptions options)
       : model_(std::move(model)), options_(options) {}
 
   Result<std::vector<Detection>> detect(const cv::Mat& bgr) override {
+    return detect_at_scales(bgr, options_.scales);
+  }
+
+  // A region cut around a tracked person needs one scale, the largest at which the region fits
+  // the network's training crop: the person (a fraction of the region) is then at a size the
+  // network was trained on, and the search costs a fraction of three scales.
+  Result<std::vector<Detection>> detect_in(const cv::Mat& bgr, const cv::Rect2d& region) override {
+    const cv::Rect r = cv::Rect(region & cv::Rect2d(0, 0, bgr.cols, bgr.rows));
+    if (r.width < 8 || r.height < 8) return std::vector<Detection>{};
+    auto found = detect_at_scales(bgr(r).clone(), {region_scale(r.size(), options_.scales)});
+    if (!found) return found;
+    for (auto& d : *found) d.box += cv::Point2d(r.x, r.y);
+    return found;
+  }
+
+  std::string name() const override { return "cnn"; }
+
+ private:
+  std::shared_ptr<detector::LoadedModel>
+      model_;  // shared by the detectors of one file: eval mode, no state changes in forward
+  CnnDetectorOptions options_;
+
+  Result<std::vector<Detection>> detect_at_scales(const cv::Mat& bgr,
+                                                  const std::vector<double>& scales) const {
     if (bgr.empty() || bgr.type() != CV_8UC3) return Error{"cnn: expected a BGR frame"};
     if (bgr.rows < kMinSide || bgr.cols < kMinSide) return std::vector<Detection>{};
     try {
       c10::InferenceMode inference;
       std::vector<Detection> found;
       cv::Mat scaled;
-      for (double scale : options_.scales) {
+      for (double scale : scales) {
         const cv::Mat* image = &bgr;
         if (scale != 1.0) {
           if (bgr.rows * scale < kMinSide || bgr.cols * scale < kMinSide) continue;
@@ -49,13 +88,6 @@ class CnnDetector final : public PersonDetector {
       return Error{"cnn: " + model::first_line(e.what())};
     }
   }
-
-  std::string name() const override { return "cnn"; }
-
- private:
-  std::shared_ptr<detector::LoadedModel>
-      model_;  // shared by the detectors of one file: eval mode, no state changes in forward
-  CnnDetectorOptions options_;
 };
 
 }  // namespace

@@ -108,6 +108,16 @@ TEST(CnnDetectorNetwork, MapsAFrameToFiveChannelsAtAQuarterOfItsSize) {
   EXPECT_NEAR(torch::sigmoid(out[0][0]).mean().item<double>(), 0.01, 0.01);
 }
 
+TEST(CnnDetectorRegionScale, IsTheLargestScaleThatFitsTheRegionToTheTrainingCrop) {
+  const std::vector<double> scales = {1.0, 0.5, 0.25};
+  EXPECT_EQ(region_scale({96, 96}, scales), 1.0);              // a far person: full resolution
+  EXPECT_EQ(region_scale({120, 256}, scales), 1.0);            // exactly the crop
+  EXPECT_EQ(region_scale({300, 257}, scales), 0.5);            // the longer side decides
+  EXPECT_EQ(region_scale({600, 480}, scales), 0.25);           // a near person
+  EXPECT_EQ(region_scale({2000, 480}, scales), 0.25);          // nothing fits: the smallest
+  EXPECT_EQ(region_scale({300, 100}, {0.25, 1.0, 0.5}), 0.5);  // in any order
+}
+
 TEST(CnnDetectorFile, MissingForeignAndTruncatedFilesGiveTheirOwnErrors) {
   TempDir dir;
   auto missing = make_cnn_detector(dir.path() / "none.pt");

@@ -404,6 +404,30 @@ TEST(Training, AdamWControlFitsTheTinyDatasetAndResumes) {
       "--init " + run.out.string() + ": its architecture differs from the configuration's model");
 }
 
+// keep = "val-accuracy": the kept model is the epoch of the highest validation accuracy (ties
+// to the lower loss), whatever the loss did.
+TEST(Training, KeepingByValidationAccuracyKeepsTheMostAccurateEpoch) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 13);
+  ASSERT_FALSE(data.empty());
+
+  TrainConfig config = tiny_train_config(12);
+  config.optimizer = "adamw";
+  config.keep = "val-accuracy";
+  const auto report = train_model(config, tiny_train_run(dir, data));
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  ASSERT_EQ(report->epochs.size(), 12U);
+  const auto most_accurate = std::min_element(report->epochs.begin(), report->epochs.end(),
+                                              [](const EpochReport& a, const EpochReport& b) {
+                                                if (a.val_accuracy != b.val_accuracy)
+                                                  return a.val_accuracy > b.val_accuracy;
+                                                return a.val_loss < b.val_loss;
+                                              });
+  EXPECT_EQ(report->best_epoch, most_accurate->epoch);
+  EXPECT_EQ(report->best_val_accuracy, most_accurate->val_accuracy);
+  EXPECT_EQ(report->best_val_loss, most_accurate->val_loss);
+}
+
 TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {
   TempDir dir;
   std::ofstream(dir.path() / "a.json") << R"({"epochs": 3, "augment": {"flip": 1}})";
@@ -419,6 +443,12 @@ TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {
   ASSERT_FALSE(sgd.ok());
   EXPECT_EQ(sgd.error().message, (dir.path() / "o.json").string() +
                                      ": optimizer must be \"lion\" or \"adamw\", is \"sgd\"");
+  std::ofstream(dir.path() / "k.json") << R"({"keep": "best"})";
+  auto keep = load_train_config(dir.path() / "k.json");
+  ASSERT_FALSE(keep.ok());
+  EXPECT_EQ(keep.error().message,
+            (dir.path() / "k.json").string() +
+                ": keep must be \"val-loss\" or \"val-accuracy\", is \"best\"");
   std::ofstream(dir.path() / "c.json") << R"({"epochs": 3, "model": {"use_stg": false}})";
   auto c = load_train_config(dir.path() / "c.json");
   ASSERT_TRUE(c.ok()) << c.error().message;

@@ -179,6 +179,16 @@ Evaluation evaluate(model::Classifier& net, const ClipSet& set, double scale) {
   return {loss / double(n), double(correct) / double(n)};
 }
 
+// Whether an epoch's validation figures beat the kept model's (`keep`: "val-loss" or
+// "val-accuracy", ties to the lower loss); the first epoch always does.
+bool is_better(const std::string& keep, const Evaluation& v, const TrainReport& kept) {
+  if (kept.best_epoch == 0) return !std::isnan(v.loss);
+  if (keep == "val-accuracy" && v.accuracy != kept.best_val_accuracy) {
+    return v.accuracy > kept.best_val_accuracy;
+  }
+  return v.loss < kept.best_val_loss;
+}
+
 // Learning rate at a step: linear warm-up, then cosine annealing to the minimum.
 double learning_rate_at(const TrainConfig& c, int64_t step, int64_t total) {
   if (step < c.warmup_steps) return c.learning_rate * double(step + 1) / double(c.warmup_steps);
@@ -247,6 +257,7 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
       {"epochs", field("epochs", c.epochs, w)},
       {"batch_size", field("batch_size", c.batch_size, w)},
       {"patience", field("patience", c.patience, w)},
+      {"keep", field("keep", c.keep, w)},
       {"seed", field("seed", c.seed, w)},
       {"threads", field("threads", c.threads, w)},
       {"model",
@@ -289,6 +300,9 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
   if (c.loss != "rstdal" && c.loss != "cross-entropy") {
     return Error{w + ": loss must be \"rstdal\" or \"cross-entropy\", is \"" + c.loss + "\""};
   }
+  if (c.keep != "val-loss" && c.keep != "val-accuracy") {
+    return Error{w + ": keep must be \"val-loss\" or \"val-accuracy\", is \"" + c.keep + "\""};
+  }
   if (c.optimizer != "lion" && c.optimizer != "adamw") {
     return Error{w + ": optimizer must be \"lion\" or \"adamw\", is \"" + c.optimizer + "\""};
   }
@@ -318,6 +332,7 @@ std::string train_config_to_json(const TrainConfig& c) {
                   {"epochs", c.epochs},
                   {"batch_size", c.batch_size},
                   {"patience", c.patience},
+                  {"keep", c.keep},
                   {"seed", c.seed},
                   {"threads", c.threads},
                   {"augment",
@@ -397,6 +412,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
     report.best_val_loss = std::numeric_limits<double>::infinity();
     int first_epoch = 1;
     int bad_epochs = 0;
+    double lowest_val_loss = std::numeric_limits<double>::infinity();  // for early stopping
     double earlier_seconds = 0;
     std::error_code ec;
     if (run.resume && fs::exists(checkpoint, ec)) {
@@ -431,6 +447,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       report.best_val_loss = state.at("best_val_loss");
       report.best_val_accuracy = state.at("best_val_accuracy");
       report.early_stopped = state.at("early_stopped");
+      lowest_val_loss = state.value("lowest_val_loss", report.best_val_loss);
       earlier_seconds = state.at("seconds");
       for (const json& e : state.at("epochs")) report.epochs.push_back(epoch_from_json(e));
       if (report.early_stopped) first_epoch = std::max(first_epoch, config.epochs + 1);
@@ -494,12 +511,15 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       e.seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch_started).count();
       report.epochs.push_back(e);
-      if (v.loss < report.best_val_loss) {
+      if (is_better(config.keep, v, report)) {
         report.best_val_loss = v.loss;
         report.best_val_accuracy = v.accuracy;
         report.best_epoch = epoch;
-        bad_epochs = 0;
         if (Status s = gesture_model.save(run.out); !s) return s.error();
+      }
+      if (v.loss < lowest_val_loss) {
+        lowest_val_loss = v.loss;
+        bad_epochs = 0;
       } else {
         ++bad_epochs;
       }
@@ -513,6 +533,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
           {"best_epoch", report.best_epoch},
           {"best_val_loss", report.best_val_loss},
           {"best_val_accuracy", report.best_val_accuracy},
+          {"lowest_val_loss", lowest_val_loss},
           {"early_stopped", report.early_stopped},
           {"seconds",
            earlier_seconds +

@@ -35,6 +35,12 @@ struct CnnDetectorOptions {
   double nms_iou = 0.4;
 };
 
+// A region searched with detect_in (cut around a tracked person, a little larger than the person)
+// is searched at one of the scales: the largest that makes the region's longer side at most
+// kCnnRegionSide pixels, the training crop's size, or else the smallest.
+constexpr int kCnnRegionSide = 256;  // pixels
+double region_scale(cv::Size region, const std::vector<double>& scales);
+
 // Loads a model file written by train_cnn_detector; a missing, foreign or truncated file is an
 // error that names it.
 Result<std::unique_ptr<PersonDetector>> make_cnn_detector(const std::filesystem::path& model_file,

@@ -54,6 +54,10 @@ struct TrainConfig {
   int epochs = 30;
   int batch_size = 16;
   int patience = 6;  // early stopping: epochs without a better validation loss
+  // Which validation figure picks the model that is kept: "val-loss", or "val-accuracy" (ties go
+  // to the lower loss). The cosine logits grow confident as training goes on, so the loss can
+  // rise on the clips still wrong while the accuracy climbs; early stopping stays on the loss.
+  std::string keep = "val-loss";
   AugmentConfig augment;
   std::uint64_t seed = 1;
   int threads = 2;
