@@ -1,10 +1,13 @@
 // Front-end cost per clip tensor for an 84-frame 640x480 window on one core, split by stage:
 // frame selection (embedding + K-means), person detection on the 8 representative frames (+ the
-// tracker), and crops + DIS flow + depth. Run: build/bench/bench_perception
+// tracker), and crops + DIS flow + depth. The *Tracked runs are windows of a stream whose person
+// was seen in the window before (the streaming front end carries the box), which spares the
+// whole-frame search of the first frame. Run: build/bench/bench_perception
 
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/front_end.hpp"
@@ -33,15 +36,19 @@ const std::vector<cv::Mat>& window() {
   return frames;
 }
 
-void run(benchmark::State& state, perception::PersonDetector& detector) {
+void run(benchmark::State& state, perception::PersonDetector& detector, bool tracked = false) {
   cv::setNumThreads(1);
   perception::set_inference_threads(1);  // libtorch, for the cnn detector
   perception::AppearanceMotionEmbedder embedder;
+  std::optional<cv::Rect2d> last_seen;
+  std::optional<cv::Rect2d>* carried = tracked ? &last_seen : nullptr;
+  if (tracked)
+    (void)perception::window_to_tensor(window(), detector, embedder, {}, nullptr, carried);
   perception::FrontEndTimings sum;
   int n = 0;
   for (auto _ : state) {
     perception::FrontEndTimings t;
-    auto tensor = perception::window_to_tensor(window(), detector, embedder, {}, &t);
+    auto tensor = perception::window_to_tensor(window(), detector, embedder, {}, &t, carried);
     benchmark::DoNotOptimize(tensor.ok());
     sum.selection_ms += t.selection_ms, sum.detection_ms += t.detection_ms,
         sum.tensor_ms += t.tensor_ms;
@@ -73,6 +80,17 @@ void BM_FrontEndCnn(benchmark::State& state) {
   run(state, **detector);
 }
 BENCHMARK(BM_FrontEndCnn)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+void BM_FrontEndCnnTracked(benchmark::State& state) {
+  auto detector =
+      perception::make_cnn_detector(std::string(DIGFLEET_SOURCE_DIR) + "/models/cnn-detector.pt");
+  if (!detector) {
+    state.SkipWithError(detector.error().message.c_str());
+    return;
+  }
+  run(state, **detector, true);
+}
+BENCHMARK(BM_FrontEndCnnTracked)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
 void BM_FrontEndHog(benchmark::State& state) {
   auto detector = perception::make_hog_detector();

@@ -24,7 +24,8 @@ std::vector<std::optional<cv::Rect2d>> representative_boxes(
 
 Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDetector& detector,
                                     const FrameEmbedder& embedder, const FrontEndConfig& config,
-                                    FrontEndTimings* timings) {
+                                    FrontEndTimings* timings,
+                                    std::optional<cv::Rect2d>* last_seen) {
   auto t0 = std::chrono::steady_clock::now();
   auto representative = select_representative_frames(embedder.embed(window), config.selection);
   if (!representative) return representative.error();
@@ -32,7 +33,7 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDe
   t0 = std::chrono::steady_clock::now();
   PersonTracker tracker(config.tracker);
   std::vector<std::optional<cv::Rect2d>> boxes(window.size());
-  std::optional<cv::Rect2d> last;
+  std::optional<cv::Rect2d> last = last_seen ? *last_seen : std::nullopt;
   for (int index : *representative) {
     const cv::Mat& frame = window[static_cast<std::size_t>(index)];
     Result<std::vector<Detection>> detections = std::vector<Detection>{};
@@ -50,6 +51,7 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDe
     boxes[static_cast<std::size_t>(index)] = tracker.update(*detections);
     if (boxes[static_cast<std::size_t>(index)]) last = boxes[static_cast<std::size_t>(index)];
   }
+  if (last_seen && last) *last_seen = last;
   if (config.steady_boxes) boxes = steady_boxes(boxes);
   if (timings) timings->detection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();
@@ -70,7 +72,8 @@ std::optional<StreamingFrontEnd::Output> StreamingFrontEnd::push(const cv::Mat& 
   if (static_cast<int>(window_.size()) < config_.window_frames) return std::nullopt;
   if ((frames_seen_ - config_.window_frames) % config_.stride != 0) return std::nullopt;
   const std::vector<cv::Mat> window(window_.begin(), window_.end());
-  return Output{time_s, window_to_tensor(window, *detector_, embedder_, config_.front_end)};
+  return Output{time_s, window_to_tensor(window, *detector_, embedder_, config_.front_end, nullptr,
+                                         &last_seen_)};
 }
 
 }  // namespace digfleet::perception

@@ -176,6 +176,61 @@ TEST(FrontEnd, BuildsATensorFromRawFramesThroughDetectionAndTracking) {
   EXPECT_GT(timings.detection_ms, 0.0);
 }
 
+// Sees one person in the middle of whatever it searches (optionally nobody), counting
+// whole-frame and region searches.
+class CountingCentreDetector final : public PersonDetector {
+ public:
+  explicit CountingCentreDetector(bool sees_someone = true) : sees_someone_(sees_someone) {}
+  Result<std::vector<Detection>> detect(const cv::Mat& bgr) override {
+    ++whole_frame_searches;
+    return centre_of(cv::Rect2d(0, 0, bgr.cols, bgr.rows));
+  }
+  Result<std::vector<Detection>> detect_in(const cv::Mat&, const cv::Rect2d& region) override {
+    ++region_searches;
+    return centre_of(region);
+  }
+  std::string name() const override { return "counting-centre"; }
+  int whole_frame_searches = 0;
+  int region_searches = 0;
+
+ private:
+  std::vector<Detection> centre_of(const cv::Rect2d& r) const {
+    if (!sees_someone_) return {};
+    return {{cv::Rect2d(r.x + r.width * 0.4, r.y + r.height * 0.2, r.width * 0.2, r.height * 0.6),
+             0.9}};
+  }
+  bool sees_someone_;
+};
+
+TEST(FrontEnd, TheLastSeenBoxSparesTheNextWindowItsWholeFrameSearch) {
+  const auto window = rendered_window(synth::Gesture::kGoUp, 6.0, 24);
+  CountingCentreDetector detector;
+  std::optional<cv::Rect2d> last_seen;
+  auto first =
+      window_to_tensor(window, detector, AppearanceMotionEmbedder(), {}, nullptr, &last_seen);
+  ASSERT_TRUE(first.ok()) << first.error().message;
+  EXPECT_EQ(detector.whole_frame_searches, 1);  // the first representative frame
+  EXPECT_EQ(detector.region_searches, 7);       // the other 7 around the tracked person
+  ASSERT_TRUE(last_seen.has_value());
+  const cv::Rect2d after_first = *last_seen;
+
+  auto second =
+      window_to_tensor(window, detector, AppearanceMotionEmbedder(), {}, nullptr, &last_seen);
+  ASSERT_TRUE(second.ok()) << second.error().message;
+  EXPECT_EQ(detector.whole_frame_searches, 1);  // none in the second window
+  EXPECT_EQ(detector.region_searches, 15);
+
+  // A window in which nobody is found leaves the last box as it was.
+  CountingCentreDetector blind(false);
+  last_seen = after_first;
+  auto empty = window_to_tensor(window, blind, AppearanceMotionEmbedder(), {}, nullptr, &last_seen);
+  ASSERT_FALSE(empty.ok());
+  EXPECT_EQ(empty.error().message, kNobodyInWindow);
+  EXPECT_EQ(blind.whole_frame_searches, 8);
+  ASSERT_TRUE(last_seen.has_value());
+  EXPECT_EQ(*last_seen, after_first);
+}
+
 TEST(FrontEnd, StreamingEmitsEveryStrideFramesOnceTheWindowIsFull) {
   const auto frames = rendered_window(synth::Gesture::kNull, 6.0, 30);
   StreamingConfig config;

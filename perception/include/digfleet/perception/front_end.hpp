@@ -30,10 +30,15 @@ struct FrontEndTimings {
 };
 
 // Builds one clip tensor from a whole window. The detector runs on the representative frames
-// only; the tracker keeps the box stable across them and bridges misses.
+// only; the tracker keeps the box stable across them and bridges misses. Each frame is searched
+// around the person's last box first and whole only when the person is not found there.
+// `last_seen`, when given, carries that box from one window to the next: a window that starts
+// with a known box skips the whole-frame search of its first frame, and the window's last
+// tracked box is written back (left as it was when the window found nobody).
 Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDetector& detector,
                                     const FrameEmbedder& embedder, const FrontEndConfig& config,
-                                    FrontEndTimings* timings = nullptr);
+                                    FrontEndTimings* timings = nullptr,
+                                    std::optional<cv::Rect2d>* last_seen = nullptr);
 
 // Known boxes (the generator's, one per window frame) as the front end would crop them: kept at
 // the representative frames only, and made steady over them when `steady` (steady_boxes()), as
@@ -64,6 +69,7 @@ class StreamingFrontEnd {
   AppearanceMotionEmbedder embedder_;
   std::deque<cv::Mat> window_;
   long frames_seen_ = 0;
+  std::optional<cv::Rect2d> last_seen_;  // the person's last box, carried across windows
 };
 
 }  // namespace digfleet::perception
