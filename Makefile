@@ -49,13 +49,12 @@ demo: build
 # condition), 15 epochs from stage 1 (models/dignet-train.json) to data/dignet-all.pt, then 10
 # more epochs on the same clips with the learning-rate schedule restarted, keeping the most
 # accurate epoch (models/dignet-restart-train.json) to data/dignet-restart.pt; these crop at the
-# generator's boxes steadied over each window. Stage 3: the first 2000 of those training clips
-# and the 500 validation clips cropped at the cnn detector's steadied boxes, as the pipeline sees
-# them, 6 epochs from stage 2 (models/dignet-detector-train.json) to models/dignet.pt and its
-# card models/dignet.json.
+# generator's boxes steadied over each window. Stage 3: the same 5000 training and 500
+# validation clips cropped at the cnn detector's steadied boxes, as the pipeline sees them, 6
+# epochs from stage 2 (models/dignet-detector-train.json) to models/dignet.pt and its card
+# models/dignet.json.
 NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
   --degradation none --sensor none --threads $(JOBS) --force --quiet
-DETECTOR_BOX_CLIPS := 2000
 dignet: build
 	$(BUILD)/app/digfleet synth --out data/near-train --clips 650 --seed 61 --split train $(NEAR_CLIPS)
 	$(BUILD)/app/digfleet synth --out data/near-val --clips 200 --seed 62 --split val $(NEAR_CLIPS)
@@ -71,13 +70,9 @@ dignet: build
 	  --init models/dignet-near.pt --out data/dignet-all.pt --config models/dignet-train.json
 	$(BUILD)/app/digfleet train --data data/train/cache-steady --val data/val/cache-steady \
 	  --init data/dignet-all.pt --out data/dignet-restart.pt --config models/dignet-restart-train.json
-	mkdir -p data/train-$(DETECTOR_BOX_CLIPS)
-	head -n $(DETECTOR_BOX_CLIPS) data/train/manifest.jsonl > data/train-$(DETECTOR_BOX_CLIPS)/manifest.jsonl
-	ln -sfn ../train/clips data/train-$(DETECTOR_BOX_CLIPS)/clips
-	$(BUILD)/app/digfleet preprocess --data data/train-$(DETECTOR_BOX_CLIPS) --out data/train-$(DETECTOR_BOX_CLIPS)/cache-cnn \
-	  --boxes cnn --threads $(JOBS) --quiet
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn --boxes cnn --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn --boxes cnn --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet train --data data/train-$(DETECTOR_BOX_CLIPS)/cache-cnn --val data/val/cache-cnn \
+	$(BUILD)/app/digfleet train --data data/train/cache-cnn --val data/val/cache-cnn \
 	  --init data/dignet-restart.pt --out models/dignet.pt --config models/dignet-detector-train.json
 
 # The shipped model's test metrics through the full pipeline (cnn detector, video files):

@@ -231,7 +231,9 @@ Action add_train_command(CLI::App& app) {
       "Train DiG-Net on cached clip tensors (see preprocess); writes MODEL and MODEL.json");
   cmd->add_option("--data", args->data, "Training datasets (folders with a cache)")->required();
   cmd->add_option("--val", args->val, "Validation datasets (folders with a cache)")->required();
-  cmd->add_option("--out", args->out, "Model file to write (the best by validation loss)")
+  cmd->add_option("--out", args->out,
+                  "Model file to write (the best epoch by the configuration's keep: validation "
+                  "loss by default)")
       ->required();
   cmd->add_option("--config", args->config, "Training configuration (JSON; every key optional)");
   cmd->add_flag("--resume", args->resume, "Continue from OUT.ckpt if it exists");
