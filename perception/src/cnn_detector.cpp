@@ -41,12 +41,9 @@ class CnnDetector final : public PersonDetector {
   // the network's training crop: the person (a fraction of the region) is then at a size the
   // network was trained on, and the search costs a fraction of three scales.
   Result<std::vector<Detection>> detect_in(const cv::Mat& bgr, const cv::Rect2d& region) override {
-    const cv::Rect r = cv::Rect(region & cv::Rect2d(0, 0, bgr.cols, bgr.rows));
-    if (r.width < 8 || r.height < 8) return std::vector<Detection>{};
-    auto found = detect_at_scales(bgr(r).clone(), {region_scale(r.size(), options_.scales)});
-    if (!found) return found;
-    for (auto& d : *found) d.box += cv::Point2d(r.x, r.y);
-    return found;
+    return search_region(bgr, region, [this](const cv::Mat& cut) {
+      return detect_at_scales(cut, {region_scale(cut.size(), options_.scales)});
+    });
   }
 
   std::string name() const override { return "cnn"; }

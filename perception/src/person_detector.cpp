@@ -39,14 +39,20 @@ std::vector<Detection> non_maximum_suppression(std::vector<Detection> detections
   return kept;
 }
 
-Result<std::vector<Detection>> PersonDetector::detect_in(const cv::Mat& bgr,
-                                                         const cv::Rect2d& region) {
+Result<std::vector<Detection>> PersonDetector::search_region(
+    const cv::Mat& bgr, const cv::Rect2d& region,
+    const std::function<Result<std::vector<Detection>>(const cv::Mat&)>& search) {
   const cv::Rect r = cv::Rect(region & cv::Rect2d(0, 0, bgr.cols, bgr.rows));
   if (r.width < 8 || r.height < 8) return std::vector<Detection>{};
-  auto found = detect(bgr(r).clone());
+  auto found = search(bgr(r).clone());
   if (!found) return found;
   for (auto& d : *found) d.box += cv::Point2d(r.x, r.y);
   return found;
+}
+
+Result<std::vector<Detection>> PersonDetector::detect_in(const cv::Mat& bgr,
+                                                         const cv::Rect2d& region) {
+  return search_region(bgr, region, [this](const cv::Mat& cut) { return detect(cut); });
 }
 
 namespace {

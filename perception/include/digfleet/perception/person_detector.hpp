@@ -2,6 +2,7 @@
 // Person detection behind one interface. Every backend passes the same contract test.
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -29,6 +30,14 @@ class PersonDetector {
   // searched alone, which is far cheaper than the whole frame once a tracker knows where to look.
   virtual Result<std::vector<Detection>> detect_in(const cv::Mat& bgr, const cv::Rect2d& region);
   virtual std::string name() const = 0;
+
+ protected:
+  // Cuts `region` out of the frame, searches the cut with `search` and moves the boxes found back
+  // into frame pixels; a region under 8 px a side holds nobody. (detect_in's body, for overrides
+  // that search a region their own way.)
+  static Result<std::vector<Detection>> search_region(
+      const cv::Mat& bgr, const cv::Rect2d& region,
+      const std::function<Result<std::vector<Detection>>(const cv::Mat&)>& search);
 };
 
 // OpenCV's HOG people detector (Dalal-Triggs, 64x128 window). It needs people about 100 px tall:
