@@ -19,11 +19,6 @@ add_compile_options(-Wall -Wextra -Werror)
 if(DIGFLEET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
-  # GCC's flow analysis under the sanitizers flags libtorch's own headers (c10::optional copied
-  # inside F::normalize's options) as maybe-uninitialized; a false positive outside this code.
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    add_compile_options(-Wno-maybe-uninitialized)
-  endif()
 endif()
 
 if(DIGFLEET_FUZZ)
