@@ -254,6 +254,14 @@ TEST(WithFlowGain, MultipliesTheFlowChannelsOnly) {
   EXPECT_TRUE(torch::equal(y.narrow(1, 5, 1), x.narrow(1, 5, 1)));
 }
 
+TEST(CosineOutput, ScalesBothToUnitRowsAndGivesTheirCosines) {
+  const auto embedding = torch::tensor({{3.0F, 4.0F}, {0.0F, 0.0F}});
+  const auto prototypes = torch::tensor({{2.0F, 0.0F}, {0.0F, -5.0F}});
+  const auto out = model::cosine_output(embedding, prototypes);
+  EXPECT_TRUE(torch::equal(out.embedding, torch::tensor({{0.6F, 0.8F}, {0.0F, 0.0F}})));
+  EXPECT_TRUE(torch::equal(out.cosine, torch::tensor({{0.6F, -0.8F}, {0.0F, 0.0F}})));
+}
+
 TEST(ModelConfigStem, AnUnknownStemIsRejected) {
   const auto c = model_config_from_json(R"({"stem": "resnet"})", "m.json");
   ASSERT_FALSE(c.ok());

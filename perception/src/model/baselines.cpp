@@ -218,9 +218,7 @@ CosineHeadImpl::CosineHeadImpl(int features, int embedding, int classes, double 
 }
 
 ClassifierOutput CosineHeadImpl::forward(const torch::Tensor& pooled) {
-  const auto e = F::normalize(embed_(dropout_(pooled)), F::NormalizeFuncOptions().dim(1));
-  const auto p = F::normalize(prototypes_, F::NormalizeFuncOptions().dim(1));
-  return {e, torch::matmul(e, p.t())};
+  return cosine_output(embed_(dropout_(pooled)), prototypes_);
 }
 
 I3dImpl::I3dImpl(BaselineOptions o) : options_(o) {

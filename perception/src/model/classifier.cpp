@@ -38,6 +38,19 @@ torch::Tensor channels_first_pooled(const torch::Tensor& clip, int input_pool) {
   return torch::cat({x.narrow(1, 0, 3), x.narrow(1, 3, 2) / double(k), x.narrow(1, 5, 1)}, 1);
 }
 
+namespace {
+// Written out rather than through F::normalize, whose options struct GCC 12 flags as
+// maybe-uninitialized under the sanitizers (inside libtorch's headers). The same operations.
+torch::Tensor unit_rows(const torch::Tensor& x) {
+  return x / x.norm(2, 1, /*keepdim=*/true).clamp_min(1e-12);
+}
+}  // namespace
+
+ClassifierOutput cosine_output(const torch::Tensor& embedding, const torch::Tensor& prototypes) {
+  const auto e = unit_rows(embedding);
+  return {e, torch::matmul(e, unit_rows(prototypes).t())};
+}
+
 Classifier make_classifier(const ModelConfig& config) {
   const std::string& a = config.architecture;
   if (a == "dignet") return DigNet(to_options(config)).ptr();

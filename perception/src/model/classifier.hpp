@@ -41,6 +41,10 @@ torch::Tensor with_flow_gain(const torch::Tensor& x, double gain);
 torch::Tensor with_input_options(const torch::Tensor& x, bool use_flow, bool motion_rgb,
                                  double flow_gain);
 
+// The cosine head's output from a raw (B, E) embedding and raw (m, E) prototypes: both scaled to
+// unit rows (x / max(|x|, 1e-12), as torch's normalize does), then their cosines. Pure.
+ClassifierOutput cosine_output(const torch::Tensor& embedding, const torch::Tensor& prototypes);
+
 // The network `config.architecture` names, freshly initialized from torch's current seed.
 // Throws on an unknown architecture (configurations are validated before they get here).
 Classifier make_classifier(const ModelConfig& config);

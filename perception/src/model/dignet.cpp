@@ -321,9 +321,7 @@ DigNetOutput DigNetImpl::forward(const torch::Tensor& clip) {
     }
   }
   const auto pooled = tokens.mean(1);  // eq. 4
-  const auto embedding = F::normalize(embed_(dropout_(pooled)), F::NormalizeFuncOptions().dim(1));
-  const auto prototypes = F::normalize(prototypes_, F::NormalizeFuncOptions().dim(1));
-  return {embedding, torch::matmul(embedding, prototypes.t())};
+  return cosine_output(embed_(dropout_(pooled)), prototypes_);
 }
 
 }  // namespace digfleet::perception::model
