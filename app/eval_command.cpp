@@ -34,6 +34,7 @@ using json = nlohmann::json;
 struct EvalArguments {
   std::string model = DIGFLEET_DEFAULT_MODEL;
   std::string data, json_out, plots, card;
+  std::string predictions;  // JSON lines: each clip's probabilities, for calibration and analysis
   DetectorChoice detector;
   int threads = 2;
   int gss_window = 63;  // frames per sliding window for GSS
@@ -51,6 +52,7 @@ struct ClipResult {
   double distance_m = 0;
   double estimated_distance_m = 0;
   std::vector<int> window_predictions;  // GSS windows
+  std::vector<std::array<double, perception::kClassCount>> window_probabilities;
   double latency_ms = 0;                // the full window: front end + model
   bool person_found = false;
 };
@@ -282,9 +284,11 @@ int run_eval(EvalArguments& a) {
               classify(static_cast<std::size_t>(start), static_cast<std::size_t>(a.gss_window));
           if (!p) return fail(video.string() + ": " + p.error().message);
           r.window_predictions.push_back(p->prediction.label);
+          r.window_probabilities.push_back(p->prediction.probabilities);
         }
       } else {
         r.window_predictions.push_back(r.predicted);
+        r.window_probabilities.push_back(r.probabilities);
       }
       const int finished = done.fetch_add(1) + 1;
       std::lock_guard lock(mutex);
@@ -382,6 +386,24 @@ int run_eval(EvalArguments& a) {
       return 1;
     }
   }
+  if (!a.predictions.empty()) {
+    std::ofstream file(a.predictions);
+    for (std::size_t i = 0; i < results.size() && file; ++i) {
+      const ClipResult& r = results[i];
+      file << json{{"video", entries[i]["video"]},
+                   {"truth", r.truth},
+                   {"predicted", r.predicted},
+                   {"distance_m", r.distance_m},
+                   {"probabilities", r.probabilities},
+                   {"window_probabilities", r.window_probabilities}}
+                  .dump()
+           << '\n';
+    }
+    if (!file) {
+      std::cerr << "digfleet eval: --predictions " << a.predictions << ": cannot write\n";
+      return 1;
+    }
+  }
   if (!a.card.empty()) {
     json card;
     if (std::ifstream in(a.card); in) {
@@ -417,6 +439,9 @@ Action add_eval_command(CLI::App& app) {
   cmd->add_option("--json", args->json_out, "Write the metrics JSON here");
   cmd->add_option("--plots", args->plots, "Write confusion.png and accuracy_by_distance.png here");
   cmd->add_option("--card", args->card, "Add the metrics to this model card (MODEL.json)");
+  cmd->add_option("--predictions", args->predictions,
+                  "Write each clip's class probabilities here (JSON lines; whole clip and each "
+                  "GSS window)");
   add_detector_options(cmd, args->detector, "--detector",
                        "Person detector: cnn, range, hog or dnn");
   cmd->add_option("--threads", args->threads, "Clips evaluated in parallel")

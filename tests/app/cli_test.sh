@@ -59,6 +59,19 @@ expect experiments_missing_detector 1 'test_detector: .*nope.pt' -- "$digfleet" 
 expect finetune_missing_init 105 '--init' -- "$digfleet" finetune --init "$work/none.pt" --data "$work/ok" --val "$work/ok" --out "$work/f.pt" --shots 5
 expect finetune_needs_shots 106 '--shots' -- "$digfleet" finetune --init "$work/ok/manifest.jsonl" --data "$work/ok" --val "$work/ok" --out "$work/f.pt"
 
+expect synth_window 0 'wrote 2 clips' -- "$digfleet" synth --out "$work/win" --clips 2 --seed 5 --width 320 --height 240
+expect eval_predictions 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 63 --gss-stride 21 --quiet --predictions "$work/pred.jsonl"
+python3 - "$work/pred.jsonl" <<'PY' || { echo "FAIL eval --predictions"; failures=$((failures + 1)); }
+import json, sys
+rows = [json.loads(line) for line in open(sys.argv[1])]
+assert len(rows) == 2, rows
+for r in rows:
+    assert len(r["probabilities"]) == 13 and abs(sum(r["probabilities"]) - 1) < 1e-6, r
+    assert r["predicted"] == max(range(13), key=lambda c: r["probabilities"][c]), r
+    assert len(r["window_probabilities"]) == 2 and all(len(w) == 13 for w in r["window_probabilities"]), r
+PY
+expect eval_predictions_unwritable 1 '--predictions .*cannot write' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --quiet --predictions "$work/afile/f/p.jsonl"
+
 grammars="$(dirname "$0")/../../interpreter/grammars"
 expect grammar_check_ok 0 'assistive.gram: ok, 14 rules' -- "$digfleet" grammar check "$grammars/assistive.gram"
 printf 'come = beckoning wave -> approach()\n' >"$work/bad.gram"
