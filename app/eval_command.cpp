@@ -53,7 +53,7 @@ struct ClipResult {
   double estimated_distance_m = 0;
   std::vector<int> window_predictions;  // GSS windows
   std::vector<std::array<double, perception::kClassCount>> window_probabilities;
-  double latency_ms = 0;                // the full window: front end + model
+  double latency_ms = 0;  // the full window: front end + model
   bool person_found = false;
 };
 

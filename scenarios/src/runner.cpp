@@ -159,7 +159,7 @@ class Run {
       Result<sim2d::PersonId> id = world_->add_person(spec);
       if (!id)
         return Error{file + ":" + std::to_string(p.line) + ": people: " + id.error().message};
-      interpreter::SegmenterConfig seg = options_.segmenter;
+      interpreter::SegmenterConfig seg = s_.segmenter;
       seg.window_period_s = s_.recognizer.stride / fps_;
       people_.push_back({p.name,
                          id.value(),

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "digfleet/interpreter/matcher.hpp"
+#include "digfleet/interpreter/segmenter.hpp"
 #include "digfleet/interpreter/vocabulary.hpp"
 #include "digfleet/scenarios/scenario.hpp"
 #include "digfleet/sim2d/map_io.hpp"
@@ -62,8 +63,8 @@ class Loader {
                {"name",       "description", "seed",        "duration_s", "end_after_script_s",
                 "map",        "grammar",     "model",       "detector",   "environment",
                 "lighting",   "clutter",     "degradation", "sensor",     "camera_shake",
-                "recognizer", "fusion",      "robots",      "people",     "script",
-                "expect",     "fleet"});
+                "recognizer", "fusion",      "segmenter",   "robots",     "people",
+                "script",     "expect",      "fleet"});
     s.name = text(required(root, "name", "scenario"), "name");
     if (s.name.empty()) fail(root["name"], "name", "must not be empty");
     s.description = text(root["description"], "description");
@@ -99,6 +100,7 @@ class Loader {
       }
       if (f["max_age_s"]) s.fusion.max_age_s = non_negative(f["max_age_s"], "fusion.max_age_s");
     }
+    if (const YAML::Node g = root["segmenter"]) load_segmenter(g, s.segmenter);
     load_robots(required(root, "robots", "scenario"), s);
     load_people(root["people"], s);
     load_script(root["script"], s);
@@ -108,6 +110,29 @@ class Loader {
   }
 
  private:
+  // The token segmenter's thresholds and timing (window_period_s follows from the recognizer).
+  void load_segmenter(const YAML::Node& node, interpreter::SegmenterConfig& c) const {
+    expect_map(node, "segmenter",
+               {"enter_threshold", "exit_threshold", "enter_windows", "min_duration_s",
+                "refractory_s", "stop_enter_threshold", "stop_enter_windows"});
+    const auto real = [&](const char* key, double& value) {
+      if (node[key]) value = number(node[key], std::string("segmenter.") + key);
+    };
+    const auto count = [&](const char* key, int& value) {
+      if (node[key]) value = integer(node[key], std::string("segmenter.") + key, 1, 100);
+    };
+    real("enter_threshold", c.enter_threshold);
+    real("exit_threshold", c.exit_threshold);
+    count("enter_windows", c.enter_windows);
+    real("min_duration_s", c.min_duration_s);
+    real("refractory_s", c.refractory_s);
+    real("stop_enter_threshold", c.stop_enter_threshold);
+    count("stop_enter_windows", c.stop_enter_windows);
+    if (const Status valid = interpreter::validate(c); !valid) {
+      fail(node, "segmenter", valid.error().message);
+    }
+  }
+
   // ---- primitives -------------------------------------------------------------------------
   std::string at(const YAML::Node& node) const {
     std::string where = source_.string();

@@ -113,9 +113,30 @@ INSTANTIATE_TEST_SUITE_P(
                 "2:8: fleet: unknown value 'ros' (known: dds, direct)"},
         BadCase{"NegativeDuration", "name: minimal\n", "name: minimal\nduration_s: -3\n",
                 "2:13: duration_s: must be positive, is -3"},
+        BadCase{"UnknownSegmenterKey", "name: minimal\n",
+                "name: minimal\nsegmenter: {stop_threshold: 0.7}\n",
+                "2:13: segmenter: unknown field 'stop_threshold'"},
+        BadCase{"SegmenterThresholdAboveOne", "name: minimal\n",
+                "name: minimal\nsegmenter: {stop_enter_threshold: 1.5}\n",
+                "2:12: segmenter: segmenter.stop_enter_threshold must be in [0, 1]"},
+        BadCase{"SegmenterWindowsNotAnInteger", "name: minimal\n",
+                "name: minimal\nsegmenter: {stop_enter_windows: 1.5}\n",
+                "2:34: segmenter.stop_enter_windows: expected an integer in [1, 100], got 1.5"},
         BadCase{"MissingRobots", "robots:\n  - {name: r1, pose: [2, 5, 0]}\n", "",
                 "1:1: scenario: missing field 'robots'"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
+
+TEST(ScenarioLoader, SegmenterFieldsReplaceTheDefaultsTheyName) {
+  TempDir dir;
+  const Result<Scenario> s = parse_in(
+      dir,
+      replace(kMinimal, "name: minimal\n",
+              "name: minimal\nsegmenter: {stop_enter_threshold: 0.8, stop_enter_windows: 2}\n"));
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_DOUBLE_EQ(s->segmenter.stop_enter_threshold, 0.8);
+  EXPECT_EQ(s->segmenter.stop_enter_windows, 2);
+  EXPECT_DOUBLE_EQ(s->segmenter.enter_threshold, interpreter::SegmenterConfig{}.enter_threshold);
+}
 
 TEST(ScenarioLoader, ExpectedActionMustBeInTheGrammar) {
   TempDir dir;

@@ -59,7 +59,6 @@ struct RunOptions {
   // false: camera frames carry the observations but no pixels. Only for recognizers that do not
   // read pixels (the tests' stand-in for the model); DiG-Net needs true (the default).
   bool render_pixels = true;
-  interpreter::SegmenterConfig segmenter;  // window_period_s is set from the stride and fps
   // The fleet driver: unset, the scenario's `fleet` (default dds: the coordinator and robot
   // agents over DDS); each kind takes its own settings.
   std::optional<FleetKind> fleet_kind;

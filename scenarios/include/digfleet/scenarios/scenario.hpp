@@ -19,6 +19,8 @@
 //   clutter: none                 # none | mild | moderate | severe (also degradation, sensor)
 //   recognizer: {stride: 4, window_frames: 84, threads: 1}
 //   fusion: {reference_distance_m: 15, max_age_s: 0.3}
+//   segmenter: {stop_enter_threshold: 0.5, stop_enter_windows: 1}   # any SegmenterConfig field
+//                                 # but window_period_s (segmenter.hpp; the defaults there)
 //   fleet: dds                    # dds (coordinator + agents over DDS, default) | direct
 //   robots:
 //     - name: r1
@@ -54,6 +56,7 @@
 
 #include "digfleet/core/map.hpp"
 #include "digfleet/core/result.hpp"
+#include "digfleet/interpreter/segmenter.hpp"
 #include "digfleet/sim2d/camera.hpp"
 #include "digfleet/sim2d/world.hpp"
 
@@ -155,6 +158,7 @@ struct Scenario {
   synth::Conditions conditions;
   RecognizerSettings recognizer;
   FusionSettings fusion;
+  interpreter::SegmenterConfig segmenter;  // window_period_s is set from the stride and fps
   FleetKind fleet = FleetKind::kDds;
   std::vector<RobotSpec> robots;
   std::vector<PersonSpec> people;
