@@ -121,7 +121,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "2:12: segmenter: segmenter.stop_enter_threshold must be in [0, 1]"},
         BadCase{"SegmenterWindowsNotAnInteger", "name: minimal\n",
                 "name: minimal\nsegmenter: {stop_enter_windows: 1.5}\n",
-                "2:34: segmenter.stop_enter_windows: expected an integer in [1, 100], got 1.5"},
+                "2:33: segmenter.stop_enter_windows: expected an integer in [1, 100], got 1.5"},
         BadCase{"MissingRobots", "robots:\n  - {name: r1, pose: [2, 5, 0]}\n", "",
                 "1:1: scenario: missing field 'robots'"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
