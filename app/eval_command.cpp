@@ -1,6 +1,7 @@
 // digfleet eval: a DiG-Net model on a generated dataset through the whole pipeline from the video
 // files (frame selection, person detection and tracking, crop, flow, depth, model), with the
-// paper's metrics.
+// paper's metrics. A clip's prediction is the mean over views: the whole clip and sub-windows of it
+// (multi_view.hpp).
 
 #include <algorithm>
 #include <atomic>
@@ -14,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
+#include <utility>
 
 #include "commands.hpp"
 #include "detector_choice.hpp"
@@ -21,6 +23,7 @@
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/perception/gesture_model.hpp"
 #include "digfleet/perception/metrics.hpp"
+#include "digfleet/perception/multi_view.hpp"
 #include "digfleet/perception/video_source.hpp"
 #include "digfleet/synth/gesture.hpp"
 #include "progress.hpp"
@@ -37,8 +40,9 @@ struct EvalArguments {
   std::string predictions;  // JSON lines: each clip's probabilities, for calibration and analysis
   DetectorChoice detector;
   int threads = 2;
-  int gss_window = 63;  // frames per sliding window for GSS
-  int gss_stride = 7;   // frames between GSS windows
+  perception::ViewConfig views;  // the clip's prediction: the mean over the whole and sub-windows
+  int gss_window = 63;           // frames per sliding window for GSS
+  int gss_stride = 7;            // frames between GSS windows
   int max_clips = 0;
   bool truth_boxes = false;      // the manifest's boxes instead of the detector (an oracle)
   bool per_frame_boxes = false;  // crops at each frame's tracked box, not steadied over the window
@@ -267,28 +271,46 @@ int run_eval(EvalArguments& a) {
             boxes.begin() + static_cast<long>(start + count));
         return classify_window_with_boxes(part, part_boxes, embedder, front_end, model);
       };
-      auto whole = classify(0, window.size());
+      // Each window is classified once: the views and the GSS windows share their starts.
+      std::map<std::pair<std::size_t, std::size_t>, Prepared> classified;
+      auto classify_once = [&](std::size_t start, std::size_t count) -> Result<Prepared> {
+        const auto key = std::make_pair(start, count);
+        if (const auto it = classified.find(key); it != classified.end()) return it->second;
+        auto p = classify(start, count);
+        if (p) classified.emplace(key, *p);
+        return p;
+      };
+      const int n = static_cast<int>(window.size());
+      auto whole = classify_once(0, window.size());
       if (!whole) return fail(video.string() + ": " + whole.error().message);
+      std::vector<perception::ClassProbabilities> views{whole->prediction.probabilities};
+      for (const int start : perception::view_starts(n, a.views)) {
+        auto view = classify_once(static_cast<std::size_t>(start),
+                                  static_cast<std::size_t>(a.views.view_frames));
+        if (!view) return fail(video.string() + ": " + view.error().message);
+        views.push_back(view->prediction.probabilities);
+      }
       r.latency_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
               .count();
-      r.predicted = whole->prediction.label;
-      r.probabilities = whole->prediction.probabilities;
+      const perception::Prediction clip =
+          perception::prediction_from(perception::mean_probabilities(views));
+      r.predicted = clip.label;
+      r.probabilities = clip.probabilities;
       r.estimated_distance_m = whole->distance_m;
       r.person_found = whole->found;
       // GSS: sliding windows along the video, when it is longer than a window.
-      const int n = static_cast<int>(window.size());
       if (a.gss_window > 0 && n > a.gss_window) {
         for (int start = 0; start + a.gss_window <= n; start += a.gss_stride) {
-          auto p =
-              classify(static_cast<std::size_t>(start), static_cast<std::size_t>(a.gss_window));
+          auto p = classify_once(static_cast<std::size_t>(start),
+                                 static_cast<std::size_t>(a.gss_window));
           if (!p) return fail(video.string() + ": " + p.error().message);
           r.window_predictions.push_back(p->prediction.label);
           r.window_probabilities.push_back(p->prediction.probabilities);
         }
       } else {
-        r.window_predictions.push_back(r.predicted);
-        r.window_probabilities.push_back(r.probabilities);
+        r.window_predictions.push_back(whole->prediction.label);
+        r.window_probabilities.push_back(whole->prediction.probabilities);
       }
       const int finished = done.fetch_add(1) + 1;
       std::lock_guard lock(mutex);
@@ -331,6 +353,8 @@ int run_eval(EvalArguments& a) {
               {"data", a.data},
               {"detector", a.truth_boxes ? std::string("truth (oracle boxes)") : a.detector.name},
               {"boxes", a.per_frame_boxes ? "per-frame" : "steady"},
+              {"views", a.views.views},
+              {"view_frames", a.views.view_frames},
               {"accuracy", perception::success_rate(truth, predicted)},
               {"dwa", perception::distance_weighted_accuracy(truth, predicted, distances)},
               {"dwa_normalization", "sum(I w) / sum(w), w = 1 + 1.6 (d - 2) / 28"},
@@ -447,6 +471,14 @@ Action add_eval_command(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "Clips evaluated in parallel")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--views", args->views.views,
+                  "Views averaged for a clip's prediction: the whole clip and views - 1 "
+                  "sub-windows (1: the whole clip only)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--view-frames", args->views.view_frames, "Frames per sub-window view")
+      ->capture_default_str()
+      ->check(CLI::Range(8, 10000));
   cmd->add_option("--gss-window", args->gss_window, "GSS: frames per sliding window (0: off)")
       ->capture_default_str();
   cmd->add_option("--gss-stride", args->gss_stride, "GSS: frames between windows")

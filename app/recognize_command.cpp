@@ -114,6 +114,7 @@ int run_recognize(RecognizeArguments& a) {
                       {"frames", frames},
                       {"window_frames", a.recognizer.streaming.window_frames},
                       {"stride_frames", a.recognizer.streaming.stride},
+                      {"average_windows", a.recognizer.average_windows},
                       {"windows", windows},
                       {"tokens", tokens}};
     std::ofstream file(a.json_out);
@@ -143,6 +144,10 @@ Action add_recognize_command(CLI::App& app) {
   cmd->add_option("--stride", args->recognizer.streaming.stride, "Frames between windows")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--average-windows", args->recognizer.average_windows,
+                  "Emit the mean of the last N windows that found the person")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   cmd->add_option("--threads", args->recognizer.threads, "libtorch threads")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

@@ -17,6 +17,7 @@ add_library(digfleet_perception
   src/detector/center_net.cpp
   src/detector/hog_pyramid.cpp
   src/metrics.cpp
+  src/multi_view.cpp
   src/stream_recognizer.cpp
   src/model/dignet.cpp
   src/model/baselines.cpp

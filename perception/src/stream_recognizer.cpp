@@ -1,5 +1,6 @@
 #include "digfleet/perception/stream_recognizer.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 namespace digfleet::perception {
@@ -33,14 +34,19 @@ std::optional<WindowScores> StreamRecognizer::push(const cv::Mat& bgr, double ti
   if (output->tensor.ok()) {
     auto prediction = model_->predict(output->tensor.value());
     if (prediction.ok()) {
+      recent_.push_back(prediction->probabilities);
+      while (static_cast<int>(recent_.size()) > std::max(1, config_.average_windows))
+        recent_.pop_front();
+      const Prediction mean = prediction_from(mean_probabilities({recent_.begin(), recent_.end()}));
       scores.person_found = true;
-      scores.probabilities = prediction->probabilities;
-      scores.label = prediction->label;
-      scores.confidence = prediction->confidence;
+      scores.probabilities = mean.probabilities;
+      scores.label = mean.label;
+      scores.confidence = mean.confidence;
       scores.distance_m = output->tensor.value().distance_m;
     }
   }
   if (!scores.person_found) {
+    recent_.clear();
     scores.probabilities.fill(0.0);
     scores.probabilities[kClassCount - 1] = 1.0;
     scores.confidence = 1.0;

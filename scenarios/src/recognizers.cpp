@@ -33,6 +33,7 @@ Result<RecognizerFactory> make_dignet_recognizers(const Scenario& scenario) {
   config.streaming.stride = scenario.recognizer.stride;
   config.streaming.window_frames = scenario.recognizer.window_frames;
   config.threads = scenario.recognizer.threads;
+  config.average_windows = scenario.recognizer.average_windows;
   perception::set_inference_threads(config.threads);
   return RecognizerFactory([shared_model, detectors = std::move(detectors).value(), config](
                                const std::string&) -> Result<std::unique_ptr<WindowRecognizer>> {

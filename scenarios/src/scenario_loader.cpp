@@ -81,13 +81,17 @@ class Loader {
     s.detector_file = file_field(root, "detector", default_detector_file());
     load_conditions(root, s);
     if (const YAML::Node r = root["recognizer"]) {
-      expect_map(r, "recognizer", {"stride", "window_frames", "threads"});
+      expect_map(r, "recognizer", {"stride", "window_frames", "threads", "average_windows"});
       if (r["stride"]) s.recognizer.stride = integer(r["stride"], "recognizer.stride", 1, 84);
       if (r["window_frames"]) {
         s.recognizer.window_frames =
             integer(r["window_frames"], "recognizer.window_frames", 8, 400);
       }
       if (r["threads"]) s.recognizer.threads = integer(r["threads"], "recognizer.threads", 1, 64);
+      if (r["average_windows"]) {
+        s.recognizer.average_windows =
+            integer(r["average_windows"], "recognizer.average_windows", 1, 100);
+      }
     }
     if (root["fleet"]) {
       s.fleet = choice<FleetKind>(root["fleet"], "fleet", parse_fleet_kind, "dds, direct");

@@ -1,4 +1,5 @@
-add_executable(test_perception video_source_test.cpp frame_selection_test.cpp detector_test.cpp clip_tensor_test.cpp)
+add_executable(test_perception video_source_test.cpp frame_selection_test.cpp detector_test.cpp clip_tensor_test.cpp
+                               stream_recognizer_test.cpp)
 target_link_libraries(test_perception PRIVATE digfleet_perception digfleet_synth GTest::gtest_main opencv_imgcodecs
                                               opencv_imgproc)
 target_compile_definitions(test_perception PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_SHARED_DIR}"
@@ -7,7 +8,8 @@ gtest_discover_tests(test_perception DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300
 
 # The model's tests reach its internals (torch modules, loss, optimizer) through the library's
 # private headers; they are the only test sources that include torch.
-add_executable(test_model model_test.cpp classifier_contract_test.cpp metrics_test.cpp cnn_detector_test.cpp)
+add_executable(test_model model_test.cpp classifier_contract_test.cpp metrics_test.cpp multi_view_test.cpp
+                          cnn_detector_test.cpp)
 target_link_libraries(test_model PRIVATE digfleet_perception digfleet_synth GTest::gtest_main ${TORCH_LIBRARIES})
 target_include_directories(test_model PRIVATE ${CMAKE_SOURCE_DIR}/perception/src)
 gtest_discover_tests(test_model DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -122,6 +122,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"SegmenterWindowsNotAnInteger", "name: minimal\n",
                 "name: minimal\nsegmenter: {stop_enter_windows: 1.5}\n",
                 "2:33: segmenter.stop_enter_windows: expected an integer in [1, 100], got 1.5"},
+        BadCase{"ZeroAverageWindows", "name: minimal\n",
+                "name: minimal\nrecognizer: {average_windows: 0}\n",
+                "2:31: recognizer.average_windows: expected an integer in [1, 100], got 0"},
         BadCase{"MissingRobots", "robots:\n  - {name: r1, pose: [2, 5, 0]}\n", "",
                 "1:1: scenario: missing field 'robots'"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
@@ -136,6 +139,18 @@ TEST(ScenarioLoader, SegmenterFieldsReplaceTheDefaultsTheyName) {
   EXPECT_DOUBLE_EQ(s->segmenter.stop_enter_threshold, 0.8);
   EXPECT_EQ(s->segmenter.stop_enter_windows, 2);
   EXPECT_DOUBLE_EQ(s->segmenter.enter_threshold, interpreter::SegmenterConfig{}.enter_threshold);
+}
+
+TEST(ScenarioLoader, RecognizerAverageWindowsIsReadAndDefaultsToOne) {
+  TempDir dir;
+  const Result<Scenario> plain = parse_in(dir, kMinimal);
+  ASSERT_TRUE(plain.ok()) << plain.error().message;
+  EXPECT_EQ(plain->recognizer.average_windows, 1);
+  const Result<Scenario> s = parse_in(
+      dir,
+      replace(kMinimal, "name: minimal\n", "name: minimal\nrecognizer: {average_windows: 5}\n"));
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(s->recognizer.average_windows, 5);
 }
 
 TEST(ScenarioLoader, ExpectedActionMustBeInTheGrammar) {

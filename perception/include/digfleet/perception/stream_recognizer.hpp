@@ -4,6 +4,7 @@
 // DiG-Net out, one set of 13 class probabilities every `stride` frames.
 
 #include <array>
+#include <deque>
 #include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -12,23 +13,28 @@
 #include "digfleet/core/result.hpp"
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/perception/gesture_model.hpp"
+#include "digfleet/perception/multi_view.hpp"
 
 namespace digfleet::perception {
 
 struct RecognizerConfig {
   StreamingConfig streaming;  // window n = 84 frames, a window every 4 frames
   int threads = 1;            // libtorch threads for the model
+  // The probabilities emitted are the mean over the last `average_windows` windows that found
+  // the person (multi-view testing along the stream: each window selects its own frames); a
+  // window without the person starts the average again. 1: each window on its own.
+  int average_windows = 1;
 };
 
 // One recognition window.
 struct WindowScores {
   double time_s = 0;          // time of the window's last frame
   bool person_found = false;  // false: no person in the window (probabilities all null)
-  std::array<double, kClassCount> probabilities{};
-  int label = kClassCount - 1;  // arg max (null when no person)
-  double confidence = 0;        // its probability
-  double distance_m = 0;        // estimated from the box (0 when no person)
-  double latency_ms = 0;        // front end + model for this window
+  std::array<double, kClassCount> probabilities{};  // averaged (RecognizerConfig::average_windows)
+  int label = kClassCount - 1;                      // arg max (null when no person)
+  double confidence = 0;                            // its probability
+  double distance_m = 0;                            // estimated from the box (0 when no person)
+  double latency_ms = 0;                            // front end + model for this window
 };
 
 class StreamRecognizer {
@@ -47,6 +53,7 @@ class StreamRecognizer {
   std::shared_ptr<const GestureModel> model_;
   RecognizerConfig config_;
   std::unique_ptr<StreamingFrontEnd> front_end_;
+  std::deque<ClassProbabilities> recent_;  // the last windows that found the person, oldest first
 };
 
 }  // namespace digfleet::perception

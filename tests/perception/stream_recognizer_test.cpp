@@ -1,0 +1,119 @@
+// The streaming recognizer: windows of the last n frames through the front end and the model,
+// and the average over the last windows that found the person.
+
+#include "digfleet/perception/stream_recognizer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include "tiny_model.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+// Finds a person in the middle of whatever it searches, while `sees` is true.
+class SwitchableCentreDetector final : public PersonDetector {
+ public:
+  Result<std::vector<Detection>> detect(const cv::Mat& bgr) override {
+    return centre_of(cv::Rect2d(0, 0, bgr.cols, bgr.rows));
+  }
+  Result<std::vector<Detection>> detect_in(const cv::Mat&, const cv::Rect2d& region) override {
+    return centre_of(region);
+  }
+  std::string name() const override { return "switchable-centre"; }
+  bool sees = true;
+
+ private:
+  std::vector<Detection> centre_of(const cv::Rect2d& r) const {
+    if (!sees) return {};
+    return {{cv::Rect2d(r.x + r.width * 0.4, r.y + r.height * 0.2, r.width * 0.2, r.height * 0.6),
+             0.9}};
+  }
+};
+
+std::vector<cv::Mat> noise_frames(int count) {
+  cv::RNG rng(7);
+  std::vector<cv::Mat> frames;
+  for (int i = 0; i < count; ++i) {
+    cv::Mat frame(120, 160, CV_8UC3);
+    rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
+    frames.push_back(frame);
+  }
+  return frames;
+}
+
+struct Stream {
+  std::shared_ptr<SwitchableCentreDetector> detector;
+  StreamRecognizer recognizer;
+};
+
+Stream make_stream(const std::shared_ptr<const GestureModel>& model, int average_windows) {
+  RecognizerConfig config;
+  config.streaming.window_frames = 8;
+  config.streaming.stride = 2;
+  config.average_windows = average_windows;
+  auto detector = std::make_shared<SwitchableCentreDetector>();
+  return {detector, StreamRecognizer(model, detector, config)};
+}
+
+std::shared_ptr<const GestureModel> tiny_model() {
+  auto model = GestureModel::create(testing_support::tiny_model_config(), 3);
+  EXPECT_TRUE(model.ok());
+  return std::make_shared<const GestureModel>(std::move(*model));
+}
+
+TEST(StreamRecognizer, AveragesTheLastWindowsThatFoundThePerson) {
+  const auto model = tiny_model();
+  Stream single = make_stream(model, 1), averaged = make_stream(model, 3);
+  std::vector<ClassProbabilities> raw;
+  int windows = 0;
+  const auto frames = noise_frames(20);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const double t = double(i) / 21;
+    const auto a = single.recognizer.push(frames[i], t);
+    const auto b = averaged.recognizer.push(frames[i], t);
+    ASSERT_EQ(a.has_value(), b.has_value());
+    if (!a) continue;
+    ASSERT_TRUE(a->person_found && b->person_found);
+    raw.push_back(a->probabilities);
+    const std::size_t from = raw.size() > 3 ? raw.size() - 3 : 0;
+    const ClassProbabilities expected =
+        mean_probabilities({raw.begin() + static_cast<long>(from), raw.end()});
+    EXPECT_EQ(b->probabilities, expected) << "window " << windows;
+    EXPECT_EQ(b->label, prediction_from(expected).label);
+    ++windows;
+  }
+  EXPECT_EQ(windows, 7);               // frames 8, 10, ..., 20
+  EXPECT_NE(raw.front(), raw.back());  // the windows differ, so the average is not trivial
+}
+
+TEST(StreamRecognizer, AWindowWithoutThePersonStartsTheAverageAgain) {
+  const auto model = tiny_model();
+  Stream single = make_stream(model, 1), averaged = make_stream(model, 4);
+  const auto frames = noise_frames(40);
+  bool lost = false, compared_after_loss = false;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const bool sees = i < 12 || i >= 24;
+    single.detector->sees = averaged.detector->sees = sees;
+    const double t = double(i) / 21;
+    const auto a = single.recognizer.push(frames[i], t);
+    const auto b = averaged.recognizer.push(frames[i], t);
+    if (!a) continue;
+    if (!b->person_found) {
+      lost = true;
+      EXPECT_EQ(b->label, kClassCount - 1);
+      continue;
+    }
+    if (lost && !compared_after_loss) {
+      // The first window that finds the person again is its own average.
+      EXPECT_EQ(b->probabilities, a->probabilities);
+      compared_after_loss = true;
+    }
+  }
+  EXPECT_TRUE(lost);
+  EXPECT_TRUE(compared_after_loss);
+}
+
+}  // namespace
+}  // namespace digfleet::perception
