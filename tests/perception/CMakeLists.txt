@@ -12,4 +12,10 @@ add_executable(test_model model_test.cpp classifier_contract_test.cpp metrics_te
                           cnn_detector_test.cpp)
 target_link_libraries(test_model PRIVATE digfleet_perception digfleet_synth GTest::gtest_main ${TORCH_LIBRARIES})
 target_include_directories(test_model PRIVATE ${CMAKE_SOURCE_DIR}/perception/src)
+# Under the sanitizers GCC 12's flow analysis flags libtorch's own inline headers (c10::optional
+# copies of at::Generator in Tensor::normal_ and friends) as maybe-uninitialized: a false positive
+# in code that is not ours, which -Werror would turn into a failed build.
+if(DIGFLEET_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(test_model PRIVATE -Wno-maybe-uninitialized)
+endif()
 gtest_discover_tests(test_model DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
