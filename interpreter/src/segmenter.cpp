@@ -12,7 +12,8 @@ Status validate(const SegmenterConfig& c) {
   if (c.exit_threshold > c.enter_threshold) {
     return Error{"segmenter.exit_threshold must not exceed segmenter.enter_threshold"};
   }
-  if (!probability(c.stop_enter_threshold)) return Error{"segmenter.stop_enter_threshold must be in [0, 1]"};
+  if (!probability(c.stop_enter_threshold))
+    return Error{"segmenter.stop_enter_threshold must be in [0, 1]"};
   if (c.enter_windows < 1) return Error{"segmenter.enter_windows must be at least 1"};
   if (c.stop_enter_windows < 1) return Error{"segmenter.stop_enter_windows must be at least 1"};
   if (!(c.window_period_s > 0)) return Error{"segmenter.window_period_s must be > 0"};
@@ -42,7 +43,8 @@ std::vector<GestureToken> TokenSegmenter::push(const ClassScores& scores) {
     const double held = p[static_cast<std::size_t>(current_.gesture)];
     if (held >= config_.exit_threshold) {
       // Repeated windows of the same gesture extend one token.
-      current_.confidence = (current_.confidence * current_windows_ + held) / (current_windows_ + 1);
+      current_.confidence =
+          (current_.confidence * current_windows_ + held) / (current_windows_ + 1);
       ++current_windows_;
       current_.end_s = t;
       return out;
@@ -77,6 +79,12 @@ std::vector<GestureToken> TokenSegmenter::push(const ClassScores& scores) {
     candidate_windows_ = 0;
   }
   return out;
+}
+
+std::optional<double> TokenSegmenter::open_since_s() const {
+  if (active_ && !current_emitted_) return current_.start_s;
+  if (!active_ && candidate_ != kNullGesture && candidate_windows_ > 0) return candidate_start_s_;
+  return std::nullopt;
 }
 
 std::vector<GestureToken> TokenSegmenter::finish() {

@@ -71,7 +71,12 @@ class Run {
       }
       for (PersonRuntime& p : people_) fleet_->update_user(p.name, world_->person(p.id)->pose);
       if (Status st = cameras(t); !st) return st.error();
-      for (PersonRuntime& p : people_) handle(p, p.matcher.tick(t), t);
+      for (PersonRuntime& p : people_) {
+        // A gesture under way holds the sequence's timeout clock at its start, as
+        // Matcher::push judges a token by its start.
+        const double clock = std::min(t, p.segmenter.open_since_s().value_or(t));
+        handle(p, p.matcher.tick(clock), t);
+      }
       fleet_->update(t, dt);
       drain_fleet_events();
       world_->step();

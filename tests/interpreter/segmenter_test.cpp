@@ -97,6 +97,24 @@ TEST(Segmenter, RefractoryTimeSuppressesAnImmediateNewTokenButNotStop) {
   EXPECT_EQ(with_stop[1].gesture, kStopGesture);
 }
 
+TEST(Segmenter, OpenSinceIsTheStartOfTheGestureUnderWay) {
+  TokenSegmenter segmenter;
+  const Stream stream = Stream().null(2).hold(6, 5).null(2).hold(kStopGesture, 2).null(1);
+  std::vector<std::optional<double>> open;
+  for (const auto& w : stream.windows) {
+    (void)segmenter.push(w);
+    open.push_back(segmenter.open_since_s());
+  }
+  EXPECT_FALSE(open[1].has_value());  // null: nothing under way
+  for (int i = 2; i <= 6; ++i) {
+    ASSERT_TRUE(open[i].has_value()) << i;  // gathering entry windows, then open
+    EXPECT_DOUBLE_EQ(*open[i], 2 * kPeriod) << i;
+  }
+  EXPECT_FALSE(open[7].has_value());  // the token ended
+  EXPECT_FALSE(open[9].has_value());  // stop is already emitted at onset
+  EXPECT_FALSE(open[11].has_value());
+}
+
 TEST(Segmenter, ValidatesItsConfigurationNamingTheField) {
   SegmenterConfig config;
   config.exit_threshold = 0.8;

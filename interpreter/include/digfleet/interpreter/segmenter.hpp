@@ -36,6 +36,10 @@ class TokenSegmenter {
   std::vector<GestureToken> push(const ClassScores& scores);
   // Ends the stream: a gesture still held becomes a token if long enough.
   std::vector<GestureToken> finish();
+  // When the gesture being segmented now began: an open token not yet emitted, or one still
+  // gathering its entry windows; none while the stream shows no gesture. A sequence waiting for
+  // its next token should not time out while that token is under way.
+  std::optional<double> open_since_s() const;
 
  private:
   std::optional<GestureToken> close_active();
@@ -45,7 +49,7 @@ class TokenSegmenter {
   int candidate_windows_ = 0;
   double candidate_start_s_ = 0;
   double candidate_sum_ = 0;
-  bool active_ = false;           // a token is open
+  bool active_ = false;  // a token is open
   GestureToken current_;
   int current_windows_ = 0;
   bool current_emitted_ = false;  // stop tokens are emitted at onset
