@@ -141,11 +141,11 @@ TEST(ScenarioLoader, SegmenterFieldsReplaceTheDefaultsTheyName) {
   EXPECT_DOUBLE_EQ(s->segmenter.enter_threshold, interpreter::SegmenterConfig{}.enter_threshold);
 }
 
-TEST(ScenarioLoader, RecognizerAverageWindowsIsReadAndDefaultsToOne) {
+TEST(ScenarioLoader, RecognizerAverageWindowsIsReadAndDefaultsToEight) {
   TempDir dir;
   const Result<Scenario> plain = parse_in(dir, kMinimal);
   ASSERT_TRUE(plain.ok()) << plain.error().message;
-  EXPECT_EQ(plain->recognizer.average_windows, 1);
+  EXPECT_EQ(plain->recognizer.average_windows, 8);
   const Result<Scenario> s = parse_in(
       dir,
       replace(kMinimal, "name: minimal\n", "name: minimal\nrecognizer: {average_windows: 5}\n"));

@@ -22,8 +22,10 @@ struct RecognizerConfig {
   int threads = 1;            // libtorch threads for the model
   // The probabilities emitted are the mean over the last `average_windows` windows that found
   // the person (multi-view testing along the stream: each window selects its own frames); a
-  // window without the person starts the average again. 1: each window on its own.
-  int average_windows = 1;
+  // window without the person starts the average again. 1: each window on its own. 8 (32 frames,
+  // 1.5 s at 21 fps) raised the token accuracy of generated 3-5 gesture commands at 2-30 m from
+  // 0.13 to 0.68 (docs/results.md); 5 and 12 did less well.
+  int average_windows = 8;
 };
 
 // One recognition window.

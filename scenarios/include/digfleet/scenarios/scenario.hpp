@@ -17,7 +17,7 @@
 //   environment: corridor         # synth environment of the robot cameras' backdrop
 //   lighting: indoor-controlled   # indoor-controlled | bright-sunlight | overcast | sudden-change
 //   clutter: none                 # none | mild | moderate | severe (also degradation, sensor)
-//   recognizer: {stride: 4, window_frames: 84, threads: 1, average_windows: 1}
+//   recognizer: {stride: 4, window_frames: 84, threads: 1, average_windows: 8}
 //   fusion: {reference_distance_m: 15, max_age_s: 0.3}
 //   segmenter: {stop_enter_threshold: 0.5, stop_enter_windows: 1}   # any SegmenterConfig field
 //                                 # but window_period_s (segmenter.hpp; the defaults there)
@@ -130,7 +130,7 @@ struct RecognizerSettings {
   int stride = 4;           // frames between recognition windows
   int window_frames = 84;   // n, frames per window
   int threads = 1;          // libtorch threads per recognizer
-  int average_windows = 1;  // windows averaged (perception::RecognizerConfig::average_windows)
+  int average_windows = 8;  // windows averaged (perception::RecognizerConfig::average_windows)
 };
 
 struct FusionSettings {
