@@ -113,6 +113,21 @@ TEST(Runner, StopInTheMiddleOfAMotionHaltsTheRobotAndNothingLaterRuns) {
   EXPECT_EQ(r.goals_reached, 0);
 }
 
+TEST(Runner, AGestureUnderWayKeepsThePendingSequenceAlive) {
+  // Thumbs-up begins 4 s after beckoning ends, inside the grammar's 6 s timeout, but its token
+  // comes at its end, more than 6 s after beckoning's: the sequence must still complete.
+  TempDir dir;
+  Scenario s = library("hospital_call_and_return", dir);
+  s.script.resize(2);
+  s.script[1].pause_s = 4.0;
+  s.expect.commands = {{"approach", "r1"}};
+  s.expect.robots.clear();
+  const RunResult r = run_with_oracle(s);
+  ASSERT_FALSE(r.commands.empty()) << failures(r);
+  EXPECT_EQ(r.commands.front().action, "approach") << failures(r);
+  for (const auto& e : r.timeline) EXPECT_EQ(e.text.find("timed out"), std::string::npos) << e.text;
+}
+
 TEST(Runner, FusionNamesEveryRobotThatSawTheGesture) {
   TempDir dir;
   const RunResult r = run_with_oracle(library("three_robots_pointing", dir));
