@@ -120,7 +120,7 @@ TEST(Runner, AGestureUnderWayKeepsThePendingSequenceAlive) {
   Scenario s = library("hospital_call_and_return", dir);
   s.script.resize(2);
   s.script[1].pause_s = 4.0;
-  s.expect.commands = {{"approach", "r1"}};
+  s.expect.commands = std::vector<ExpectedCommand>{{"approach", "r1"}};
   s.expect.robots.clear();
   const RunResult r = run_with_oracle(s);
   ASSERT_FALSE(r.commands.empty()) << failures(r);
