@@ -11,4 +11,14 @@ target_compile_definitions(test_scenarios PRIVATE
   DIGFLEET_SCENARIO_LIBRARY_DIR="${CMAKE_SOURCE_DIR}/scenarios/library"
   DIGFLEET_SCENARIO_EVAL_DIR="${CMAKE_SOURCE_DIR}/scenarios/eval"
   DIGFLEET_SIM2D_MAPS_DIR="${CMAKE_SOURCE_DIR}/sim2d/maps")
-gtest_discover_tests(test_scenarios DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+if(DIGFLEET_SANITIZE)
+  # OpenCV's camera probing (cv::VideoCapture on an index) leaks inside libusb and a backend
+  # plugin it unloads, not in this code: the live-camera test runs without LeakSanitizer there;
+  # every other test keeps it.
+  gtest_discover_tests(test_scenarios TEST_FILTER "-LiveCamera.*" DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(test_scenarios TEST_FILTER "LiveCamera.*" DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+else()
+  gtest_discover_tests(test_scenarios DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()
