@@ -52,12 +52,12 @@ struct EvalArguments {
 struct ClipResult {
   int truth = -1;
   int predicted = -1;
-  std::array<double, perception::kClassCount> probabilities{};
+  perception::ClassProbabilities probabilities{};  // the mean over the views
   double distance_m = 0;
   double estimated_distance_m = 0;
-  std::vector<int> window_predictions;  // GSS windows
-  std::vector<std::array<double, perception::kClassCount>> window_probabilities;
-  double latency_ms = 0;  // the full window: front end + model
+  std::vector<int> window_predictions;                               // GSS windows
+  std::vector<perception::ClassProbabilities> window_probabilities;  // GSS windows
+  double latency_ms = 0;  // every view of the clip: front end + model
   bool person_found = false;
 };
 
