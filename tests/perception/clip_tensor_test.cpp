@@ -5,6 +5,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "centre_detector.hpp"
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/synth/clip.hpp"
 
@@ -176,31 +177,7 @@ TEST(FrontEnd, BuildsATensorFromRawFramesThroughDetectionAndTracking) {
   EXPECT_GT(timings.detection_ms, 0.0);
 }
 
-// Sees one person in the middle of whatever it searches (optionally nobody), counting
-// whole-frame and region searches.
-class CountingCentreDetector final : public PersonDetector {
- public:
-  explicit CountingCentreDetector(bool sees_someone = true) : sees_someone_(sees_someone) {}
-  Result<std::vector<Detection>> detect(const cv::Mat& bgr) override {
-    ++whole_frame_searches;
-    return centre_of(cv::Rect2d(0, 0, bgr.cols, bgr.rows));
-  }
-  Result<std::vector<Detection>> detect_in(const cv::Mat&, const cv::Rect2d& region) override {
-    ++region_searches;
-    return centre_of(region);
-  }
-  std::string name() const override { return "counting-centre"; }
-  int whole_frame_searches = 0;
-  int region_searches = 0;
-
- private:
-  std::vector<Detection> centre_of(const cv::Rect2d& r) const {
-    if (!sees_someone_) return {};
-    return {{cv::Rect2d(r.x + r.width * 0.4, r.y + r.height * 0.2, r.width * 0.2, r.height * 0.6),
-             0.9}};
-  }
-  bool sees_someone_;
-};
+using testing_support::CountingCentreDetector;
 
 TEST(FrontEnd, TheLastSeenBoxSparesTheNextWindowItsWholeFrameSearch) {
   const auto window = rendered_window(synth::Gesture::kGoUp, 6.0, 24);

@@ -7,30 +7,13 @@
 
 #include <opencv2/core.hpp>
 
+#include "centre_detector.hpp"
 #include "tiny_model.hpp"
 
 namespace digfleet::perception {
 namespace {
 
-// Finds a person in the middle of whatever it searches, while `sees` is true.
-class SwitchableCentreDetector final : public PersonDetector {
- public:
-  Result<std::vector<Detection>> detect(const cv::Mat& bgr) override {
-    return centre_of(cv::Rect2d(0, 0, bgr.cols, bgr.rows));
-  }
-  Result<std::vector<Detection>> detect_in(const cv::Mat&, const cv::Rect2d& region) override {
-    return centre_of(region);
-  }
-  std::string name() const override { return "switchable-centre"; }
-  bool sees = true;
-
- private:
-  std::vector<Detection> centre_of(const cv::Rect2d& r) const {
-    if (!sees) return {};
-    return {{cv::Rect2d(r.x + r.width * 0.4, r.y + r.height * 0.2, r.width * 0.2, r.height * 0.6),
-             0.9}};
-  }
-};
+using testing_support::CountingCentreDetector;
 
 std::vector<cv::Mat> noise_frames(int count) {
   cv::RNG rng(7);
@@ -44,7 +27,7 @@ std::vector<cv::Mat> noise_frames(int count) {
 }
 
 struct Stream {
-  std::shared_ptr<SwitchableCentreDetector> detector;
+  std::shared_ptr<CountingCentreDetector> detector;
   StreamRecognizer recognizer;
 };
 
@@ -53,7 +36,7 @@ Stream make_stream(const std::shared_ptr<const GestureModel>& model, int average
   config.streaming.window_frames = 8;
   config.streaming.stride = 2;
   config.average_windows = average_windows;
-  auto detector = std::make_shared<SwitchableCentreDetector>();
+  auto detector = std::make_shared<CountingCentreDetector>();
   return {detector, StreamRecognizer(model, detector, config)};
 }
 
