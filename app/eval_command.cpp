@@ -41,8 +41,9 @@ struct EvalArguments {
   DetectorChoice detector;
   int threads = 2;
   perception::ViewConfig views;  // the clip's prediction: the mean over the whole and sub-windows
-  int gss_window = 63;           // frames per sliding window for GSS
-  int gss_stride = 7;            // frames between GSS windows
+  perception::InferenceOptions inference;  // mirror: each window and its mirror image
+  int gss_window = 63;                     // frames per sliding window for GSS
+  int gss_stride = 7;                      // frames between GSS windows
   int max_clips = 0;
   bool truth_boxes = false;      // the manifest's boxes instead of the detector (an oracle)
   bool per_frame_boxes = false;  // crops at each frame's tracked box, not steadied over the window
@@ -69,7 +70,8 @@ struct Prepared {
 
 // The model's answer for a window's tensor; no tensor (nobody found) is a confident null.
 Result<Prepared> classify_tensor(const Result<perception::ClipTensor>& tensor,
-                                 const perception::GestureModel& model) {
+                                 const perception::GestureModel& model,
+                                 const perception::InferenceOptions& inference) {
   Prepared out;
   if (!tensor) {
     out.prediction.label = perception::kClassCount - 1;
@@ -77,7 +79,7 @@ Result<Prepared> classify_tensor(const Result<perception::ClipTensor>& tensor,
     out.prediction.probabilities[perception::kClassCount - 1] = 1.0;
     return out;
   }
-  auto prediction = model.predict(*tensor);
+  auto prediction = model.predict(*tensor, inference);
   if (!prediction) return prediction.error();
   out.prediction = *prediction;
   out.distance_m = tensor->distance_m;
@@ -89,9 +91,10 @@ Result<Prepared> classify_window(const std::vector<cv::Mat>& window,
                                  perception::PersonDetector& detector,
                                  const perception::FrameEmbedder& embedder,
                                  const perception::FrontEndConfig& front_end,
-                                 const perception::GestureModel& model) {
-  return classify_tensor(perception::window_to_tensor(window, detector, embedder, front_end),
-                         model);
+                                 const perception::GestureModel& model,
+                                 const perception::InferenceOptions& inference) {
+  return classify_tensor(perception::window_to_tensor(window, detector, embedder, front_end), model,
+                         inference);
 }
 
 // The same classification with the generator's boxes in place of detection and tracking: the
@@ -100,7 +103,8 @@ Result<Prepared> classify_window_with_boxes(const std::vector<cv::Mat>& window,
                                             const std::vector<std::optional<cv::Rect2d>>& boxes,
                                             const perception::FrameEmbedder& embedder,
                                             const perception::FrontEndConfig& front_end,
-                                            const perception::GestureModel& model) {
+                                            const perception::GestureModel& model,
+                                            const perception::InferenceOptions& inference) {
   auto representative =
       perception::select_representative_frames(embedder.embed(window), front_end.selection);
   if (!representative) return representative.error();
@@ -109,7 +113,7 @@ Result<Prepared> classify_window_with_boxes(const std::vector<cv::Mat>& window,
           window, *representative,
           perception::representative_boxes(boxes, *representative, front_end.steady_boxes),
           front_end.tensor),
-      model);
+      model, inference);
 }
 
 double percentile(std::vector<double> values, double q) {
@@ -265,11 +269,13 @@ int run_eval(EvalArguments& a) {
       auto classify = [&](std::size_t start, std::size_t count) {
         const std::vector<cv::Mat> part(window.begin() + static_cast<long>(start),
                                         window.begin() + static_cast<long>(start + count));
-        if (!a.truth_boxes) return classify_window(part, **detector, embedder, front_end, model);
+        if (!a.truth_boxes)
+          return classify_window(part, **detector, embedder, front_end, model, a.inference);
         const std::vector<std::optional<cv::Rect2d>> part_boxes(
             boxes.begin() + static_cast<long>(start),
             boxes.begin() + static_cast<long>(start + count));
-        return classify_window_with_boxes(part, part_boxes, embedder, front_end, model);
+        return classify_window_with_boxes(part, part_boxes, embedder, front_end, model,
+                                          a.inference);
       };
       // Each window is classified once: the views and the GSS windows share their starts.
       std::map<std::pair<std::size_t, std::size_t>, Prepared> classified;
@@ -355,6 +361,7 @@ int run_eval(EvalArguments& a) {
               {"boxes", a.per_frame_boxes ? "per-frame" : "steady"},
               {"views", a.views.views},
               {"view_frames", a.views.view_frames},
+              {"mirror", a.inference.mirror},
               {"accuracy", perception::success_rate(truth, predicted)},
               {"dwa", perception::distance_weighted_accuracy(truth, predicted, distances)},
               {"dwa_normalization", "sum(I w) / sum(w), w = 1 + 1.6 (d - 2) / 28"},
@@ -479,6 +486,9 @@ Action add_eval_command(CLI::App& app) {
   cmd->add_option("--view-frames", args->views.view_frames, "Frames per sub-window view")
       ->capture_default_str()
       ->check(CLI::Range(8, 10000));
+  cmd->add_flag("--mirror", args->inference.mirror,
+                "Classify each window and its mirror image (move-left and move-right swapped) and "
+                "average the two");
   cmd->add_option("--gss-window", args->gss_window, "GSS: frames per sliding window (0: off)")
       ->capture_default_str();
   cmd->add_option("--gss-stride", args->gss_stride, "GSS: frames between windows")

@@ -101,6 +101,14 @@ Action add_preprocess_command(CLI::App& app) {
       ->check(CLI::Range(16, 512));
   cmd->add_flag("--per-frame-boxes", args->per_frame_boxes,
                 "Crop at each frame's box as detected or given (the boxes are steadied otherwise)");
+  cmd->add_option("--window-start", args->options.window_start,
+                  "Cache the sub-window of each clip that starts at this frame (a training view)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--window-frames", args->options.window_frames,
+                  "Frames of that sub-window (0: to the clip's end)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--quiet", args->quiet, "No progress output");
   return [args] { return run_preprocess(*args); };
 }

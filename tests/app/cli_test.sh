@@ -70,6 +70,11 @@ for r in rows:
     assert r["predicted"] == max(range(13), key=lambda c: r["probabilities"][c]), r
     assert len(r["window_probabilities"]) == 2 and all(len(w) == 13 for w in r["window_probabilities"]), r
 PY
+expect eval_mirror 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --views 1 --mirror --quiet --json "$work/mirror.json"
+grep -q '"mirror": true' "$work/mirror.json" || { echo "FAIL eval --mirror not in the JSON"; failures=$((failures + 1)); }
+expect preprocess_view 0 'preprocess: 2 clips \(2 written' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-view" --window-start 21 --window-frames 63 --threads 1
+expect preprocess_view_beyond 1 '84 frames, the window needs frames 40 to 103' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-beyond" --window-start 40 --window-frames 63 --threads 1
+expect preprocess_negative_start 105 '--window-start' -- "$digfleet" preprocess --data "$work/win" --window-start -1
 expect eval_predictions_unwritable 1 '--predictions .*cannot write' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --quiet --predictions "$work/afile/f/p.jsonl"
 
 grammars="$(dirname "$0")/../../interpreter/grammars"

@@ -221,6 +221,20 @@ TEST(Augment, FlipMirrorsTheClipNegatesFlowUAndSwapsLeftAndRight) {
   EXPECT_TRUE(torch::allclose(out.narrow(2, 4, 2), clips.narrow(2, 4, 2).flip({-1}), 1e-5, 1e-5));
 }
 
+TEST(Augment, MirroringTwiceRestoresTheClipAndScoresSwapOnlyLeftAndRight) {
+  torch::manual_seed(8);
+  const auto clips = torch::randn({2, 3, 6, 8, 8});
+  EXPECT_TRUE(torch::equal(model::mirrored_clips(model::mirrored_clips(clips)), clips));
+  const auto scores = torch::arange(2 * kClassCount, torch::kFloat).view({2, kClassCount});
+  const auto swapped = model::mirrored_scores(scores);
+  for (int c = 0; c < kClassCount; ++c) {
+    const int from = c == model::kMoveRight  ? model::kMoveLeft
+                     : c == model::kMoveLeft ? model::kMoveRight
+                                             : c;
+    EXPECT_EQ(swapped[1][c].item<float>(), scores[1][from].item<float>()) << c;
+  }
+}
+
 TEST(Augment, ScaleShrinksDepthAndGrowsFlow) {
   auto clips = torch::zeros({1, 1, 6, 8, 8});
   clips.narrow(2, 3, 1).fill_(1.0F);  // u = 1
@@ -258,6 +272,46 @@ TEST(GestureModel, SaveAndLoadReproducesOutputsExactly) {
   for (int c = 0; c < kClassCount; ++c)
     EXPECT_EQ(after->probabilities[c], before->probabilities[c]);
   EXPECT_EQ(loaded->parameter_count(), model->parameter_count());
+}
+
+// The clip flipped left to right with flow u negated, written out element by element.
+ClipTensor mirror_of(const ClipTensor& clip) {
+  ClipTensor out = clip;
+  for (int t = 0; t < clip.frames; ++t)
+    for (int c = 0; c < ClipTensor::kChannels; ++c)
+      for (int y = 0; y < clip.size; ++y)
+        for (int x = 0; x < clip.size; ++x)
+          out.at(t, c, y, clip.size - 1 - x) = c == 3 ? -clip.at(t, c, y, x) : clip.at(t, c, y, x);
+  return out;
+}
+
+TEST(GestureModel, MirrorInferenceAveragesTheClipAndItsMirrorWithLeftAndRightSwapped) {
+  auto model = GestureModel::create(tiny_config(), 5);
+  ASSERT_TRUE(model.ok());
+  ClipTensor clip;
+  clip.frames = 4;
+  clip.size = 32;
+  torch::manual_seed(5);
+  const auto values = torch::randn({4 * 6 * 32 * 32});
+  clip.data.assign(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
+  const auto plain = model->predict(clip);
+  const auto of_mirror = model->predict(mirror_of(clip));
+  const auto both = model->predict(clip, {.mirror = true});
+  const auto both_of_mirror = model->predict(mirror_of(clip), {.mirror = true});
+  ASSERT_TRUE(plain.ok() && of_mirror.ok() && both.ok() && both_of_mirror.ok());
+  const auto swapped = [](int c) {
+    return c == 3 ? 4 : c == 4 ? 3 : c;  // move-right (3) and move-left (4)
+  };
+  double total = 0;
+  for (int c = 0; c < kClassCount; ++c) {
+    EXPECT_NEAR(both->probabilities[c],
+                (plain->probabilities[c] + of_mirror->probabilities[swapped(c)]) / 2, 1e-6)
+        << c;
+    // The mean is the same seen from either side.
+    EXPECT_NEAR(both_of_mirror->probabilities[swapped(c)], both->probabilities[c], 1e-6) << c;
+    total += both->probabilities[c];
+  }
+  EXPECT_NEAR(total, 1.0, 1e-6);
 }
 
 TEST(GestureModel, WrongTruncatedOrMissingFilesAreErrorsNamingTheFile) {

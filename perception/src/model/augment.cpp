@@ -12,6 +12,19 @@ torch::Tensor mirrored_labels(const torch::Tensor& labels) {
       torch::where(labels == kMoveLeft, torch::full_like(labels, kMoveRight), labels));
 }
 
+torch::Tensor mirrored_clips(const torch::Tensor& clips) {
+  auto mirrored = clips.flip({-1});
+  mirrored.narrow(2, 3, 1).neg_();  // flow u changes sign
+  return mirrored;
+}
+
+torch::Tensor mirrored_scores(const torch::Tensor& scores) {
+  auto order = torch::arange(scores.size(1), torch::kLong);
+  order[kMoveRight] = kMoveLeft;
+  order[kMoveLeft] = kMoveRight;
+  return scores.index_select(1, order);
+}
+
 torch::Tensor augment_batch(const torch::Tensor& clips, torch::Tensor& labels,
                             const AugmentConfig& config) {
   if (!config.enabled) return clips;
@@ -23,9 +36,7 @@ torch::Tensor augment_batch(const torch::Tensor& clips, torch::Tensor& labels,
   // Horizontal flip.
   const auto flip = torch::rand({batch}) < config.flip_probability;
   if (flip.any().item<bool>()) {
-    auto mirrored = x.flip({-1});
-    mirrored.narrow(2, 3, 1).neg_();  // flow u changes sign
-    x = torch::where(flip.view({batch, 1, 1, 1, 1}), mirrored, x);
+    x = torch::where(flip.view({batch, 1, 1, 1, 1}), mirrored_clips(x), x);
     labels = torch::where(flip, mirrored_labels(labels), labels);
   }
 

@@ -20,4 +20,12 @@ torch::Tensor augment_batch(const torch::Tensor& clips, torch::Tensor& labels,
 // The label a horizontally mirrored clip has (move-left <-> move-right). Pure.
 torch::Tensor mirrored_labels(const torch::Tensor& labels);
 
+// Clips (B, T, 6, S, S) mirrored left to right: every channel flipped along x and flow u negated.
+// Pure.
+torch::Tensor mirrored_clips(const torch::Tensor& clips);
+
+// Class scores (B, classes) of mirrored clips as scores of the clips themselves: the move-right
+// and move-left columns swapped. Pure.
+torch::Tensor mirrored_scores(const torch::Tensor& scores);
+
 }  // namespace digfleet::perception::model

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "model/augment.hpp"
 #include "model/model_impl.hpp"
 #include "model/tagged_archive.hpp"
 
@@ -259,17 +260,23 @@ Status GestureModel::save(const std::filesystem::path& file) const {
   }
 }
 
-Result<std::vector<Prediction>> GestureModel::predict(const std::vector<ClipTensor>& clips) const {
+Result<std::vector<Prediction>> GestureModel::predict(const std::vector<ClipTensor>& clips,
+                                                      const InferenceOptions& options) const {
   if (clips.empty()) return std::vector<Prediction>{};
   auto batch = model::stack_clips(clips, impl_->config);
   if (!batch) return batch.error();
   torch::NoGradGuard no_grad;
   const bool was_training = impl_->net->is_training();
   impl_->net->eval();
-  const auto probabilities =
-      torch::softmax(impl_->net->forward(*batch).cosine * impl_->config.cosine_scale, 1)
-          .to(torch::kDouble)
-          .contiguous();
+  const auto classify = [&](const torch::Tensor& x) {
+    return torch::softmax(impl_->net->forward(x).cosine * impl_->config.cosine_scale, 1);
+  };
+  auto probabilities = classify(*batch);
+  if (options.mirror) {
+    const auto mirrored = model::mirrored_scores(classify(model::mirrored_clips(*batch)));
+    probabilities = (probabilities + mirrored) / 2;
+  }
+  probabilities = probabilities.to(torch::kDouble).contiguous();
   if (was_training) impl_->net->train();
   std::vector<Prediction> out(clips.size());
   const double* p = probabilities.data_ptr<double>();
@@ -286,8 +293,9 @@ Result<std::vector<Prediction>> GestureModel::predict(const std::vector<ClipTens
   return out;
 }
 
-Result<Prediction> GestureModel::predict(const ClipTensor& clip) const {
-  auto all = predict(std::vector<ClipTensor>{clip});
+Result<Prediction> GestureModel::predict(const ClipTensor& clip,
+                                         const InferenceOptions& options) const {
+  auto all = predict(std::vector<ClipTensor>{clip}, options);
   if (!all) return all.error();
   return all->front();
 }

@@ -64,6 +64,14 @@ struct Prediction {
   std::array<double, kClassCount> probabilities{};
 };
 
+// How predict() classifies a clip.
+struct InferenceOptions {
+  // Also classify each clip's mirror image (flipped left to right, flow u negated) and return the
+  // mean of the two, the mirror's move-left and move-right swapped. Training flips clips in the
+  // same way, so the mirror is a second view of the same gesture; it costs a second forward pass.
+  bool mirror = false;
+};
+
 class GestureModel {
  public:
   // A freshly initialized model (weights from the seed).
@@ -74,8 +82,9 @@ class GestureModel {
   Status save(const std::filesystem::path& file) const;
 
   // Classifies clip tensors (inference mode, no gradients). Tensors must match frames and size.
-  Result<std::vector<Prediction>> predict(const std::vector<ClipTensor>& clips) const;
-  Result<Prediction> predict(const ClipTensor& clip) const;
+  Result<std::vector<Prediction>> predict(const std::vector<ClipTensor>& clips,
+                                          const InferenceOptions& options = {}) const;
+  Result<Prediction> predict(const ClipTensor& clip, const InferenceOptions& options = {}) const;
 
   const ModelConfig& config() const;
   std::int64_t parameter_count() const;
