@@ -92,6 +92,33 @@ void BM_FrontEndCnnTracked(benchmark::State& state) {
 }
 BENCHMARK(BM_FrontEndCnnTracked)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
+// The streaming front end as a live camera drives it: frames pushed one at a time (the 84-frame
+// clip looped), a tensor every 4 frames; the time per tensor includes the 4 frames' copies and
+// thumbnails. The window's frame features come from thumbnails kept along the stream.
+void BM_StreamingFrontEndCnn(benchmark::State& state) {
+  auto detector =
+      perception::make_cnn_detector(std::string(DIGFLEET_SOURCE_DIR) + "/models/cnn-detector.pt");
+  if (!detector) {
+    state.SkipWithError(detector.error().message.c_str());
+    return;
+  }
+  cv::setNumThreads(1);
+  perception::set_inference_threads(1);
+  perception::StreamingFrontEnd stream(std::move(*detector));
+  const auto& frames = window();
+  std::size_t next = 0;
+  auto push_until_a_tensor = [&] {
+    while (true) {
+      const cv::Mat& frame = frames[next % frames.size()];
+      ++next;
+      if (auto out = stream.push(frame, static_cast<double>(next) / 21.0)) return out->tensor.ok();
+    }
+  };
+  push_until_a_tensor();  // the first window: full, and its whole-frame search
+  for (auto _ : state) benchmark::DoNotOptimize(push_until_a_tensor());
+}
+BENCHMARK(BM_StreamingFrontEndCnn)->Unit(benchmark::kMillisecond)->Iterations(20)->UseRealTime();
+
 void BM_FrontEndHog(benchmark::State& state) {
   auto detector = perception::make_hog_detector();
   run(state, *detector);

@@ -9,18 +9,23 @@
 
 namespace digfleet::perception {
 
-std::vector<std::vector<float>> AppearanceMotionEmbedder::embed(
-    const std::vector<cv::Mat>& frames) const {
+cv::Mat AppearanceMotionEmbedder::thumbnail(const cv::Mat& bgr) {
+  cv::Mat grey, small;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::resize(grey, small, {16, 12}, 0, 0, cv::INTER_AREA);
+  small.convertTo(small, CV_32F, 1.0 / 255.0);
+  return small;
+}
+
+std::vector<std::vector<float>> AppearanceMotionEmbedder::embed_thumbnails(
+    const std::vector<cv::Mat>& thumbnails) {
   std::vector<std::vector<float>> out;
-  cv::Mat previous;
-  for (const cv::Mat& frame : frames) {
-    cv::Mat grey, small;
-    cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
-    cv::resize(grey, small, {16, 12}, 0, 0, cv::INTER_AREA);
-    small.convertTo(small, CV_32F, 1.0 / 255.0);
-    cv::Mat motion =
-        previous.empty() ? cv::Mat::zeros(small.size(), CV_32F) : cv::abs(small - previous);
-    previous = small;
+  out.reserve(thumbnails.size());
+  const cv::Mat* previous = nullptr;
+  for (const cv::Mat& small : thumbnails) {
+    const cv::Mat motion =
+        previous ? cv::Mat(cv::abs(small - *previous)) : cv::Mat::zeros(small.size(), CV_32F);
+    previous = &small;
     std::vector<float> v(small.begin<float>(), small.end<float>());
     v.insert(v.end(), motion.begin<float>(), motion.end<float>());
     out.push_back(std::move(v));
@@ -38,6 +43,14 @@ std::vector<std::vector<float>> AppearanceMotionEmbedder::embed(
     }
   }
   return out;
+}
+
+std::vector<std::vector<float>> AppearanceMotionEmbedder::embed(
+    const std::vector<cv::Mat>& frames) const {
+  std::vector<cv::Mat> thumbnails;
+  thumbnails.reserve(frames.size());
+  for (const cv::Mat& frame : frames) thumbnails.push_back(thumbnail(frame));
+  return embed_thumbnails(thumbnails);
 }
 
 Result<std::vector<int>> select_representative_frames(

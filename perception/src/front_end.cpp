@@ -26,8 +26,21 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDe
                                     const FrameEmbedder& embedder, const FrontEndConfig& config,
                                     FrontEndTimings* timings,
                                     std::optional<cv::Rect2d>* last_seen) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto features = embedder.embed(window);
+  const double embedding_ms = since_ms(started);
+  auto tensor = window_to_tensor(window, features, detector, config, timings, last_seen);
+  if (timings) timings->selection_ms += embedding_ms;
+  return tensor;
+}
+
+Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
+                                    const std::vector<std::vector<float>>& features,
+                                    PersonDetector& detector, const FrontEndConfig& config,
+                                    FrontEndTimings* timings,
+                                    std::optional<cv::Rect2d>* last_seen) {
   auto t0 = std::chrono::steady_clock::now();
-  auto representative = select_representative_frames(embedder.embed(window), config.selection);
+  auto representative = select_representative_frames(features, config.selection);
   if (!representative) return representative.error();
   if (timings) timings->selection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();
@@ -67,12 +80,18 @@ StreamingFrontEnd::StreamingFrontEnd(std::shared_ptr<PersonDetector> detector,
 std::optional<StreamingFrontEnd::Output> StreamingFrontEnd::push(const cv::Mat& bgr,
                                                                  double time_s) {
   window_.push_back(bgr.clone());
-  if (static_cast<int>(window_.size()) > config_.window_frames) window_.pop_front();
+  thumbnails_.push_back(AppearanceMotionEmbedder::thumbnail(bgr));
+  if (static_cast<int>(window_.size()) > config_.window_frames) {
+    window_.pop_front();
+    thumbnails_.pop_front();
+  }
   ++frames_seen_;
   if (static_cast<int>(window_.size()) < config_.window_frames) return std::nullopt;
   if ((frames_seen_ - config_.window_frames) % config_.stride != 0) return std::nullopt;
   const std::vector<cv::Mat> window(window_.begin(), window_.end());
-  return Output{time_s, window_to_tensor(window, *detector_, embedder_, config_.front_end, nullptr,
+  const auto features =
+      AppearanceMotionEmbedder::embed_thumbnails({thumbnails_.begin(), thumbnails_.end()});
+  return Output{time_s, window_to_tensor(window, features, *detector_, config_.front_end, nullptr,
                                          &last_seen_)};
 }
 

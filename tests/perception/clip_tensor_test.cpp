@@ -224,6 +224,30 @@ TEST(FrontEnd, StreamingEmitsEveryStrideFramesOnceTheWindowIsFull) {
   EXPECT_EQ(emitted_at, (std::vector<int>{19, 24, 29}));
 }
 
+TEST(FrontEnd, StreamingGivesTheTensorsOfItsWindowsBuiltOneByOne) {
+  const auto frames = rendered_window(synth::Gesture::kGoUp, 6.0, 34);
+  StreamingConfig config;
+  config.window_frames = 24;
+  config.stride = 5;
+  StreamingFrontEnd stream(std::make_shared<CountingCentreDetector>(), config);
+  CountingCentreDetector detector;
+  std::optional<cv::Rect2d> last_seen;
+  int windows = 0;
+  for (int i = 0; i < static_cast<int>(frames.size()); ++i) {
+    auto out = stream.push(frames[static_cast<std::size_t>(i)], i / 21.0);
+    if (!out) continue;
+    ++windows;
+    const std::vector<cv::Mat> window(frames.begin() + (i + 1 - config.window_frames),
+                                      frames.begin() + (i + 1));
+    const auto alone = window_to_tensor(window, detector, AppearanceMotionEmbedder(),
+                                        config.front_end, nullptr, &last_seen);
+    ASSERT_TRUE(out->tensor.ok() && alone.ok());
+    EXPECT_EQ(out->tensor->data, alone->data) << "window ending at frame " << i;
+    EXPECT_EQ(out->tensor->distance_m, alone->distance_m);
+  }
+  EXPECT_EQ(windows, 3);
+}
+
 }  // namespace
 }  // namespace digfleet::perception
 

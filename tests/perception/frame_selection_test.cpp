@@ -36,6 +36,25 @@ TEST(FrameSelection, ReturnsRDistinctFramesInTimeOrder) {
   EXPECT_GT(chosen->back(), 63);
 }
 
+TEST(FrameSelection, ThumbnailsKeptAlongAStreamEmbedEachWindowAsItsFramesDo) {
+  const auto frames = generated_window(30);
+  std::vector<cv::Mat> thumbnails;
+  for (const auto& f : frames) thumbnails.push_back(AppearanceMotionEmbedder::thumbnail(f));
+  for (const int start : {0, 7}) {
+    const std::vector<cv::Mat> window(frames.begin() + start, frames.begin() + start + 20);
+    const std::vector<cv::Mat> kept(thumbnails.begin() + start, thumbnails.begin() + start + 20);
+    EXPECT_EQ(AppearanceMotionEmbedder::embed_thumbnails(kept),
+              AppearanceMotionEmbedder().embed(window))
+        << start;
+  }
+  // Before standardization the first frame has no motion: its motion dimensions are the lowest.
+  const auto features =
+      AppearanceMotionEmbedder::embed_thumbnails({thumbnails.begin() + 7, thumbnails.begin() + 27});
+  for (std::size_t d = 16 * 12; d < features.front().size(); ++d) {
+    for (const auto& v : features) EXPECT_LE(features.front()[d], v[d]) << d;
+  }
+}
+
 TEST(FrameSelection, IsDeterministicForASeed) {
   const auto features = AppearanceMotionEmbedder().embed(generated_window(30));
   FrameSelectionConfig config;

@@ -26,6 +26,12 @@ class FrameEmbedder {
 class AppearanceMotionEmbedder final : public FrameEmbedder {
  public:
   std::vector<std::vector<float>> embed(const std::vector<cv::Mat>& frames) const override;
+  // The per-frame part: a frame's 16x12 grey thumbnail (CV_32F in [0, 1]). A stream keeps the
+  // thumbnails of its window, so each frame is shrunk once rather than in every window it is in.
+  static cv::Mat thumbnail(const cv::Mat& bgr);
+  // The window part: the vectors embed() gives for the frames these thumbnails came from. The
+  // first thumbnail's motion energy is zero, as the first frame's is in embed(). (pure)
+  static std::vector<std::vector<float>> embed_thumbnails(const std::vector<cv::Mat>& thumbnails);
 };
 
 struct FrameSelectionConfig {

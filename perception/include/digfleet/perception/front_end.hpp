@@ -40,6 +40,14 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDe
                                     FrontEndTimings* timings = nullptr,
                                     std::optional<cv::Rect2d>* last_seen = nullptr);
 
+// The same from the window's frame features (the embedder's vectors for the window, which a
+// stream computes from the thumbnails it keeps); `timings->selection_ms` is then K-means alone.
+Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
+                                    const std::vector<std::vector<float>>& features,
+                                    PersonDetector& detector, const FrontEndConfig& config,
+                                    FrontEndTimings* timings = nullptr,
+                                    std::optional<cv::Rect2d>* last_seen = nullptr);
+
 // Known boxes (the generator's, one per window frame) as the front end would crop them: kept at
 // the representative frames only, and made steady over them when `steady` (steady_boxes()), as
 // window_to_tensor does with the tracked ones. (pure)
@@ -66,8 +74,8 @@ class StreamingFrontEnd {
  private:
   std::shared_ptr<PersonDetector> detector_;
   StreamingConfig config_;
-  AppearanceMotionEmbedder embedder_;
   std::deque<cv::Mat> window_;
+  std::deque<cv::Mat> thumbnails_;  // AppearanceMotionEmbedder's, one per window frame
   long frames_seen_ = 0;
   std::optional<cv::Rect2d> last_seen_;  // the person's last box, carried across windows
 };
