@@ -56,7 +56,6 @@ struct ClipResult {
   perception::ClassProbabilities probabilities{};  // the mean over the views
   double distance_m = 0;
   double estimated_distance_m = 0;
-  std::vector<int> window_predictions;                               // GSS windows
   std::vector<perception::ClassProbabilities> window_probabilities;  // GSS windows
   double latency_ms = 0;  // every view of the clip: front end + model
   bool person_found = false;
@@ -311,11 +310,9 @@ int run_eval(EvalArguments& a) {
           auto p = classify_once(static_cast<std::size_t>(start),
                                  static_cast<std::size_t>(a.gss_window));
           if (!p) return fail(video.string() + ": " + p.error().message);
-          r.window_predictions.push_back(p->prediction.label);
           r.window_probabilities.push_back(p->prediction.probabilities);
         }
       } else {
-        r.window_predictions.push_back(whole->prediction.label);
         r.window_probabilities.push_back(whole->prediction.probabilities);
       }
       const int finished = done.fetch_add(1) + 1;
@@ -341,7 +338,9 @@ int run_eval(EvalArguments& a) {
     distances.push_back(r.distance_m);
     latencies.push_back(r.latency_ms);
     scores.emplace_back(r.probabilities.begin(), r.probabilities.end());
-    windows.push_back(r.window_predictions);
+    std::vector<int>& labels = windows.emplace_back();
+    for (const auto& window : r.window_probabilities)
+      labels.push_back(perception::prediction_from(window).label);
   }
   const auto confusion = perception::confusion_matrix(truth, predicted, perception::kClassCount);
   json classes = json::array();
