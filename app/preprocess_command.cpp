@@ -109,6 +109,10 @@ Action add_preprocess_command(CLI::App& app) {
                   "Frames of that sub-window (0: to the clip's end)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-clips", args->options.max_clips,
+                  "Only the manifest's first N clips (0: all)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--quiet", args->quiet, "No progress output");
   return [args] { return run_preprocess(*args); };
 }

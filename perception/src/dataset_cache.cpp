@@ -147,8 +147,8 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
   const fs::path manifest_path = options.data / "manifest.jsonl";
   std::ifstream manifest(manifest_path);
   if (!manifest) return Error{"--data " + options.data.string() + ": no manifest.jsonl"};
-  const std::string manifest_text{std::istreambuf_iterator<char>(manifest),
-                                  std::istreambuf_iterator<char>()};
+  std::string manifest_text{std::istreambuf_iterator<char>(manifest),
+                            std::istreambuf_iterator<char>()};
   manifest.clear();
   manifest.seekg(0);
   if (options.boxes == BoxSource::kDetector && !options.detector && !options.detector_factory)
@@ -156,9 +156,16 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
   std::vector<json> entries;
   std::string line;
   int number = 0;
+  std::size_t consumed = 0;  // bytes of the manifest read so far
   while (std::getline(manifest, line)) {
     ++number;
+    consumed += line.size() + 1;
     if (line.empty()) continue;
+    if (options.max_clips > 0 && static_cast<int>(entries.size()) == options.max_clips) {
+      // The first clips only: the cache is that of a manifest of those lines.
+      manifest_text.resize(consumed - line.size() - 1);
+      break;
+    }
     try {
       entries.push_back(json::parse(line));
     } catch (const json::exception& e) {

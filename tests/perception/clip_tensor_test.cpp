@@ -350,6 +350,49 @@ TEST(DatasetCache, CachesASubWindowOfEachClipAndRejectsOneBeyondTheClip) {
       << beyond.error().message;
 }
 
+TEST(DatasetCache, TheFirstClipsOfAManifestCacheAsAManifestOfThoseLinesDoes) {
+  testing_support::TempDir dir;
+  const auto data = testing_support::write_clips(dir.path() / "all", 3, 16, 320, 240);
+  CacheOptions options;
+  options.data = data;
+  options.max_clips = 2;
+  auto first_two = build_cache(options);
+  ASSERT_TRUE(first_two.ok()) << first_two.error().message;
+  EXPECT_EQ(first_two->clips, 2);
+  EXPECT_EQ(first_two->written, 2);
+  EXPECT_FALSE(std::filesystem::exists(data / "cache/000002.dgc"));
+
+  // The same clips under a manifest cut to its first two lines.
+  const auto cut = dir.path() / "cut";
+  std::filesystem::copy(data, cut, std::filesystem::copy_options::recursive);
+  std::filesystem::remove_all(cut / "cache");
+  {
+    std::ifstream in(data / "manifest.jsonl");
+    std::string line, text;
+    for (int i = 0; i < 2 && std::getline(in, line); ++i) text += line + "\n";
+    std::ofstream(cut / "manifest.jsonl", std::ios::trunc) << text;
+  }
+  CacheOptions whole;
+  whole.data = cut;
+  ASSERT_TRUE(build_cache(whole).ok());
+  const auto read_text = [](const std::filesystem::path& file) {
+    std::ifstream in(file);
+    return std::string{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  };
+  EXPECT_EQ(read_text(data / "cache/cache.json"), read_text(cut / "cache/cache.json"));
+  for (const char* name : {"000000.dgc", "000001.dgc"}) {
+    const auto a = read_cached_clip(data / "cache" / name);
+    const auto b = read_cached_clip(cut / "cache" / name);
+    ASSERT_TRUE(a.ok() && b.ok()) << name;
+    EXPECT_EQ(a->tensor.data, b->tensor.data) << name;
+  }
+  // All three clips: another record, so the two cached tensors are redone with the third.
+  options.max_clips = 0;
+  auto all = build_cache(options);
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->written, 3);
+}
+
 TEST(DatasetCache, RedoesTensorsMadeByAnotherFrontEndOrManifest) {
   testing_support::TempDir dir;
   const auto data = testing_support::write_clips(dir.path(), 2, 16, 320, 240);

@@ -32,6 +32,9 @@ struct CacheOptions {
   // window_start + window_frames - 1; 0 frames: to the end): the windows of the stability score.
   int window_start = 0;
   int window_frames = 0;
+  // Only the manifest's first clips (0: all); the cache is the one a manifest of just those
+  // lines would give.
+  int max_clips = 0;
   int threads = 1;
 };
 
