@@ -20,9 +20,10 @@ cv::Mat crop_square(const cv::Mat& image, const cv::Rect2d& square, int size_px)
   const cv::Matx23d m(s, 0, -square.x * s, 0, s, -square.y * s);
   cv::Mat out;
   const int interpolation = s < 1 ? cv::INTER_AREA : cv::INTER_LINEAR;
-  if (s < 0.5) {
-    // Area averaging for strong downscaling: crop at native resolution first.
-    const cv::Rect inside = cv::Rect(cv::Rect2d(square) & cv::Rect2d(0, 0, image.cols, image.rows));
+  const cv::Rect inside = cv::Rect(cv::Rect2d(square) & cv::Rect2d(0, 0, image.cols, image.rows));
+  if (s < 0.5 && !inside.empty()) {
+    // Area averaging for strong downscaling: crop at native resolution first. (A square wholly
+    // outside the image, a box carried past its edge, takes the warp below: border pixels.)
     cv::Mat padded;
     const int left = static_cast<int>(std::max(0.0, -square.x)),
               top = static_cast<int>(std::max(0.0, -square.y));

@@ -31,6 +31,16 @@ TEST(Crop, ResizesToSAndReplicatesTheBorderOutsideTheImage) {
   EXPECT_EQ(small.size(), cv::Size(16, 16));
 }
 
+TEST(Crop, ASquareWhollyOutsideTheImageGivesItsBorderPixels) {
+  // A box carried past the frame's left edge (a person walking out of view), downscaled strongly
+  // enough for the area-averaging path: the nearest column of the image, not a crash.
+  cv::Mat image(100, 100, CV_8UC3, cv::Scalar(0, 0, 0));
+  image(cv::Rect(0, 0, 1, 100)).setTo(cv::Scalar(255, 255, 255));
+  const cv::Mat crop = crop_square(image, {-500, 0, 300, 300}, 64);
+  ASSERT_EQ(crop.size(), cv::Size(64, 64));
+  EXPECT_EQ(crop.at<cv::Vec3b>(10, 10), cv::Vec3b(255, 255, 255));
+}
+
 TEST(Depth, PinholeEstimateFromTheBoxHeight) {
   DepthConfig config;
   EXPECT_NEAR(estimate_distance_m({0, 0, 10, 31.4}, config), 30.0, 0.05);
