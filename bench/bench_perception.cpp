@@ -92,6 +92,28 @@ void BM_FrontEndCnnTracked(benchmark::State& state) {
 }
 BENCHMARK(BM_FrontEndCnnTracked)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
+// Counts the searches it passes on to a detector.
+class CountingDetector final : public perception::PersonDetector {
+ public:
+  explicit CountingDetector(std::unique_ptr<perception::PersonDetector> inner)
+      : inner_(std::move(inner)) {}
+  Result<std::vector<perception::Detection>> detect(const cv::Mat& bgr) override {
+    ++whole_frame_searches;
+    return inner_->detect(bgr);
+  }
+  Result<std::vector<perception::Detection>> detect_in(const cv::Mat& bgr,
+                                                       const cv::Rect2d& region) override {
+    ++region_searches;
+    return inner_->detect_in(bgr, region);
+  }
+  std::string name() const override { return inner_->name(); }
+  int whole_frame_searches = 0;
+  int region_searches = 0;
+
+ private:
+  std::unique_ptr<perception::PersonDetector> inner_;
+};
+
 // The streaming front end as a live camera drives it: frames pushed one at a time (the 84-frame
 // clip looped), a tensor every 4 frames; the time per tensor includes the 4 frames' copies and
 // thumbnails. The window's frame features come from thumbnails kept along the stream.
@@ -104,7 +126,8 @@ void BM_StreamingFrontEndCnn(benchmark::State& state) {
   }
   cv::setNumThreads(1);
   perception::set_inference_threads(1);
-  perception::StreamingFrontEnd stream(std::move(*detector));
+  auto counting = std::make_shared<CountingDetector>(std::move(*detector));
+  perception::StreamingFrontEnd stream(counting);
   const auto& frames = window();
   std::size_t next = 0;
   auto push_until_a_tensor = [&] {
@@ -115,7 +138,13 @@ void BM_StreamingFrontEndCnn(benchmark::State& state) {
     }
   };
   push_until_a_tensor();  // the first window: full, and its whole-frame search
-  for (auto _ : state) benchmark::DoNotOptimize(push_until_a_tensor());
+  counting->whole_frame_searches = counting->region_searches = 0;
+  int found = 0;
+  for (auto _ : state) found += push_until_a_tensor() ? 1 : 0;
+  const double tensors = static_cast<double>(state.iterations());
+  state.counters["person_found"] = found / tensors;
+  state.counters["whole_frame_searches"] = counting->whole_frame_searches / tensors;
+  state.counters["region_searches"] = counting->region_searches / tensors;
 }
 BENCHMARK(BM_StreamingFrontEndCnn)->Unit(benchmark::kMillisecond)->Iterations(20)->UseRealTime();
 

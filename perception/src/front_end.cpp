@@ -1,5 +1,6 @@
 #include "digfleet/perception/front_end.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 namespace digfleet::perception {
@@ -47,6 +48,7 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
   PersonTracker tracker(config.tracker);
   std::vector<std::optional<cv::Rect2d>> boxes(window.size());
   std::optional<cv::Rect2d> last = last_seen ? *last_seen : std::nullopt;
+  int region_misses = 0;  // in a row, around `last`
   for (int index : *representative) {
     const cv::Mat& frame = window[static_cast<std::size_t>(index)];
     Result<std::vector<Detection>> detections = std::vector<Detection>{};
@@ -58,9 +60,14 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
                               w, h);
       detections = detector.detect_in(frame, region);
       if (!detections) return detections.error();
+      region_misses = detections->empty() ? region_misses + 1 : 0;
     }
-    if (detections->empty()) detections = detector.detect(frame);
-    if (!detections) return detections.error();
+    if (detections->empty() &&
+        (!last || region_misses >= std::max(1, config.region_misses_before_whole_frame))) {
+      detections = detector.detect(frame);
+      if (!detections) return detections.error();
+      if (!detections->empty()) region_misses = 0;
+    }
     boxes[static_cast<std::size_t>(index)] = tracker.update(*detections);
     if (boxes[static_cast<std::size_t>(index)]) last = boxes[static_cast<std::size_t>(index)];
   }

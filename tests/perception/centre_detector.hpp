@@ -1,7 +1,9 @@
 #pragma once
 // A test double for the person detector: it sees one person in the middle of whatever it
-// searches while `sees` is true (nobody otherwise), and counts whole-frame and region searches.
+// searches while `sees` is true (nobody otherwise; nor in the region searches listed as missed),
+// and counts whole-frame and region searches.
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -18,11 +20,15 @@ class CountingCentreDetector final : public PersonDetector {
   }
   Result<std::vector<Detection>> detect_in(const cv::Mat&, const cv::Rect2d& region) override {
     ++region_searches;
+    if (std::find(missed_region_searches.begin(), missed_region_searches.end(), region_searches) !=
+        missed_region_searches.end())
+      return std::vector<Detection>{};
     return centre_of(region);
   }
   std::string name() const override { return "counting-centre"; }
 
   bool sees;
+  std::vector<int> missed_region_searches;  // these region searches (from 1) find nobody
   int whole_frame_searches = 0;
   int region_searches = 0;
 

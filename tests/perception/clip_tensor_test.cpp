@@ -213,9 +213,30 @@ TEST(FrontEnd, TheLastSeenBoxSparesTheNextWindowItsWholeFrameSearch) {
   auto empty = window_to_tensor(window, blind, AppearanceMotionEmbedder(), {}, nullptr, &last_seen);
   ASSERT_FALSE(empty.ok());
   EXPECT_EQ(empty.error().message, kNobodyInWindow);
-  EXPECT_EQ(blind.whole_frame_searches, 8);
+  // Every frame's region is searched; the first miss is bridged, then each frame is searched whole.
+  EXPECT_EQ(blind.region_searches, 8);
+  EXPECT_EQ(blind.whole_frame_searches, 7);
   ASSERT_TRUE(last_seen.has_value());
   EXPECT_EQ(*last_seen, after_first);
+}
+
+TEST(FrontEnd, AMissedRegionSearchIsBridgedAndTwoInARowSearchTheWholeFrame) {
+  const auto window = rendered_window(synth::Gesture::kGoUp, 6.0, 24);
+  const auto searches = [&](std::vector<int> missed, int misses_before_whole_frame) {
+    CountingCentreDetector detector;
+    detector.missed_region_searches = std::move(missed);
+    FrontEndConfig config;
+    config.region_misses_before_whole_frame = misses_before_whole_frame;
+    auto tensor = window_to_tensor(window, detector, AppearanceMotionEmbedder(), config);
+    EXPECT_TRUE(tensor.ok());
+    return std::make_pair(detector.whole_frame_searches, detector.region_searches);
+  };
+  // The first representative frame is searched whole (nobody tracked yet), the other 7 in a region.
+  EXPECT_EQ(searches({}, 2), std::make_pair(1, 7));
+  EXPECT_EQ(searches({3}, 2), std::make_pair(1, 7));     // one miss: bridged
+  EXPECT_EQ(searches({3, 5}, 2), std::make_pair(1, 7));  // two, not in a row
+  EXPECT_EQ(searches({3, 4}, 2), std::make_pair(2, 7));  // two in a row: the whole frame
+  EXPECT_EQ(searches({3}, 1), std::make_pair(2, 7));     // the whole frame at the first miss
 }
 
 TEST(FrontEnd, StreamingEmitsEveryStrideFramesOnceTheWindowIsFull) {

@@ -20,6 +20,11 @@ struct FrontEndConfig {
   ClipTensorConfig tensor;         // S = 64 crops
   TrackerConfig tracker;
   bool steady_boxes = true;  // detected boxes made steady over the window (steady_boxes())
+  // A tracked person missed by this many region searches in a row is looked for in the whole
+  // frame; fewer misses are bridged by the tracker (the detector's score for a small person dips
+  // below its threshold now and then, and a whole-frame search costs ~20 region searches).
+  // 1: the whole frame at the first miss.
+  int region_misses_before_whole_frame = 2;
 };
 
 // Stage timings of one clip tensor (milliseconds), for the benchmark.
@@ -31,7 +36,8 @@ struct FrontEndTimings {
 
 // Builds one clip tensor from a whole window. The detector runs on the representative frames
 // only; the tracker keeps the box stable across them and bridges misses. Each frame is searched
-// around the person's last box first and whole only when the person is not found there.
+// around the person's last box first, and whole when nobody was tracked or the person has been
+// missed there `region_misses_before_whole_frame` times in a row.
 // `last_seen`, when given, carries that box from one window to the next: a window that starts
 // with a known box skips the whole-frame search of its first frame, and the window's last
 // tracked box is written back (left as it was when the window found nobody).
