@@ -133,14 +133,19 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
                   {"flow_gap_frames", f.tensor.flow_gap_frames},
                   {"flow_supersample", f.tensor.flow_supersample},
                   {"steady_boxes", f.steady_boxes}};
+  json record = j;
+  if (options.boxes == BoxSource::kDetector) {
+    // The detector's boxes depend on when the whole frame is searched.
+    record["region_misses_before_whole_frame"] = f.region_misses_before_whole_frame;
+  }
   if (options.window_start != 0 || options.window_frames != 0) {
     // Only sub-window caches carry these keys: whole-clip caches keep their earlier record.
-    json windowed = j;
+    json windowed = record;
     windowed["window_start"] = options.window_start;
     windowed["window_frames"] = options.window_frames;
     return windowed.dump();
   }
-  return j.dump();
+  return record.dump();
 }
 
 Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgress& progress) {

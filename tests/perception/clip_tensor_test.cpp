@@ -372,6 +372,13 @@ TEST(DatasetCache, CachesASubWindowOfEachClipAndRejectsOneBeyondTheClip) {
   EXPECT_NE(cache_fingerprint("m", options).find("window_start"), std::string::npos);
   EXPECT_EQ(cache_fingerprint("m", CacheOptions{}).find("window_start"), std::string::npos)
       << "whole-clip caches keep the record they had before sub-windows";
+  CacheOptions detected;
+  detected.boxes = BoxSource::kDetector;
+  EXPECT_NE(cache_fingerprint("m", detected).find("region_misses_before_whole_frame"),
+            std::string::npos);
+  EXPECT_EQ(cache_fingerprint("m", CacheOptions{}).find("region_misses_before_whole_frame"),
+            std::string::npos)
+      << "truth-box caches do not detect";
   options.out = dir.path() / "beyond";
   options.window_start = 10;
   const auto beyond = build_cache(options);
