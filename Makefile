@@ -42,7 +42,7 @@ demo: build
 	  --quiet --preview $(DEMO_OUT)/preview.png
 	@echo "demo: $(DEMO_OUT)/scenario.json (tokens, commands, outcome), $(DEMO_OUT)/scenario.mp4 (top-down replay), $(DEMO_OUT)/preview.png"
 
-# Retrains the shipped DiG-Net in three stages (a curriculum; from scratch on every distance at
+# Retrains the shipped DiG-Net in four stages (a curriculum; from scratch on every distance at
 # once it stayed at chance, see docs/results.md). Stage 1: 650 training and 200 validation clips
 # at 2-6 m in clean conditions, 15 epochs from scratch (models/dignet-near-train.json) to
 # models/dignet-near.pt. Stage 2: 5000 training and 500 validation clips (2-30 m, every
@@ -51,8 +51,10 @@ demo: build
 # accurate epoch (models/dignet-restart-train.json) to data/dignet-restart.pt; these crop at the
 # generator's boxes steadied over each window. Stage 3: the same 5000 training and 500
 # validation clips cropped at the cnn detector's steadied boxes, as the pipeline sees them, 6
-# epochs from stage 2 (models/dignet-detector-train.json) to models/dignet.pt and its card
-# models/dignet.json.
+# epochs from stage 2 (models/dignet-detector-train.json) to data/dignet-stage3.pt. Stage 4,
+# training views: the first 2000 training clips cropped at the cnn detector's boxes, each as the
+# whole clip and as three 63-frame sub-windows (frames 0, 10 and 21 on), 8000 tensors, 6 epochs
+# from stage 3 with the same configuration, to models/dignet.pt and its card models/dignet.json.
 NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
   --degradation none --sensor none --threads $(JOBS) --force --quiet
 dignet: build
@@ -73,7 +75,14 @@ dignet: build
 	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn --boxes cnn --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn --boxes cnn --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet train --data data/train/cache-cnn --val data/val/cache-cnn \
-	  --init data/dignet-restart.pt --out models/dignet.pt --config models/dignet-detector-train.json
+	  --init data/dignet-restart.pt --out data/dignet-stage3.pt --config models/dignet-detector-train.json
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn-2000 --boxes cnn --max-clips 2000 \
+	  --threads $(JOBS) --quiet
+	for start in 0 10 21; do $(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn-2000-v$$start \
+	  --boxes cnn --max-clips 2000 --window-start $$start --window-frames 63 --threads $(JOBS) --quiet || exit 1; done
+	$(BUILD)/app/digfleet train --data data/train/cache-cnn-2000 data/train/cache-cnn-2000-v0 data/train/cache-cnn-2000-v10 \
+	  data/train/cache-cnn-2000-v21 --val data/val/cache-cnn --init data/dignet-stage3.pt --out models/dignet.pt \
+	  --config models/dignet-detector-train.json
 
 # The shipped model's test metrics through the full pipeline (cnn detector, video files):
 # 458 clips at 2-30 m and 200 at 30-50 m, performer- and scene-disjoint from training.
