@@ -40,6 +40,10 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
                                     PersonDetector& detector, const FrontEndConfig& config,
                                     FrontEndTimings* timings,
                                     std::optional<cv::Rect2d>* last_seen) {
+  if (features.size() != window.size()) {
+    return Error{"front end: " + std::to_string(features.size()) +
+                 " frame features for a window of " + std::to_string(window.size()) + " frames"};
+  }
   auto t0 = std::chrono::steady_clock::now();
   auto representative = select_representative_frames(features, config.selection);
   if (!representative) return representative.error();

@@ -239,6 +239,16 @@ TEST(FrontEnd, AMissedRegionSearchIsBridgedAndTwoInARowSearchTheWholeFrame) {
   EXPECT_EQ(searches({3}, 1), std::make_pair(2, 7));     // the whole frame at the first miss
 }
 
+TEST(FrontEnd, FrameFeaturesOfAnotherLengthThanTheWindowAreAnError) {
+  const auto window = rendered_window(synth::Gesture::kGoUp, 6.0, 12);
+  const auto features = AppearanceMotionEmbedder().embed({window.begin(), window.begin() + 10});
+  CountingCentreDetector detector;
+  const auto tensor = window_to_tensor(window, features, detector, {});
+  ASSERT_FALSE(tensor.ok());
+  EXPECT_EQ(tensor.error().message, "front end: 10 frame features for a window of 12 frames");
+  EXPECT_EQ(detector.whole_frame_searches + detector.region_searches, 0);
+}
+
 TEST(FrontEnd, StreamingEmitsEveryStrideFramesOnceTheWindowIsFull) {
   const auto frames = rendered_window(synth::Gesture::kNull, 6.0, 30);
   StreamingConfig config;
