@@ -29,6 +29,17 @@ torch::Tensor random_clips(int batch, const ModelConfig& c) {
   return torch::randn({batch, c.frames, 6, c.size, c.size});
 }
 
+// One clip tensor of normal noise in the model's shape, fixed by the seed.
+ClipTensor random_clip(const ModelConfig& c, std::uint64_t seed) {
+  torch::manual_seed(seed);
+  const auto values = random_clips(1, c).contiguous();
+  ClipTensor clip;
+  clip.frames = c.frames;
+  clip.size = c.size;
+  clip.data.assign(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
+  return clip;
+}
+
 TEST(RstdalMargin, MatchesEquationFiveOnHandComputedValues) {
   const MarginParameters p;  // the paper's mu 0.1, rho0 16, lambda 0.2, gammas 0.4, 0.5, 0.2
   EXPECT_NEAR(model::rstdal_margin(30.0, 2.0, p), 0.835294519847, 1e-10);
@@ -255,12 +266,7 @@ TEST(GestureModel, SaveAndLoadReproducesOutputsExactly) {
   TempDir dir;
   auto model = GestureModel::create(tiny_config(), 9);
   ASSERT_TRUE(model.ok());
-  ClipTensor clip;
-  clip.frames = 4;
-  clip.size = 32;
-  torch::manual_seed(9);
-  const auto values = torch::randn({4 * 6 * 32 * 32});
-  clip.data.assign(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
+  const ClipTensor clip = random_clip(tiny_config(), 9);
   const auto before = model->predict(clip);
   ASSERT_TRUE(before.ok());
   ASSERT_TRUE(model->save(dir.path() / "m.pt").ok());
@@ -288,12 +294,7 @@ ClipTensor mirror_of(const ClipTensor& clip) {
 TEST(GestureModel, MirrorInferenceAveragesTheClipAndItsMirrorWithLeftAndRightSwapped) {
   auto model = GestureModel::create(tiny_config(), 5);
   ASSERT_TRUE(model.ok());
-  ClipTensor clip;
-  clip.frames = 4;
-  clip.size = 32;
-  torch::manual_seed(5);
-  const auto values = torch::randn({4 * 6 * 32 * 32});
-  clip.data.assign(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
+  const ClipTensor clip = random_clip(tiny_config(), 5);
   const auto plain = model->predict(clip);
   const auto of_mirror = model->predict(mirror_of(clip));
   const auto both = model->predict(clip, {.mirror = true});
