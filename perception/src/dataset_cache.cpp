@@ -117,35 +117,32 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
   std::uint64_t hash = 1469598103934665603ULL;  // FNV-1a, stable across builds and platforms
   for (const unsigned char ch : manifest_text) hash = (hash ^ ch) * 1099511628211ULL;
   const FrontEndConfig& f = options.front_end;
-  const json j = {{"version", kVersion},
-                  {"manifest_fnv1a", std::to_string(hash)},
-                  {"boxes", options.boxes == BoxSource::kTruth ? "truth" : "detector"},
-                  {"detector", options.boxes == BoxSource::kTruth ? "" : options.detector_name},
-                  {"frames", f.selection.frames},
-                  {"time_weight", f.selection.time_weight},
-                  {"selection_iterations", f.selection.max_iterations},
-                  {"selection_seed", f.selection.seed},
-                  {"size_px", f.tensor.crop.size_px},
-                  {"user_to_image_ratio", f.tensor.crop.user_to_image_ratio},
-                  {"focal_px", f.tensor.depth.focal_px},
-                  {"person_height_m", f.tensor.depth.person_height_m},
-                  {"depth_scale_m", f.tensor.depth_scale_m},
-                  {"flow_gap_frames", f.tensor.flow_gap_frames},
-                  {"flow_supersample", f.tensor.flow_supersample},
-                  {"steady_boxes", f.steady_boxes}};
-  json record = j;
+  json j = {{"version", kVersion},
+            {"manifest_fnv1a", std::to_string(hash)},
+            {"boxes", options.boxes == BoxSource::kTruth ? "truth" : "detector"},
+            {"detector", options.boxes == BoxSource::kTruth ? "" : options.detector_name},
+            {"frames", f.selection.frames},
+            {"time_weight", f.selection.time_weight},
+            {"selection_iterations", f.selection.max_iterations},
+            {"selection_seed", f.selection.seed},
+            {"size_px", f.tensor.crop.size_px},
+            {"user_to_image_ratio", f.tensor.crop.user_to_image_ratio},
+            {"focal_px", f.tensor.depth.focal_px},
+            {"person_height_m", f.tensor.depth.person_height_m},
+            {"depth_scale_m", f.tensor.depth_scale_m},
+            {"flow_gap_frames", f.tensor.flow_gap_frames},
+            {"flow_supersample", f.tensor.flow_supersample},
+            {"steady_boxes", f.steady_boxes}};
   if (options.boxes == BoxSource::kDetector) {
     // The detector's boxes depend on when the whole frame is searched.
-    record["region_misses_before_whole_frame"] = f.region_misses_before_whole_frame;
+    j["region_misses_before_whole_frame"] = f.region_misses_before_whole_frame;
   }
   if (options.window_start != 0 || options.window_frames != 0) {
     // Only sub-window caches carry these keys: whole-clip caches keep their earlier record.
-    json windowed = record;
-    windowed["window_start"] = options.window_start;
-    windowed["window_frames"] = options.window_frames;
-    return windowed.dump();
+    j["window_start"] = options.window_start;
+    j["window_frames"] = options.window_frames;
   }
-  return record.dump();
+  return j.dump();
 }
 
 Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgress& progress) {
