@@ -70,25 +70,28 @@ void BM_FrontEndRange(benchmark::State& state) {
 }
 BENCHMARK(BM_FrontEndRange)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
-void BM_FrontEndCnn(benchmark::State& state) {
+// The shipped cnn detector, or nothing after marking the benchmark skipped with the reason.
+std::unique_ptr<perception::PersonDetector> shipped_cnn_detector(benchmark::State& state) {
   auto detector =
       perception::make_cnn_detector(std::string(DIGFLEET_SOURCE_DIR) + "/models/cnn-detector.pt");
   if (!detector) {
     state.SkipWithError(detector.error().message.c_str());
-    return;
+    return nullptr;
   }
-  run(state, **detector);
+  return std::move(*detector);
+}
+
+void BM_FrontEndCnn(benchmark::State& state) {
+  auto detector = shipped_cnn_detector(state);
+  if (!detector) return;
+  run(state, *detector);
 }
 BENCHMARK(BM_FrontEndCnn)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
 void BM_FrontEndCnnTracked(benchmark::State& state) {
-  auto detector =
-      perception::make_cnn_detector(std::string(DIGFLEET_SOURCE_DIR) + "/models/cnn-detector.pt");
-  if (!detector) {
-    state.SkipWithError(detector.error().message.c_str());
-    return;
-  }
-  run(state, **detector, true);
+  auto detector = shipped_cnn_detector(state);
+  if (!detector) return;
+  run(state, *detector, true);
 }
 BENCHMARK(BM_FrontEndCnnTracked)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
@@ -118,15 +121,11 @@ class CountingDetector final : public perception::PersonDetector {
 // clip looped), a tensor every 4 frames; the time per tensor includes the 4 frames' copies and
 // thumbnails. The window's frame features come from thumbnails kept along the stream.
 void BM_StreamingFrontEndCnn(benchmark::State& state) {
-  auto detector =
-      perception::make_cnn_detector(std::string(DIGFLEET_SOURCE_DIR) + "/models/cnn-detector.pt");
-  if (!detector) {
-    state.SkipWithError(detector.error().message.c_str());
-    return;
-  }
+  auto detector = shipped_cnn_detector(state);
+  if (!detector) return;
   cv::setNumThreads(1);
   perception::set_inference_threads(1);
-  auto counting = std::make_shared<CountingDetector>(std::move(*detector));
+  auto counting = std::make_shared<CountingDetector>(std::move(detector));
   perception::StreamingFrontEnd stream(counting);
   const auto& frames = window();
   std::size_t next = 0;
