@@ -6,6 +6,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <opencv2/core.hpp>
 #include <optional>
 
@@ -40,13 +41,17 @@ void run(benchmark::State& state, perception::PersonDetector& detector, bool tra
   cv::setNumThreads(1);
   perception::set_inference_threads(1);  // libtorch, for the cnn detector
   perception::AppearanceMotionEmbedder embedder;
-  std::optional<cv::Rect2d> last_seen;
-  std::optional<cv::Rect2d>* carried = tracked ? &last_seen : nullptr;
+  // A tracked run carries the person's box from window to window, and numbers each window's
+  // frames anew so that no frame's detections are remembered: every window is searched in full.
+  perception::WindowMemory memory;
+  perception::WindowMemory* carried = tracked ? &memory : nullptr;
+  const long window_frames = static_cast<long>(window().size());
   if (tracked)
     (void)perception::window_to_tensor(window(), detector, embedder, {}, nullptr, carried);
   perception::FrontEndTimings sum;
   int n = 0;
   for (auto _ : state) {
+    memory.first_frame += window_frames;
     perception::FrontEndTimings t;
     auto tensor = perception::window_to_tensor(window(), detector, embedder, {}, &t, carried);
     benchmark::DoNotOptimize(tensor.ok());
@@ -95,6 +100,40 @@ void BM_FrontEndCnnTracked(benchmark::State& state) {
 }
 BENCHMARK(BM_FrontEndCnnTracked)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
+// One region search of the cnn detector around the person of the bench window's first frame, as
+// the front end cuts it for a tracked person (3x the box's width, 1.8x its height, at least
+// 96 px). The counters give the region's size.
+void BM_CnnRegionSearch(benchmark::State& state) {
+  auto detector = shipped_cnn_detector(state);
+  if (!detector) return;
+  cv::setNumThreads(1);
+  perception::set_inference_threads(1);
+  const cv::Mat& frame = window().front();
+  const auto found = detector->detect(frame);
+  if (!found || found->empty()) {
+    state.SkipWithError("nobody found in the bench window's first frame");
+    return;
+  }
+  const cv::Rect2d box = found->front().box;
+  const double w = std::max(96.0, 3.0 * box.width), h = std::max(96.0, 1.8 * box.height);
+  const cv::Rect2d region(box.x + box.width / 2 - w / 2, box.y + box.height / 2 - h / 2, w, h);
+  for (auto _ : state) benchmark::DoNotOptimize(detector->detect_in(frame, region).ok());
+  state.counters["region_width_px"] = w;
+  state.counters["region_height_px"] = h;
+}
+BENCHMARK(BM_CnnRegionSearch)->Unit(benchmark::kMillisecond)->Iterations(50)->UseRealTime();
+
+// One whole-frame search of the cnn detector (640x480 at scales 1, 0.5 and 0.25).
+void BM_CnnWholeFrame(benchmark::State& state) {
+  auto detector = shipped_cnn_detector(state);
+  if (!detector) return;
+  cv::setNumThreads(1);
+  perception::set_inference_threads(1);
+  const cv::Mat& frame = window().front();
+  for (auto _ : state) benchmark::DoNotOptimize(detector->detect(frame).ok());
+}
+BENCHMARK(BM_CnnWholeFrame)->Unit(benchmark::kMillisecond)->Iterations(20)->UseRealTime();
+
 // Counts the searches it passes on to a detector.
 class CountingDetector final : public perception::PersonDetector {
  public:
@@ -119,7 +158,8 @@ class CountingDetector final : public perception::PersonDetector {
 
 // The streaming front end as a live camera drives it: frames pushed one at a time (the 84-frame
 // clip looped), a tensor every 4 frames; the time per tensor includes the 4 frames' copies and
-// thumbnails. The window's frame features come from thumbnails kept along the stream.
+// thumbnails. The window's frame features come from thumbnails kept along the stream, and a
+// representative frame that an earlier window searched is not searched again (WindowMemory).
 void BM_StreamingFrontEndCnn(benchmark::State& state) {
   auto detector = shipped_cnn_detector(state);
   if (!detector) return;

@@ -13,6 +13,10 @@ PACKAGES=(
   libbox2d-dev
   cyclonedds-dev cyclonedds-tools libcycloneddsidl0 openssl
   libtorch-dev
+  # libtorch calls BLAS through libblas.so.3, which is Debian's reference BLAS unless OpenBLAS is
+  # installed: the OpenMP build (it follows libtorch's thread count) makes DiG-Net's matrix
+  # products 6 to 20 times faster (bench/README: training step, model forward).
+  libopenblas0-openmp
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

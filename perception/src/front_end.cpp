@@ -25,12 +25,11 @@ std::vector<std::optional<cv::Rect2d>> representative_boxes(
 
 Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDetector& detector,
                                     const FrameEmbedder& embedder, const FrontEndConfig& config,
-                                    FrontEndTimings* timings,
-                                    std::optional<cv::Rect2d>* last_seen) {
+                                    FrontEndTimings* timings, WindowMemory* memory) {
   const auto started = std::chrono::steady_clock::now();
   const auto features = embedder.embed(window);
   const double embedding_ms = since_ms(started);
-  auto tensor = window_to_tensor(window, features, detector, config, timings, last_seen);
+  auto tensor = window_to_tensor(window, features, detector, config, timings, memory);
   if (timings) timings->selection_ms += embedding_ms;
   return tensor;
 }
@@ -38,8 +37,7 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDe
 Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
                                     const std::vector<std::vector<float>>& features,
                                     PersonDetector& detector, const FrontEndConfig& config,
-                                    FrontEndTimings* timings,
-                                    std::optional<cv::Rect2d>* last_seen) {
+                                    FrontEndTimings* timings, WindowMemory* memory) {
   if (features.size() != window.size()) {
     return Error{"front end: " + std::to_string(features.size()) +
                  " frame features for a window of " + std::to_string(window.size()) + " frames"};
@@ -51,10 +49,23 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
   t0 = std::chrono::steady_clock::now();
   PersonTracker tracker(config.tracker);
   std::vector<std::optional<cv::Rect2d>> boxes(window.size());
-  std::optional<cv::Rect2d> last = last_seen ? *last_seen : std::nullopt;
+  std::optional<cv::Rect2d> last = memory ? memory->last_seen : std::nullopt;
+  if (memory)
+    memory->detections.erase(memory->detections.begin(),
+                             memory->detections.lower_bound(memory->first_frame));
   int region_misses = 0;  // in a row, around `last`
   for (int index : *representative) {
     const cv::Mat& frame = window[static_cast<std::size_t>(index)];
+    const long frame_number = memory ? memory->first_frame + index : 0;
+    if (memory) {
+      if (const auto known = memory->detections.find(frame_number);
+          known != memory->detections.end()) {
+        boxes[static_cast<std::size_t>(index)] = tracker.update(known->second);
+        if (boxes[static_cast<std::size_t>(index)]) last = boxes[static_cast<std::size_t>(index)];
+        region_misses = 0;
+        continue;
+      }
+    }
     Result<std::vector<Detection>> detections = std::vector<Detection>{};
     if (last) {
       // Search around the tracked person first (3x its width, 1.8x its height, at least 96 px);
@@ -72,10 +83,11 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
       if (!detections) return detections.error();
       if (!detections->empty()) region_misses = 0;
     }
+    if (memory && !detections->empty()) memory->detections[frame_number] = *detections;
     boxes[static_cast<std::size_t>(index)] = tracker.update(*detections);
     if (boxes[static_cast<std::size_t>(index)]) last = boxes[static_cast<std::size_t>(index)];
   }
-  if (last_seen && last) *last_seen = last;
+  if (memory && last) memory->last_seen = last;
   if (config.steady_boxes) boxes = steady_boxes(boxes);
   if (timings) timings->detection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();
@@ -102,8 +114,9 @@ std::optional<StreamingFrontEnd::Output> StreamingFrontEnd::push(const cv::Mat& 
   const std::vector<cv::Mat> window(window_.begin(), window_.end());
   const auto features =
       AppearanceMotionEmbedder::embed_thumbnails({thumbnails_.begin(), thumbnails_.end()});
-  return Output{time_s, window_to_tensor(window, features, *detector_, config_.front_end, nullptr,
-                                         &last_seen_)};
+  memory_.first_frame = frames_seen_ - static_cast<long>(window_.size());
+  return Output{
+      time_s, window_to_tensor(window, features, *detector_, config_.front_end, nullptr, &memory_)};
 }
 
 }  // namespace digfleet::perception

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -192,32 +193,65 @@ using testing_support::CountingCentreDetector;
 TEST(FrontEnd, TheLastSeenBoxSparesTheNextWindowItsWholeFrameSearch) {
   const auto window = rendered_window(synth::Gesture::kGoUp, 6.0, 24);
   CountingCentreDetector detector;
-  std::optional<cv::Rect2d> last_seen;
-  auto first =
-      window_to_tensor(window, detector, AppearanceMotionEmbedder(), {}, nullptr, &last_seen);
+  WindowMemory memory;
+  auto first = window_to_tensor(window, detector, AppearanceMotionEmbedder(), {}, nullptr, &memory);
   ASSERT_TRUE(first.ok()) << first.error().message;
   EXPECT_EQ(detector.whole_frame_searches, 1);  // the first representative frame
   EXPECT_EQ(detector.region_searches, 7);       // the other 7 around the tracked person
-  ASSERT_TRUE(last_seen.has_value());
-  const cv::Rect2d after_first = *last_seen;
+  ASSERT_TRUE(memory.last_seen.has_value());
+  const cv::Rect2d after_first = *memory.last_seen;
 
+  memory.first_frame += 24;  // the next window, none of whose frames were searched before
   auto second =
-      window_to_tensor(window, detector, AppearanceMotionEmbedder(), {}, nullptr, &last_seen);
+      window_to_tensor(window, detector, AppearanceMotionEmbedder(), {}, nullptr, &memory);
   ASSERT_TRUE(second.ok()) << second.error().message;
   EXPECT_EQ(detector.whole_frame_searches, 1);  // none in the second window
   EXPECT_EQ(detector.region_searches, 15);
 
   // A window in which nobody is found leaves the last box as it was.
   CountingCentreDetector blind(false);
-  last_seen = after_first;
-  auto empty = window_to_tensor(window, blind, AppearanceMotionEmbedder(), {}, nullptr, &last_seen);
+  WindowMemory blind_memory;
+  blind_memory.last_seen = after_first;
+  auto empty =
+      window_to_tensor(window, blind, AppearanceMotionEmbedder(), {}, nullptr, &blind_memory);
   ASSERT_FALSE(empty.ok());
   EXPECT_EQ(empty.error().message, kNobodyInWindow);
   // Every frame's region is searched; the first miss is bridged, then each frame is searched whole.
   EXPECT_EQ(blind.region_searches, 8);
   EXPECT_EQ(blind.whole_frame_searches, 7);
-  ASSERT_TRUE(last_seen.has_value());
-  EXPECT_EQ(*last_seen, after_first);
+  ASSERT_TRUE(blind_memory.last_seen.has_value());
+  EXPECT_EQ(*blind_memory.last_seen, after_first);
+  EXPECT_TRUE(blind_memory.detections.empty());  // searches that found nobody are not kept
+}
+
+TEST(FrontEnd, AFrameSearchedByAnEarlierWindowIsNotSearchedAgain) {
+  const auto frames = rendered_window(synth::Gesture::kGoUp, 6.0, 28);
+  CountingCentreDetector detector;
+  WindowMemory memory;
+  const std::vector<cv::Mat> first_window(frames.begin(), frames.begin() + 24);
+  ASSERT_TRUE(
+      window_to_tensor(first_window, detector, AppearanceMotionEmbedder(), {}, nullptr, &memory)
+          .ok());
+  EXPECT_EQ(detector.whole_frame_searches + detector.region_searches, 8);
+  ASSERT_EQ(memory.detections.size(), 8U);
+  std::vector<long> remembered;
+  for (const auto& [frame, found] : memory.detections) remembered.push_back(frame);
+
+  // The window 4 frames on: its representative frames that the first window searched are taken
+  // from the memory, the others searched; frames before the window are forgotten.
+  memory.first_frame = 4;
+  const std::vector<cv::Mat> second_window(frames.begin() + 4, frames.begin() + 28);
+  const auto features = AppearanceMotionEmbedder().embed(second_window);
+  const auto selected = select_representative_frames(features, FrameSelectionConfig{});
+  ASSERT_TRUE(selected.ok());
+  int known = 0;
+  for (int index : *selected) {
+    known += std::count(remembered.begin(), remembered.end(), 4L + index) > 0 ? 1 : 0;
+  }
+  ASSERT_GT(known, 0) << "the two windows share no representative frame";
+  ASSERT_TRUE(window_to_tensor(second_window, features, detector, {}, nullptr, &memory).ok());
+  EXPECT_EQ(detector.whole_frame_searches + detector.region_searches, 8 + 8 - known);
+  EXPECT_GE(memory.detections.begin()->first, 4L);
 }
 
 TEST(FrontEnd, AMissedRegionSearchIsBridgedAndTwoInARowSearchTheWholeFrame) {
@@ -272,7 +306,7 @@ TEST(FrontEnd, StreamingGivesTheTensorsOfItsWindowsBuiltOneByOne) {
   config.stride = 5;
   StreamingFrontEnd stream(std::make_shared<CountingCentreDetector>(), config);
   CountingCentreDetector detector;
-  std::optional<cv::Rect2d> last_seen;
+  WindowMemory memory;
   int windows = 0;
   for (int i = 0; i < static_cast<int>(frames.size()); ++i) {
     auto out = stream.push(frames[static_cast<std::size_t>(i)], i / 21.0);
@@ -280,8 +314,9 @@ TEST(FrontEnd, StreamingGivesTheTensorsOfItsWindowsBuiltOneByOne) {
     ++windows;
     const std::vector<cv::Mat> window(frames.begin() + (i + 1 - config.window_frames),
                                       frames.begin() + (i + 1));
+    memory.first_frame = i + 1 - config.window_frames;
     const auto alone = window_to_tensor(window, detector, AppearanceMotionEmbedder(),
-                                        config.front_end, nullptr, &last_seen);
+                                        config.front_end, nullptr, &memory);
     ASSERT_TRUE(out->tensor.ok() && alone.ok());
     EXPECT_EQ(out->tensor->data, alone->data) << "window ending at frame " << i;
     EXPECT_EQ(out->tensor->distance_m, alone->distance_m);

@@ -10,6 +10,7 @@
 #include "digfleet/perception/training.hpp"
 #include "model/augment.hpp"
 #include "model/dignet.hpp"
+#include "model/inference_conv.hpp"
 #include "model/lion.hpp"
 #include "model/model_impl.hpp"
 #include "model/rstdal.hpp"
@@ -214,6 +215,33 @@ INSTANTIATE_TEST_SUITE_P(Variants, AblationSwitch,
                                            AblationCase{"without_transformer", true, true, false},
                                            AblationCase{"backbone_only", false, false, false}),
                          [](const auto& info) { return std::string(info.param.name); });
+
+TEST(InferenceConvolution, WithoutGradientsMatchesTheModulesOwnConvolution) {
+  torch::manual_seed(3);
+  model::InferenceConv3d conv3(
+      torch::nn::Conv3dOptions(6, 8, {3, 3, 3}).stride({1, 2, 2}).padding({1, 1, 1}));
+  model::InferenceConv2d conv2(torch::nn::Conv2dOptions(4, 5, {3, 1}).padding({1, 0}).bias(false));
+  const auto x3 = torch::randn({1, 6, 4, 10, 10});
+  const auto x2 = torch::randn({1, 4, 6, 7});
+  const auto reference3 = static_cast<torch::nn::Conv3dImpl&>(*conv3).forward(x3);
+  const auto reference2 = static_cast<torch::nn::Conv2dImpl&>(*conv2).forward(x2);
+  torch::NoGradGuard no_grad;
+  const auto fast3 = conv3(x3);
+  const auto fast2 = conv2(x2);
+  ASSERT_EQ(fast3.sizes(), reference3.sizes());
+  ASSERT_EQ(fast2.sizes(), reference2.sizes());
+  EXPECT_TRUE(torch::allclose(fast3, reference3.detach(), 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(fast2, reference2.detach(), 1e-5, 1e-5));
+}
+
+TEST(InferenceConvolution, WithGradientsIsTheModulesOwnAndGradientsFlow) {
+  model::InferenceConv3d conv(torch::nn::Conv3dOptions(2, 3, 3).padding(1));
+  const auto y = conv(torch::randn({2, 2, 3, 5, 5}));
+  EXPECT_TRUE(y.requires_grad());
+  y.sum().backward();
+  ASSERT_TRUE(conv->weight.grad().defined());
+  EXPECT_GT(conv->weight.grad().abs().sum().item<double>(), 0.0);
+}
 
 TEST(Augment, FlipMirrorsTheClipNegatesFlowUAndSwapsLeftAndRight) {
   torch::manual_seed(7);

@@ -17,7 +17,7 @@ using model::first_line;
 
 ConvUnitImpl::ConvUnitImpl(int in, int out, int stride)
     : conv(register_module(
-          "conv", torch::nn::Conv2d(
+          "conv", model::InferenceConv2d(
                       torch::nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(false)))),
       norm(register_module("norm", torch::nn::BatchNorm2d(out))) {}
 
@@ -34,15 +34,15 @@ CenterNetImpl::CenterNetImpl(const CnnDetectorConfig& c) {
     if (s > 0) stage->push_back(ConvUnit(out, out, 1));  // the 1/2 stage stays one unit: cheap
     stages.push_back(register_module("stage" + std::to_string(s), stage));
     if (s > 0) {
-      laterals.push_back(
-          register_module("lateral" + std::to_string(s),
-                          torch::nn::Conv2d(torch::nn::Conv2dOptions(out, c.pyramid_channels, 1))));
+      laterals.push_back(register_module(
+          "lateral" + std::to_string(s),
+          model::InferenceConv2d(torch::nn::Conv2dOptions(out, c.pyramid_channels, 1))));
     }
     in = out;
   }
   smooth = register_module("smooth", ConvUnit(c.pyramid_channels, c.head_channels, 1));
-  head = register_module(
-      "head", torch::nn::Conv2d(torch::nn::Conv2dOptions(c.head_channels, kOutputChannels, 1)));
+  head = register_module("head", model::InferenceConv2d(torch::nn::Conv2dOptions(
+                                     c.head_channels, kOutputChannels, 1)));
   // The heat map starts at a prior of 0.01 everywhere, as in CenterNet, so that the focal loss of
   // the many background cells does not swamp the first steps.
   torch::NoGradGuard no_grad;

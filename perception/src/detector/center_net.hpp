@@ -10,6 +10,7 @@
 
 #include "digfleet/core/result.hpp"
 #include "digfleet/perception/cnn_detector.hpp"
+#include "model/inference_conv.hpp"
 
 namespace digfleet::perception::detector {
 
@@ -20,7 +21,7 @@ inline constexpr int kOutputChannels = 5;  // heat logit, offset x, offset y, lo
 struct ConvUnitImpl : torch::nn::Module {
   ConvUnitImpl(int in, int out, int stride);
   torch::Tensor forward(const torch::Tensor& x);
-  torch::nn::Conv2d conv{nullptr};
+  model::InferenceConv2d conv{nullptr};
   torch::nn::BatchNorm2d norm{nullptr};
 };
 TORCH_MODULE(ConvUnit);
@@ -32,9 +33,9 @@ struct CenterNetImpl : torch::nn::Module {
   explicit CenterNetImpl(const CnnDetectorConfig& config);
   torch::Tensor forward(const torch::Tensor& x);
   std::vector<torch::nn::Sequential> stages;
-  std::vector<torch::nn::Conv2d> laterals;  // for stages 1/4 .. 1/32
+  std::vector<model::InferenceConv2d> laterals;  // for stages 1/4 .. 1/32
   ConvUnit smooth{nullptr};
-  torch::nn::Conv2d head{nullptr};
+  model::InferenceConv2d head{nullptr};
 };
 TORCH_MODULE(CenterNet);
 

@@ -31,18 +31,17 @@ torch::Tensor augment_batch(const torch::Tensor& clips, torch::Tensor& labels,
   const int64_t batch = clips.size(0);
   const int64_t frames = clips.size(1);
   const int64_t size = clips.size(3);
-  auto x = clips;
 
-  // Horizontal flip.
+  // Horizontal flip, folded into the warp below: a mirror is x -> -x in the sampling grid's
+  // coordinates, so the flipped clips cost no pass of their own.
   const auto flip = torch::rand({batch}) < config.flip_probability;
-  if (flip.any().item<bool>()) {
-    x = torch::where(flip.view({batch, 1, 1, 1, 1}), mirrored_clips(x), x);
-    labels = torch::where(flip, mirrored_labels(labels), labels);
-  }
+  labels = torch::where(flip, mirrored_labels(labels), labels);
+  const auto mirror = 1 - 2 * flip.to(torch::kFloat);  // -1 flipped, +1 not
 
-  // Rotation, scale and shift: output pixel p samples the input at A p + t, A = R(angle) / s, so
-  // the content is scaled by s and rotated by -angle; flow vectors transform by A^-1 = s R(-angle)
-  // and the person looks s times nearer (depth / s).
+  // Rotation, scale and shift: output pixel p samples the (mirrored) input at A p + t,
+  // A = R(angle) / s, so the content is scaled by s and rotated by -angle; flow vectors transform
+  // by A^-1 = s R(-angle) (after the mirror negates u) and the person looks s times nearer
+  // (depth / s).
   const double max_angle = config.max_rotation_deg * std::numbers::pi / 180.0;
   const auto angle = (torch::rand({batch}) * 2 - 1) * max_angle;
   const auto scale =
@@ -50,32 +49,39 @@ torch::Tensor augment_batch(const torch::Tensor& clips, torch::Tensor& labels,
   const auto shift = (torch::rand({batch, 2}) * 2 - 1) * config.max_shift;
   const auto cos = torch::cos(angle);
   const auto sin = torch::sin(angle);
-  const auto theta = torch::stack({torch::stack({cos / scale, -sin / scale, shift.select(1, 0)}, 1),
-                                   torch::stack({sin / scale, cos / scale, shift.select(1, 1)}, 1)},
-                                  1);  // (B, 2, 3)
-  const auto planar = x.reshape({batch, frames * 6, size, size});
+  // The mirror M = diag(-1, 1) applied after the warp's sampling point: M (A p + t).
+  const auto theta = torch::stack(
+      {torch::stack({mirror * cos / scale, -mirror * sin / scale, mirror * shift.select(1, 0)}, 1),
+       torch::stack({sin / scale, cos / scale, shift.select(1, 1)}, 1)},
+      1);  // (B, 2, 3)
+  const auto planar = clips.reshape({batch, frames * 6, size, size});
   const auto grid = F::affine_grid(theta, {batch, frames * 6, size, size}, false);
-  x = F::grid_sample(planar, grid,
-                     F::GridSampleFuncOptions()
-                         .mode(torch::kBilinear)
-                         .padding_mode(torch::kBorder)
-                         .align_corners(false))
-          .view({batch, frames, 6, size, size});
-  const auto u = x.narrow(2, 3, 1);
-  const auto v = x.narrow(2, 4, 1);
+  auto x = F::grid_sample(planar, grid,
+                          F::GridSampleFuncOptions()
+                              .mode(torch::kBilinear)
+                              .padding_mode(torch::kBorder)
+                              .align_corners(false))
+               .view({batch, frames, 6, size, size});
+  // The channels are rewritten in place (x is the warp's own tensor).
+  auto u = x.narrow(2, 3, 1);
+  auto v = x.narrow(2, 4, 1);
   const auto c = cos.view({batch, 1, 1, 1, 1});
   const auto s = sin.view({batch, 1, 1, 1, 1});
   const auto k = scale.view({batch, 1, 1, 1, 1});
-  const auto u2 = k * (c * u + s * v);
-  const auto v2 = k * (-s * u + c * v);
-  const auto depth = x.narrow(2, 5, 1) / k;
+  const auto mirrored_u = u * mirror.view({batch, 1, 1, 1, 1});
+  const auto u2 = k * (c * mirrored_u + s * v);
+  const auto v2 = k * (c * v - s * mirrored_u);
+  u.copy_(u2);
+  v.copy_(v2);
+  x.narrow(2, 5, 1).div_(k);
 
   // Photometric changes on the standardized RGB.
   const auto contrast = 1 + (torch::rand({batch, 1, 1, 1, 1}) * 2 - 1) * config.contrast;
   const auto brightness = (torch::rand({batch, 1, 1, 1, 1}) * 2 - 1) * config.brightness;
-  auto rgb = x.narrow(2, 0, 3) * contrast + brightness;
-  if (config.noise_sigma > 0) rgb = rgb + torch::randn_like(rgb) * config.noise_sigma;
-  return torch::cat({rgb, u2, v2, depth}, 2);
+  auto rgb = x.narrow(2, 0, 3);
+  rgb.mul_(contrast).add_(brightness);
+  if (config.noise_sigma > 0) rgb.add_(torch::randn_like(rgb) * config.noise_sigma);
+  return x;
 }
 
 }  // namespace digfleet::perception::model

@@ -10,7 +10,7 @@ namespace {
 // Appends Conv3d (no bias) + BatchNorm3d + ReLU to a sequence.
 void add_conv_bn_relu(torch::nn::Sequential& sequence, int in, int out, std::vector<int64_t> kernel,
                       std::vector<int64_t> stride, std::vector<int64_t> padding) {
-  sequence->push_back(torch::nn::Conv3d(
+  sequence->push_back(InferenceConv3d(
       torch::nn::Conv3dOptions(in, out, kernel).stride(stride).padding(padding).bias(false)));
   sequence->push_back(torch::nn::BatchNorm3d(out));
   sequence->push_back(torch::nn::ReLU());
@@ -37,17 +37,16 @@ DadaBlockImpl::DadaBlockImpl(int channels, int half_taps) : half_taps_(half_taps
   const int hidden = 16;
   offset_hidden_ = register_module(
       "offset_hidden",
-      torch::nn::Conv3d(
+      InferenceConv3d(
           torch::nn::Conv3dOptions(channels + 3, hidden, {1, 3, 3}).padding({0, 1, 1})));
   offset_out_ = register_module(
       "offset_out",
-      torch::nn::Conv3d(torch::nn::Conv3dOptions(hidden, 2, {1, 3, 3}).padding({0, 1, 1})));
+      InferenceConv3d(torch::nn::Conv3dOptions(hidden, 2, {1, 3, 3}).padding({0, 1, 1})));
   tap_hidden_ =
-      register_module("tap_hidden", torch::nn::Conv3d(torch::nn::Conv3dOptions(2, hidden, 1)));
-  tap_out_ =
-      register_module("tap_out", torch::nn::Conv3d(torch::nn::Conv3dOptions(hidden, taps, 1)));
+      register_module("tap_hidden", InferenceConv3d(torch::nn::Conv3dOptions(2, hidden, 1)));
+  tap_out_ = register_module("tap_out", InferenceConv3d(torch::nn::Conv3dOptions(hidden, taps, 1)));
   mix_ = register_module(
-      "mix", torch::nn::Conv3d(torch::nn::Conv3dOptions(channels, channels, 1).bias(false)));
+      "mix", InferenceConv3d(torch::nn::Conv3dOptions(channels, channels, 1).bias(false)));
   norm_ = register_module("norm", torch::nn::BatchNorm3d(channels));
   // Offsets start at zero, so the block starts as pure ray sampling along the flow.
   torch::NoGradGuard no_grad;
@@ -118,16 +117,14 @@ torch::Tensor DadaBlockImpl::forward(const torch::Tensor& features, const torch:
 
 StGraphBlockImpl::StGraphBlockImpl(int channels, const torch::Tensor& spatial_adjacency,
                                    int temporal_kernel) {
-  self_ =
-      register_module("self", torch::nn::Conv2d(torch::nn::Conv2dOptions(channels, channels, 1)));
+  self_ = register_module("self", InferenceConv2d(torch::nn::Conv2dOptions(channels, channels, 1)));
   neighbours_ = register_module(
-      "neighbours", torch::nn::Conv2d(torch::nn::Conv2dOptions(channels, channels, 1).bias(false)));
+      "neighbours", InferenceConv2d(torch::nn::Conv2dOptions(channels, channels, 1).bias(false)));
   spatial_norm_ = register_module("spatial_norm", torch::nn::BatchNorm2d(channels));
   temporal_ = register_module(
-      "temporal",
-      torch::nn::Conv2d(torch::nn::Conv2dOptions(channels, channels, {temporal_kernel, 1})
-                            .padding({temporal_kernel / 2, 0})
-                            .bias(false)));
+      "temporal", InferenceConv2d(torch::nn::Conv2dOptions(channels, channels, {temporal_kernel, 1})
+                                      .padding({temporal_kernel / 2, 0})
+                                      .bias(false)));
   temporal_norm_ = register_module("temporal_norm", torch::nn::BatchNorm2d(channels));
   adjacency_ = register_buffer("adjacency", spatial_adjacency.clone());
 }

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "model/classifier.hpp"
+#include "model/inference_conv.hpp"
 
 namespace digfleet::perception::model {
 
@@ -56,11 +57,11 @@ class DadaBlockImpl : public torch::nn::Module {
 
  private:
   int half_taps_;
-  torch::nn::Conv3d offset_hidden_ = nullptr;
-  torch::nn::Conv3d offset_out_ = nullptr;
-  torch::nn::Conv3d tap_hidden_ = nullptr;
-  torch::nn::Conv3d tap_out_ = nullptr;
-  torch::nn::Conv3d mix_ = nullptr;
+  InferenceConv3d offset_hidden_ = nullptr;
+  InferenceConv3d offset_out_ = nullptr;
+  InferenceConv3d tap_hidden_ = nullptr;
+  InferenceConv3d tap_out_ = nullptr;
+  InferenceConv3d mix_ = nullptr;
   torch::nn::BatchNorm3d norm_ = nullptr;
   torch::Tensor step_;  // log of the ray step length alpha (feature pixels at z = 1)
   torch::Tensor eta_;   // Beer-Lambert coefficient (per unit of z)
@@ -75,10 +76,10 @@ class StGraphBlockImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& nodes);
 
  private:
-  torch::nn::Conv2d self_ = nullptr;
-  torch::nn::Conv2d neighbours_ = nullptr;
+  InferenceConv2d self_ = nullptr;
+  InferenceConv2d neighbours_ = nullptr;
   torch::nn::BatchNorm2d spatial_norm_ = nullptr;
-  torch::nn::Conv2d temporal_ = nullptr;
+  InferenceConv2d temporal_ = nullptr;
   torch::nn::BatchNorm2d temporal_norm_ = nullptr;
   torch::Tensor adjacency_;  // (V, V), row-normalized, no self loops
 };

@@ -5,6 +5,7 @@
 // paper's stability metric over long videos.
 
 #include <deque>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -34,17 +35,31 @@ struct FrontEndTimings {
   double tensor_ms = 0;  // crops, flow, depth
 };
 
+// What a stream carries from one window to the next (windows overlap: a window of 84 frames
+// every 4 shares 80 frames with the one before).
+struct WindowMemory {
+  // The person's last tracked box. A window that starts with a known box skips the whole-frame
+  // search of its first frame; the window's last tracked box is written back (left as it was
+  // when the window found nobody).
+  std::optional<cv::Rect2d> last_seen;
+  // The number in the stream of the window's first frame; the caller sets it for each window.
+  long first_frame = 0;
+  // What the searches of earlier windows found, by frame number: a frame that a later window
+  // selects again is not searched again. Searches that found nobody are not kept (the frame is
+  // searched again), nor frames older than the current window.
+  std::map<long, std::vector<Detection>> detections;
+};
+
 // Builds one clip tensor from a whole window. The detector runs on the representative frames
 // only; the tracker keeps the box stable across them and bridges misses. Each frame is searched
 // around the person's last box first, and whole when nobody was tracked or the person has been
 // missed there `region_misses_before_whole_frame` times in a row.
-// `last_seen`, when given, carries that box from one window to the next: a window that starts
-// with a known box skips the whole-frame search of its first frame, and the window's last
-// tracked box is written back (left as it was when the window found nobody).
+// `memory`, when given, carries the last box and the frames' detections from one window of a
+// stream to the next (WindowMemory).
 Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDetector& detector,
                                     const FrameEmbedder& embedder, const FrontEndConfig& config,
                                     FrontEndTimings* timings = nullptr,
-                                    std::optional<cv::Rect2d>* last_seen = nullptr);
+                                    WindowMemory* memory = nullptr);
 
 // The same from the window's frame features (the embedder's vectors for the window, which a
 // stream computes from the thumbnails it keeps); `timings->selection_ms` is then K-means alone.
@@ -52,7 +67,7 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
                                     const std::vector<std::vector<float>>& features,
                                     PersonDetector& detector, const FrontEndConfig& config,
                                     FrontEndTimings* timings = nullptr,
-                                    std::optional<cv::Rect2d>* last_seen = nullptr);
+                                    WindowMemory* memory = nullptr);
 
 // Known boxes (the generator's, one per window frame) as the front end would crop them: kept at
 // the representative frames only, and made steady over them when `steady` (steady_boxes()), as
@@ -83,7 +98,7 @@ class StreamingFrontEnd {
   std::deque<cv::Mat> window_;
   std::deque<cv::Mat> thumbnails_;  // AppearanceMotionEmbedder's, one per window frame
   long frames_seen_ = 0;
-  std::optional<cv::Rect2d> last_seen_;  // the person's last box, carried across windows
+  WindowMemory memory_;  // the person's last box and the frames' detections, across windows
 };
 
 }  // namespace digfleet::perception
