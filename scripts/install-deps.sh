@@ -15,7 +15,7 @@ PACKAGES=(
   libtorch-dev
   # libtorch calls BLAS through libblas.so.3, which is Debian's reference BLAS unless OpenBLAS is
   # installed: the OpenMP build (it follows libtorch's thread count) makes DiG-Net's matrix
-  # products 6 to 20 times faster (bench/README: training step, model forward).
+  # products 6 to 20 times faster (docs/results.md, "Faster on the CPU").
   libopenblas0-openmp
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
