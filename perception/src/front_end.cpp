@@ -54,14 +54,18 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
     memory->detections.erase(memory->detections.begin(),
                              memory->detections.lower_bound(memory->first_frame));
   int region_misses = 0;  // in a row, around `last`
+  const auto track = [&](int index, const std::vector<Detection>& detections) {
+    auto& box = boxes[static_cast<std::size_t>(index)];
+    box = tracker.update(detections);
+    if (box) last = box;
+  };
   for (int index : *representative) {
     const cv::Mat& frame = window[static_cast<std::size_t>(index)];
     const long frame_number = memory ? memory->first_frame + index : 0;
     if (memory) {
       if (const auto known = memory->detections.find(frame_number);
           known != memory->detections.end()) {
-        boxes[static_cast<std::size_t>(index)] = tracker.update(known->second);
-        if (boxes[static_cast<std::size_t>(index)]) last = boxes[static_cast<std::size_t>(index)];
+        track(index, known->second);
         region_misses = 0;
         continue;
       }
@@ -84,8 +88,7 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
       if (!detections->empty()) region_misses = 0;
     }
     if (memory && !detections->empty()) memory->detections[frame_number] = *detections;
-    boxes[static_cast<std::size_t>(index)] = tracker.update(*detections);
-    if (boxes[static_cast<std::size_t>(index)]) last = boxes[static_cast<std::size_t>(index)];
+    track(index, *detections);
   }
   if (memory && last) memory->last_seen = last;
   if (config.steady_boxes) boxes = steady_boxes(boxes);

@@ -11,15 +11,16 @@
 
 namespace digfleet::perception::model {
 
-// The convolution of `x` by the module's weights: oneDNN while gradients are off and the module
-// pads with zeros, else the module's own forward.
+// The convolution of `x` by the module's weights: oneDNN while gradients are off, libtorch has
+// it and the module pads with zeros; else the module's own forward.
 template <std::size_t D, typename Module>
 torch::Tensor inference_convolution(Module& conv, const torch::Tensor& x) {
   const auto& o = conv.options;
   const auto* padding = c10::get_if<torch::ExpandingArray<D>>(&o.padding());
   const bool zeros = c10::holds_alternative<torch::enumtype::kZeros>(o.padding_mode());
-  if (torch::GradMode::is_enabled() || padding == nullptr || !zeros || o.transposed() ||
-      x.dim() != static_cast<int64_t>(D) + 2 || x.scalar_type() != torch::kFloat) {
+  if (torch::GradMode::is_enabled() || !at::hasMKLDNN() || padding == nullptr || !zeros ||
+      o.transposed() || x.dim() != static_cast<int64_t>(D) + 2 ||
+      x.scalar_type() != torch::kFloat) {
     return conv.forward(x);
   }
   const c10::optional<torch::Tensor> bias =
