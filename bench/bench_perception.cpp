@@ -37,9 +37,14 @@ const std::vector<cv::Mat>& window() {
   return frames;
 }
 
-void run(benchmark::State& state, perception::PersonDetector& detector, bool tracked = false) {
+// Every run is on one core: OpenCV's and libtorch's (the cnn detector's) thread pools.
+void use_one_core() {
   cv::setNumThreads(1);
-  perception::set_inference_threads(1);  // libtorch, for the cnn detector
+  perception::set_inference_threads(1);
+}
+
+void run(benchmark::State& state, perception::PersonDetector& detector, bool tracked = false) {
+  use_one_core();
   perception::AppearanceMotionEmbedder embedder;
   // A tracked run carries the person's box from window to window, and numbers each window's
   // frames anew so that no frame's detections are remembered: every window is searched in full.
@@ -101,25 +106,22 @@ void BM_FrontEndCnnTracked(benchmark::State& state) {
 BENCHMARK(BM_FrontEndCnnTracked)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 
 // One region search of the cnn detector around the person of the bench window's first frame, as
-// the front end cuts it for a tracked person (3x the box's width, 1.8x its height, at least
-// 96 px). The counters give the region's size.
+// the front end cuts it for a tracked person (tracked_search_region). The counters give the
+// region's size.
 void BM_CnnRegionSearch(benchmark::State& state) {
   auto detector = shipped_cnn_detector(state);
   if (!detector) return;
-  cv::setNumThreads(1);
-  perception::set_inference_threads(1);
+  use_one_core();
   const cv::Mat& frame = window().front();
   const auto found = detector->detect(frame);
   if (!found || found->empty()) {
     state.SkipWithError("nobody found in the bench window's first frame");
     return;
   }
-  const cv::Rect2d box = found->front().box;
-  const double w = std::max(96.0, 3.0 * box.width), h = std::max(96.0, 1.8 * box.height);
-  const cv::Rect2d region(box.x + box.width / 2 - w / 2, box.y + box.height / 2 - h / 2, w, h);
+  const cv::Rect2d region = perception::tracked_search_region(found->front().box);
   for (auto _ : state) benchmark::DoNotOptimize(detector->detect_in(frame, region).ok());
-  state.counters["region_width_px"] = w;
-  state.counters["region_height_px"] = h;
+  state.counters["region_width_px"] = region.width;
+  state.counters["region_height_px"] = region.height;
 }
 BENCHMARK(BM_CnnRegionSearch)->Unit(benchmark::kMillisecond)->Iterations(50)->UseRealTime();
 
@@ -127,8 +129,7 @@ BENCHMARK(BM_CnnRegionSearch)->Unit(benchmark::kMillisecond)->Iterations(50)->Us
 void BM_CnnWholeFrame(benchmark::State& state) {
   auto detector = shipped_cnn_detector(state);
   if (!detector) return;
-  cv::setNumThreads(1);
-  perception::set_inference_threads(1);
+  use_one_core();
   const cv::Mat& frame = window().front();
   for (auto _ : state) benchmark::DoNotOptimize(detector->detect(frame).ok());
 }
@@ -163,8 +164,7 @@ class CountingDetector final : public perception::PersonDetector {
 void BM_StreamingFrontEndCnn(benchmark::State& state) {
   auto detector = shipped_cnn_detector(state);
   if (!detector) return;
-  cv::setNumThreads(1);
-  perception::set_inference_threads(1);
+  use_one_core();
   auto counting = std::make_shared<CountingDetector>(std::move(detector));
   perception::StreamingFrontEnd stream(counting);
   const auto& frames = window();

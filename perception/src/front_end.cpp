@@ -23,6 +23,11 @@ std::vector<std::optional<cv::Rect2d>> representative_boxes(
   return steady ? steady_boxes(kept) : kept;
 }
 
+cv::Rect2d tracked_search_region(const cv::Rect2d& last) {
+  const double w = std::max(96.0, 3.0 * last.width), h = std::max(96.0, 1.8 * last.height);
+  return {last.x + last.width / 2 - w / 2, last.y + last.height / 2 - h / 2, w, h};
+}
+
 Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDetector& detector,
                                     const FrameEmbedder& embedder, const FrontEndConfig& config,
                                     FrontEndTimings* timings, WindowMemory* memory) {
@@ -72,12 +77,9 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
     }
     Result<std::vector<Detection>> detections = std::vector<Detection>{};
     if (last) {
-      // Search around the tracked person first (3x its width, 1.8x its height, at least 96 px);
-      // the whole frame only when the person is not found there.
-      const double w = std::max(96.0, 3.0 * last->width), h = std::max(96.0, 1.8 * last->height);
-      const cv::Rect2d region(last->x + last->width / 2 - w / 2, last->y + last->height / 2 - h / 2,
-                              w, h);
-      detections = detector.detect_in(frame, region);
+      // Search around the tracked person first; the whole frame only when the person is not
+      // found there.
+      detections = detector.detect_in(frame, tracked_search_region(*last));
       if (!detections) return detections.error();
       region_misses = detections->empty() ? region_misses + 1 : 0;
     }

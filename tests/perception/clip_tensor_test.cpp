@@ -224,6 +224,12 @@ TEST(FrontEnd, TheLastSeenBoxSparesTheNextWindowItsWholeFrameSearch) {
   EXPECT_TRUE(blind_memory.detections.empty());  // searches that found nobody are not kept
 }
 
+TEST(FrontEnd, ATrackedPersonIsSearchedInARegionThreeTimesAsWideAndNearlyTwiceAsTall) {
+  EXPECT_EQ(tracked_search_region({100, 50, 40, 100}), cv::Rect2d(60, 10, 120, 180));
+  // Small people get at least 96 px each way, centred on them.
+  EXPECT_EQ(tracked_search_region({300, 200, 10, 30}), cv::Rect2d(257, 167, 96, 96));
+}
+
 TEST(FrontEnd, AFrameSearchedByAnEarlierWindowIsNotSearchedAgain) {
   const auto frames = rendered_window(synth::Gesture::kGoUp, 6.0, 28);
   CountingCentreDetector detector;

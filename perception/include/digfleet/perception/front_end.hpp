@@ -69,6 +69,11 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
                                     FrontEndTimings* timings = nullptr,
                                     WindowMemory* memory = nullptr);
 
+// Where a frame is searched for a person tracked at `last`: a region around its centre 3x its
+// width and 1.8x its height (the extended arm and a step's motion), at least 96 px each way, in
+// frame pixels (not clipped to the frame). (pure)
+cv::Rect2d tracked_search_region(const cv::Rect2d& last);
+
 // Known boxes (the generator's, one per window frame) as the front end would crop them: kept at
 // the representative frames only, and made steady over them when `steady` (steady_boxes()), as
 // window_to_tensor does with the tracked ones. (pure)
