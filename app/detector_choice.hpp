@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "digfleet/core/result.hpp"
 #include "digfleet/perception/cnn_detector.hpp"
@@ -19,13 +20,14 @@ struct DetectorChoice {
   double min_score = 0.5;  // range: detection threshold
   std::string cnn_model = DIGFLEET_DEFAULT_CNN_MODEL;
   double cnn_min_score = 0.15;  // cnn: heat-map peak threshold
+  std::vector<double> cnn_scales = perception::CnnDetectorOptions{}.scales;  // cnn: frame scales
   std::string dnn_model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
   std::string dnn_config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
   std::string dnn_flags = "--dnn-model/--dnn-config";  // how errors name the dnn files' flags
 };
 
 // Adds --detector (under `flag`), --range-model, --min-score, --cnn-model, --cnn-min-score,
-// --dnn-model and --dnn-config.
+// --cnn-scales, --dnn-model and --dnn-config.
 inline void add_detector_options(CLI::App* cmd, DetectorChoice& choice, const std::string& flag,
                                  const std::string& help) {
   cmd->add_option(flag, choice.name, help)->capture_default_str();
@@ -34,6 +36,11 @@ inline void add_detector_options(CLI::App* cmd, DetectorChoice& choice, const st
       ->capture_default_str();
   cmd->add_option("--cnn-model", choice.cnn_model, "cnn: model file")->capture_default_str();
   cmd->add_option("--cnn-min-score", choice.cnn_min_score, "cnn: detection threshold (0..1)")
+      ->capture_default_str();
+  cmd->add_option("--cnn-scales", choice.cnn_scales,
+                  "cnn: scales at which a whole frame is searched, each in (0, 4]")
+      ->delimiter(',')
+      ->check(CLI::Range(1e-3, 4.0))
       ->capture_default_str();
   cmd->add_option("--dnn-model", choice.dnn_model, "dnn: .weights or .onnx file")
       ->capture_default_str();
@@ -52,8 +59,10 @@ inline Result<std::shared_ptr<perception::PersonDetector>> make_detector(
     return std::shared_ptr<perception::PersonDetector>(std::move(made).value());
   }
   if (choice.name == "cnn") {
+    if (choice.cnn_scales.empty()) return Error{"--cnn-scales: give at least one scale"};
     perception::CnnDetectorOptions options;
     options.min_score = choice.cnn_min_score;
+    options.scales = choice.cnn_scales;
     auto made = perception::make_cnn_detector(choice.cnn_model, options);
     if (!made) return Error{"--cnn-model " + made.error().message};
     return std::shared_ptr<perception::PersonDetector>(std::move(made).value());
