@@ -44,17 +44,17 @@ demo: build
 
 # Retrains the shipped DiG-Net in four stages (a curriculum; from scratch on every distance at
 # once it stayed at chance, see docs/results.md). Stage 1: 650 training and 200 validation clips
-# at 2-6 m in clean conditions, 15 epochs from scratch (models/dignet-near-train.json) to
-# models/dignet-near.pt. Stage 2: 5000 training and 500 validation clips (2-30 m, every
-# condition), 15 epochs from stage 1 (models/dignet-train.json) to data/dignet-all.pt, then 10
-# more epochs on the same clips with the learning-rate schedule restarted, keeping the most
-# accurate epoch (models/dignet-restart-train.json) to data/dignet-restart.pt; these crop at the
-# generator's boxes steadied over each window. Stage 3: the same 5000 training and 500
-# validation clips cropped at the cnn detector's steadied boxes, as the pipeline sees them, 6
-# epochs from stage 2 (models/dignet-detector-train.json) to data/dignet-stage3.pt. Stage 4,
-# training views: the first 2000 training clips cropped at the cnn detector's boxes, each as the
-# whole clip and as three 63-frame sub-windows (frames 0, 10 and 21 on), 8000 tensors, 6 epochs
-# from stage 3 with the same configuration, to models/dignet.pt and its card models/dignet.json.
+# at 2-6 m in clean conditions, 60 epochs from scratch, keeping the lowest validation loss
+# (models/dignet-near-train.json) to models/dignet-near.pt. Stage 2: 5000 training and 500
+# validation clips (2-30 m, every condition) at the generator's boxes steadied over each window,
+# 24 epochs from stage 1, keeping the most accurate epoch (models/dignet-train.json) to
+# data/dignet-all.pt. Stage 3: the same 5000 training and 500 validation clips cropped at the cnn
+# detector's steadied boxes, as the pipeline sees them, 6 epochs from stage 2
+# (models/dignet-detector-train.json) to data/dignet-stage3.pt. Stage 4, training views: the
+# first 2000 training clips cropped at the cnn detector's boxes, each as the whole clip and as
+# three 63-frame sub-windows (frames 0, 10 and 21 on), 8000 tensors, 6 epochs from stage 3 with
+# the same configuration, to models/dignet.pt and its card models/dignet.json. About 46 minutes
+# of training on two cores (2026-12-18), and about 35 minutes of data generation and caching.
 NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
   --degradation none --sensor none --threads $(JOBS) --force --quiet
 dignet: build
@@ -70,12 +70,10 @@ dignet: build
 	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet train --data data/train/cache-steady --val data/val/cache-steady \
 	  --init models/dignet-near.pt --out data/dignet-all.pt --config models/dignet-train.json
-	$(BUILD)/app/digfleet train --data data/train/cache-steady --val data/val/cache-steady \
-	  --init data/dignet-all.pt --out data/dignet-restart.pt --config models/dignet-restart-train.json
 	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn --boxes cnn --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn --boxes cnn --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet train --data data/train/cache-cnn --val data/val/cache-cnn \
-	  --init data/dignet-restart.pt --out data/dignet-stage3.pt --config models/dignet-detector-train.json
+	  --init data/dignet-all.pt --out data/dignet-stage3.pt --config models/dignet-detector-train.json
 	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn-2000 --boxes cnn --max-clips 2000 \
 	  --threads $(JOBS) --quiet
 	for start in 0 10 21; do $(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn-2000-v$$start \
