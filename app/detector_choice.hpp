@@ -59,7 +59,6 @@ inline Result<std::shared_ptr<perception::PersonDetector>> make_detector(
     return std::shared_ptr<perception::PersonDetector>(std::move(made).value());
   }
   if (choice.name == "cnn") {
-    if (choice.cnn_scales.empty()) return Error{"--cnn-scales: give at least one scale"};
     perception::CnnDetectorOptions options;
     options.min_score = choice.cnn_min_score;
     options.scales = choice.cnn_scales;

@@ -49,7 +49,7 @@ lines=$(wc -l <"$work/ok/manifest.jsonl")
 
 expect detect_eval_missing_cnn 1 '--cnn-model /nonexistent/cnn.pt: detector model file not found' -- "$digfleet" detect-eval --data "$work/ok" --detector cnn --cnn-model /nonexistent/cnn.pt
 expect detect_eval_bad_detector 1 "--detector: unknown value 'yolo9' \(range, cnn, hog or dnn\)" -- "$digfleet" detect-eval --data "$work/ok" --detector yolo9
-expect detect_eval_scale_above_one 105 '--cnn-scales: Value 5 not in range' -- "$digfleet" detect-eval --data "$work/ok" --cnn-scales 1,5
+expect detect_eval_scale_above_four 105 '--cnn-scales: Value 5 not in range' -- "$digfleet" detect-eval --data "$work/ok" --cnn-scales 1,5
 expect preprocess_missing_cnn 1 '--cnn-model /nonexistent/cnn.pt: detector model file not found' -- "$digfleet" preprocess --data "$work/ok" --boxes cnn --cnn-model /nonexistent/cnn.pt
 expect train_detector_bad_backend 105 '--backend' -- "$digfleet" train-detector --data "$work/ok" --out "$work/d.pt" --backend svm
 echo '{"training": {"epochs": 2}, "subset": 3}' >"$work/exp.json"
