@@ -38,7 +38,7 @@ inline void add_detector_options(CLI::App* cmd, DetectorChoice& choice, const st
   cmd->add_option("--cnn-min-score", choice.cnn_min_score, "cnn: detection threshold (0..1)")
       ->capture_default_str();
   cmd->add_option("--cnn-scales", choice.cnn_scales,
-                  "cnn: scales at which a whole frame is searched, each in (0, 4]")
+                  "cnn: scales at which a whole frame is searched, each in [0.001, 4]")
       ->delimiter(',')
       ->check(CLI::Range(1e-3, 4.0))
       ->capture_default_str();
