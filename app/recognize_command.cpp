@@ -148,6 +148,11 @@ Action add_recognize_command(CLI::App& app) {
                   "Emit the mean of the last N windows that found the person")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
+  cmd->add_option("--crop-reuse", args->recognizer.streaming.crop_reuse_tolerance_px,
+                  "Reuse a frame's crop and flow from an earlier window when its square moved by "
+                  "at most this many crop pixels (0: every window exact)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 8.0));
   cmd->add_option("--threads", args->recognizer.threads, "libtorch threads")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

@@ -166,7 +166,9 @@ void BM_StreamingFrontEndCnn(benchmark::State& state) {
   if (!detector) return;
   use_one_core();
   auto counting = std::make_shared<CountingDetector>(std::move(detector));
-  perception::StreamingFrontEnd stream(counting);
+  perception::StreamingConfig config;
+  config.crop_reuse_tolerance_px = static_cast<double>(state.range(0)) / 100.0;
+  perception::StreamingFrontEnd stream(counting, config);
   const auto& frames = window();
   std::size_t next = 0;
   auto push_until_a_tensor = [&] {
@@ -178,14 +180,28 @@ void BM_StreamingFrontEndCnn(benchmark::State& state) {
   };
   push_until_a_tensor();  // the first window: full, and its whole-frame search
   counting->whole_frame_searches = counting->region_searches = 0;
+  const long reused_before = stream.memory().crops.reused,
+             computed_before = stream.memory().crops.computed;
   int found = 0;
   for (auto _ : state) found += push_until_a_tensor() ? 1 : 0;
   const double tensors = static_cast<double>(state.iterations());
   state.counters["person_found"] = found / tensors;
   state.counters["whole_frame_searches"] = counting->whole_frame_searches / tensors;
   state.counters["region_searches"] = counting->region_searches / tensors;
+  const auto& crops = stream.memory().crops;
+  const double reused = static_cast<double>(crops.reused - reused_before),
+               computed = static_cast<double>(crops.computed - computed_before);
+  state.counters["crops_reused"] = reused / (reused + computed);
 }
-BENCHMARK(BM_StreamingFrontEndCnn)->Unit(benchmark::kMillisecond)->Iterations(20)->UseRealTime();
+// The argument: the crop reuse tolerance in hundredths of a crop pixel (0: exact tensors).
+BENCHMARK(BM_StreamingFrontEndCnn)
+    ->Arg(0)
+    ->Arg(25)
+    ->Arg(50)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20)
+    ->UseRealTime();
 
 void BM_FrontEndHog(benchmark::State& state) {
   auto detector = perception::make_hog_detector();

@@ -41,10 +41,21 @@ double estimate_distance_m(const cv::Rect2d& box, const DepthConfig& config) {
   return config.focal_px * config.person_height_m / std::max(box.height, 1.0);
 }
 
+bool square_within_tolerance(const cv::Rect2d& made, const cv::Rect2d& wanted, int size_px,
+                             double tolerance_px) {
+  if (made == wanted) return true;
+  const double crop_px_per_frame_px = size_px / std::max(wanted.width, 1e-6);
+  const double tolerance = tolerance_px / crop_px_per_frame_px;  // frame pixels
+  return std::abs(made.x - wanted.x) <= tolerance && std::abs(made.y - wanted.y) <= tolerance &&
+         std::abs(made.width - wanted.width) <= tolerance &&
+         std::abs(made.height - wanted.height) <= tolerance;
+}
+
 Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
                                      const std::vector<int>& representative,
                                      const std::vector<std::optional<cv::Rect2d>>& boxes,
-                                     const ClipTensorConfig& config) {
+                                     const ClipTensorConfig& config, CropMemory* memory,
+                                     long first_frame) {
   if (window.empty()) return Error{"clip tensor: empty window"};
   if (boxes.size() != window.size())
     return Error{"clip tensor: one box (or none) per window frame is needed"};
@@ -69,7 +80,8 @@ Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
   tensor.frames = static_cast<int>(representative.size());
   tensor.size = S;
   tensor.data.assign(static_cast<std::size_t>(tensor.frames) * ClipTensor::kChannels * S * S, 0.f);
-  auto flow_engine = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
+  if (memory) memory->frames.erase(memory->frames.begin(), memory->frames.lower_bound(first_frame));
+  cv::Ptr<cv::DISOpticalFlow> flow_engine;  // made at the first frame that needs it
   const int gap = std::max(1, config.flow_gap_frames);
   const int flow_side = S * std::max(1, config.flow_supersample);
   std::vector<double> distances;
@@ -87,17 +99,38 @@ Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
                              (static_cast<double>(flow_side) / S);  // flow px -> crop px / frame
     const cv::Rect2d square =
         extended_square(filled[static_cast<std::size_t>(i)], config.crop.user_to_image_ratio);
-    const cv::Mat crop = crop_square(window[static_cast<std::size_t>(i)], square, S);
-    cv::Mat grey_a, grey_b, fine_flow, flow;
-    cv::cvtColor(crop_square(window[static_cast<std::size_t>(i)], square, flow_side), grey_a,
-                 cv::COLOR_BGR2GRAY);
-    cv::cvtColor(crop_square(window[static_cast<std::size_t>(j)], square, flow_side), grey_b,
-                 cv::COLOR_BGR2GRAY);
-    flow_engine->calc(grey_a, grey_b, fine_flow);
-    if (flow_side == S) {
-      flow = fine_flow;
+    cv::Mat crop, flow;
+    const long frame_number = first_frame + i, partner_number = first_frame + j;
+    CropMemory::Entry* known = nullptr;
+    if (memory) {
+      const auto found = memory->frames.find(frame_number);
+      if (found != memory->frames.end() && found->second.partner == partner_number &&
+          square_within_tolerance(found->second.square, square, S, memory->tolerance_px)) {
+        known = &found->second;
+      }
+    }
+    if (known) {
+      crop = known->crop;
+      flow = known->flow;
+      ++memory->reused;
     } else {
-      cv::resize(fine_flow, flow, {S, S}, 0, 0, cv::INTER_AREA);
+      crop = crop_square(window[static_cast<std::size_t>(i)], square, S);
+      cv::Mat grey_a, grey_b, fine_flow;
+      cv::cvtColor(crop_square(window[static_cast<std::size_t>(i)], square, flow_side), grey_a,
+                   cv::COLOR_BGR2GRAY);
+      cv::cvtColor(crop_square(window[static_cast<std::size_t>(j)], square, flow_side), grey_b,
+                   cv::COLOR_BGR2GRAY);
+      if (!flow_engine) flow_engine = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
+      flow_engine->calc(grey_a, grey_b, fine_flow);
+      if (flow_side == S) {
+        flow = fine_flow;
+      } else {
+        cv::resize(fine_flow, flow, {S, S}, 0, 0, cv::INTER_AREA);
+      }
+      if (memory) {
+        memory->frames[frame_number] = {square, partner_number, crop, flow};
+        ++memory->computed;
+      }
     }
     const double distance = estimate_distance_m(filled[static_cast<std::size_t>(i)], config.depth);
     distances.push_back(distance);

@@ -96,14 +96,18 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
   if (config.steady_boxes) boxes = steady_boxes(boxes);
   if (timings) timings->detection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();
-  auto tensor = build_clip_tensor(window, *representative, boxes, config.tensor);
+  auto tensor =
+      build_clip_tensor(window, *representative, boxes, config.tensor,
+                        memory ? &memory->crops : nullptr, memory ? memory->first_frame : 0);
   if (timings) timings->tensor_ms = since_ms(t0);
   return tensor;
 }
 
 StreamingFrontEnd::StreamingFrontEnd(std::shared_ptr<PersonDetector> detector,
                                      StreamingConfig config)
-    : detector_(std::move(detector)), config_(config) {}
+    : detector_(std::move(detector)), config_(config) {
+  memory_.crops.tolerance_px = config_.crop_reuse_tolerance_px;
+}
 
 std::optional<StreamingFrontEnd::Output> StreamingFrontEnd::push(const cv::Mat& bgr,
                                                                  double time_s) {

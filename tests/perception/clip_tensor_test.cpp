@@ -111,10 +111,8 @@ TEST(ClipTensor, HasTheShapeChannelsAndStatisticsDiGNetExpects) {
   EXPECT_GT(tensor->mean_flow_px, 0.0);  // the pushing hand moves
 }
 
-// A textured scene sliding right by 2 image pixels per frame, seen through a fixed 128-pixel
-// square crop resized to 64: the flow channels must read 1 crop pixel per frame to the right
-// whatever the frame gap and the supersampling, and the last frame (looking backwards) too.
-TEST(ClipTensor, FlowIsInCropPixelsPerFrameForAnyGapAndSupersampling) {
+// A textured scene sliding right by 2 image pixels per frame: 12 frames of 320 x 240.
+std::vector<cv::Mat> sliding_texture_window() {
   cv::Mat texture(240, 480, CV_8UC3);
   cv::RNG rng(5);
   cv::Mat small(30, 60, CV_8UC3);
@@ -128,9 +126,22 @@ TEST(ClipTensor, FlowIsInCropPixelsPerFrameForAnyGapAndSupersampling) {
     cv::warpAffine(texture, frame, shift, {320, 240}, cv::INTER_LINEAR, cv::BORDER_REFLECT);
     window.push_back(frame);
   }
-  // A box whose extended square (a = 10) is 128 px: side = h + 2 * diagonal / 10.
+  return window;
+}
+
+// A square box at (x, 56) whose extended square (a = 10) is 128 px: side = h + 2 * diagonal / 10.
+// Its crop resized to 64 has 2 frame pixels per crop pixel.
+std::vector<std::optional<cv::Rect2d>> boxes_of_a_128_px_square(double x = 96) {
   const double h = 128.0 / (1.0 + 2.0 * std::sqrt(2.0) / 10.0);
-  const std::vector<std::optional<cv::Rect2d>> boxes(12, cv::Rect2d(96, 56, h, h));
+  return std::vector<std::optional<cv::Rect2d>>(12, cv::Rect2d(x, 56, h, h));
+}
+
+// The sliding scene seen through a fixed 128-pixel square crop resized to 64: the flow channels
+// must read 1 crop pixel per frame to the right whatever the frame gap and the supersampling,
+// and the last frame (looking backwards) too.
+TEST(ClipTensor, FlowIsInCropPixelsPerFrameForAnyGapAndSupersampling) {
+  const auto window = sliding_texture_window();
+  const auto boxes = boxes_of_a_128_px_square();
   for (const auto& [gap, supersample] : {std::pair{1, 1}, {3, 2}, {4, 1}}) {
     ClipTensorConfig config;
     config.flow_gap_frames = gap;
@@ -145,6 +156,61 @@ TEST(ClipTensor, FlowIsInCropPixelsPerFrameForAnyGapAndSupersampling) {
       EXPECT_NEAR(v / (32 * 32), 0.0, 0.1) << "gap " << gap << " x" << supersample << " t " << t;
     }
   }
+}
+
+TEST(ClipTensor, ASquareServesAnotherWithinTheToleranceInCropPixels) {
+  // 128 frame px resized to 64: half a crop pixel is one frame pixel.
+  const cv::Rect2d made(10, 20, 128, 128);
+  EXPECT_TRUE(square_within_tolerance(made, {11, 20, 128, 128}, 64, 0.5));
+  EXPECT_TRUE(square_within_tolerance(made, {9, 19, 129, 129}, 64, 0.5));
+  EXPECT_FALSE(square_within_tolerance(made, {11.25, 20, 128, 128}, 64, 0.5));
+  EXPECT_FALSE(square_within_tolerance(made, {10, 20, 129.25, 129.25}, 64, 0.5));
+  EXPECT_TRUE(square_within_tolerance(made, made, 64, 0.0));
+  EXPECT_FALSE(square_within_tolerance(made, {10.001, 20, 128, 128}, 64, 0.0));
+}
+
+TEST(ClipTensor, AMemoryReusesTheCropsOfSquaresThatMovedLessThanTheTolerance) {
+  const auto window = sliding_texture_window();
+  const std::vector<int> representative = {0, 5, 11};
+  const auto alone = build_clip_tensor(window, representative, boxes_of_a_128_px_square());
+  ASSERT_TRUE(alone.ok()) << alone.error().message;
+
+  CropMemory memory;
+  memory.tolerance_px = 0.5;
+  const auto first =
+      build_clip_tensor(window, representative, boxes_of_a_128_px_square(), {}, &memory, 100);
+  ASSERT_TRUE(first.ok());
+  EXPECT_EQ(first->data, alone->data);  // a memory changes nothing the first time
+  EXPECT_EQ(memory.computed, 3);
+  EXPECT_EQ(memory.reused, 0);
+  ASSERT_EQ(memory.frames.size(), 3U);
+  EXPECT_EQ(memory.frames.begin()->first, 100);
+  EXPECT_EQ(memory.frames.rbegin()->second.partner, 108);  // the last frame looks backwards
+
+  // Moved by 0.8 frame pixels (0.4 crop pixels): the crops and flow of the first time.
+  const auto near =
+      build_clip_tensor(window, representative, boxes_of_a_128_px_square(96.8), {}, &memory, 100);
+  ASSERT_TRUE(near.ok());
+  EXPECT_EQ(memory.reused, 3);
+  EXPECT_EQ(near->data, first->data);
+
+  // Moved by 1.2 frame pixels (0.6 crop pixels): cropped again.
+  const auto far =
+      build_clip_tensor(window, representative, boxes_of_a_128_px_square(97.2), {}, &memory, 100);
+  ASSERT_TRUE(far.ok());
+  EXPECT_EQ(memory.reused, 3);
+  EXPECT_EQ(memory.computed, 6);
+  EXPECT_NE(far->data, first->data);
+
+  // A window that starts later forgets the frames before it.
+  ASSERT_TRUE(
+      build_clip_tensor(window, {0, 5}, boxes_of_a_128_px_square(97.2), {}, &memory, 106).ok());
+  EXPECT_EQ(memory.frames.begin()->first, 106);
+  EXPECT_EQ(memory.frames.size(), 2U);
+  // Frame 106 is new; frame 111 is known, but its flow then looked back to frame 108, not on to
+  // frame 114: both computed.
+  EXPECT_EQ(memory.reused, 3);
+  EXPECT_EQ(memory.frames.rbegin()->second.partner, 114);
 }
 
 TEST(ClipTensor, RejectsAWindowWithoutAPerson) {
@@ -310,6 +376,7 @@ TEST(FrontEnd, StreamingGivesTheTensorsOfItsWindowsBuiltOneByOne) {
   StreamingConfig config;
   config.window_frames = 24;
   config.stride = 5;
+  config.crop_reuse_tolerance_px = 0;  // reused only for the identical square
   StreamingFrontEnd stream(std::make_shared<CountingCentreDetector>(), config);
   CountingCentreDetector detector;
   WindowMemory memory;

@@ -3,6 +3,7 @@
 // the paper's extension of b/a pixels, resized to S x S; optical flow (DIS) to the next frame in
 // the same crop; and a depth channel from the pinhole distance estimate.
 
+#include <map>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
@@ -67,11 +68,36 @@ struct ClipTensor {
 // The error of a window in which nobody was found (no box in any representative frame).
 inline constexpr const char* kNobodyInWindow = "clip tensor: no person was found in the window";
 
+// The crops and flow that a stream's earlier windows computed, by frame number in the stream.
+// Windows overlap (84 frames every 4 share 80) and K-means picks many of the same frames again,
+// but the steady boxes are a line fitted over each window and move a little with it: a frame's
+// crop and flow are reused when its square has moved and resized by at most `tolerance_px`
+// pixels of the S x S crop since they were computed, and computed again otherwise.
+struct CropMemory {
+  double tolerance_px = 0;  // 0: reused only for the identical square (the tensor is unchanged)
+  struct Entry {
+    cv::Rect2d square;  // frame pixels
+    long partner = 0;   // the flow's other frame (stream number)
+    cv::Mat crop;       // S x S BGR
+    cv::Mat flow;       // S x S, two channels (DIS pixels at the flow's scale, not yet per frame)
+  };
+  std::map<long, Entry> frames;
+  long reused = 0, computed = 0;  // frames, since the memory was made
+};
+
 // Builds the tensor from a window of frames, the representative frame indices into it, and the
 // person box for each window frame (tracked; frames without a box borrow the nearest one).
+// `memory`, when given, keeps each representative frame's crop and flow for the next windows of
+// a stream, whose first frame is number `first_frame` in it; entries before it are dropped.
 Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
                                      const std::vector<int>& representative,
                                      const std::vector<std::optional<cv::Rect2d>>& boxes,
-                                     const ClipTensorConfig& config = {});
+                                     const ClipTensorConfig& config = {},
+                                     CropMemory* memory = nullptr, long first_frame = 0);
+
+// Whether a crop made at square `made` serves for square `wanted`: the corners and the side
+// differ by at most `tolerance_px` pixels of an S x S crop. Pure.
+bool square_within_tolerance(const cv::Rect2d& made, const cv::Rect2d& wanted, int size_px,
+                             double tolerance_px);
 
 }  // namespace digfleet::perception

@@ -48,6 +48,8 @@ struct WindowMemory {
   // selects again is not searched again. Searches that found nobody are not kept (the frame is
   // searched again), nor frames older than the current window.
   std::map<long, std::vector<Detection>> detections;
+  // The representative frames' crops and flow, reused by later windows (CropMemory).
+  CropMemory crops;
 };
 
 // Builds one clip tensor from a whole window. The detector runs on the representative frames
@@ -85,6 +87,10 @@ struct StreamingConfig {
   int window_frames = 84;  // n
   int stride = 4;          // a tensor every `stride` frames once the window is full
   FrontEndConfig front_end;
+  // A frame that an earlier window cropped is not cropped again, nor its flow computed, when
+  // its square has moved and resized by at most this many crop pixels (CropMemory); 0: only
+  // for the identical square, every tensor as its window alone would give it.
+  double crop_reuse_tolerance_px = 0.5;
 };
 
 class StreamingFrontEnd {
@@ -96,6 +102,8 @@ class StreamingFrontEnd {
   };
   // Adds a frame; returns a tensor (or the reason there is none, e.g. no person) when one is due.
   std::optional<Output> push(const cv::Mat& bgr, double time_s);
+  // What the stream carries across its windows (for the benchmark's counts).
+  const WindowMemory& memory() const { return memory_; }
 
  private:
   std::shared_ptr<PersonDetector> detector_;
