@@ -43,8 +43,8 @@ demo: build
 	@echo "demo: $(DEMO_OUT)/scenario.json (tokens, commands, outcome), $(DEMO_OUT)/scenario.mp4 (top-down replay), $(DEMO_OUT)/preview.png"
 
 # Retrains the shipped DiG-Net in four stages (a curriculum; from scratch on every distance at
-# once it stayed at chance, see docs/results.md). Stage 1: 650 training and 200 validation clips
-# at 2-6 m in clean conditions, 60 epochs from scratch, keeping the lowest validation loss
+# once it stayed at chance, see docs/results.md). Stage 1: 2600 training and 200 validation clips
+# at 2-6 m in clean conditions, 20 epochs from scratch, keeping the most accurate epoch
 # (models/dignet-near-train.json) to models/dignet-near.pt. Stage 2: 5000 training and 500
 # validation clips (2-30 m, every condition) at the generator's boxes steadied over each window,
 # 24 epochs from stage 1, keeping the most accurate epoch (models/dignet-train.json) to
@@ -58,7 +58,7 @@ demo: build
 NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
   --degradation none --sensor none --threads $(JOBS) --force --quiet
 dignet: build
-	$(BUILD)/app/digfleet synth --out data/near-train --clips 650 --seed 61 --split train $(NEAR_CLIPS)
+	$(BUILD)/app/digfleet synth --out data/near-train --clips 2600 --seed 61 --split train $(NEAR_CLIPS)
 	$(BUILD)/app/digfleet synth --out data/near-val --clips 200 --seed 62 --split val $(NEAR_CLIPS)
 	$(BUILD)/app/digfleet preprocess --data data/near-train --threads $(JOBS) --quiet
 	$(BUILD)/app/digfleet preprocess --data data/near-val --threads $(JOBS) --quiet
