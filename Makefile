@@ -53,8 +53,8 @@ demo: build
 # (models/dignet-detector-train.json) to data/dignet-stage3.pt. Stage 4, training views: the
 # first 2000 training clips cropped at the cnn detector's boxes, each as the whole clip and as
 # three 63-frame sub-windows (frames 0, 10 and 21 on), 8000 tensors, 6 epochs from stage 3 with
-# the same configuration, to models/dignet.pt and its card models/dignet.json. About 46 minutes
-# of training on two cores (2026-12-18), and about 35 minutes of data generation and caching.
+# the same configuration, to models/dignet.pt and its card models/dignet.json. About 57 minutes
+# of training on two cores (2026-12-19), and 80 to 115 minutes of data generation and caching.
 NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
   --degradation none --sensor none --threads $(JOBS) --force --quiet
 dignet: build
