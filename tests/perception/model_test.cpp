@@ -487,6 +487,46 @@ TEST(Training, AdamWControlFitsTheTinyDatasetAndResumes) {
       "--init " + run.out.string() + ": its architecture differs from the configuration's model");
 }
 
+// A run interrupted after an epoch and resumed from that epoch's checkpoint is the run that was
+// not interrupted: each later epoch's losses and accuracies are the same to the last bit (the
+// checkpoint holds the optimizer's and the margin's state, and every epoch is seeded by its
+// number: its order, augmentation and dropout).
+TEST(Training, AResumedRunRepeatsTheUninterruptedRunExactly) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 14);
+  ASSERT_FALSE(data.empty());
+  TrainConfig config = tiny_train_config(4);
+  config.augment.enabled = true;  // its random draws must resume too
+
+  TrainRun whole = tiny_train_run(dir, data);
+  const std::filesystem::path checkpoint = whole.out.string() + ".ckpt";
+  const std::filesystem::path after_two = dir.path() / "after-two.ckpt";
+  whole.progress = [&](const TrainProgress& p) {
+    // At epoch 3's first batch the checkpoint on disk is still epoch 2's.
+    if (p.epoch == 3 && p.batch == 1) std::filesystem::copy_file(checkpoint, after_two);
+  };
+  const auto uninterrupted = train_model(config, whole);
+  ASSERT_TRUE(uninterrupted.ok()) << uninterrupted.error().message;
+  ASSERT_TRUE(std::filesystem::exists(after_two));
+
+  TrainRun resumed = tiny_train_run(dir, data);
+  resumed.out = dir.path() / "resumed.pt";
+  resumed.resume = true;
+  std::filesystem::copy_file(after_two, resumed.out.string() + ".ckpt");
+  const auto again = train_model(config, resumed);
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  ASSERT_EQ(again->epochs.size(), 4U);
+  for (std::size_t e = 2; e < 4; ++e) {
+    EXPECT_EQ(again->epochs[e].train_loss, uninterrupted->epochs[e].train_loss)
+        << "epoch " << e + 1;
+    EXPECT_EQ(again->epochs[e].train_accuracy, uninterrupted->epochs[e].train_accuracy);
+    EXPECT_EQ(again->epochs[e].val_loss, uninterrupted->epochs[e].val_loss) << "epoch " << e + 1;
+    EXPECT_EQ(again->epochs[e].val_accuracy, uninterrupted->epochs[e].val_accuracy);
+  }
+  EXPECT_EQ(again->best_epoch, uninterrupted->best_epoch);
+  EXPECT_EQ(again->best_val_loss, uninterrupted->best_val_loss);
+}
+
 // keep = "val-accuracy": the kept model is the epoch of the highest validation accuracy (ties
 // to the lower loss), whatever the loss did.
 TEST(Training, KeepingByValidationAccuracyKeepsTheMostAccurateEpoch) {
