@@ -111,14 +111,22 @@ Result<std::vector<TrainingFrame>> load_frames(const std::vector<ClipEntry>& cli
 // a person taller than 0.8 of the crop (closer than about 5 m) is shrunk to that, as a
 // farther person would look; a quarter of the crops fall anywhere, and a person cut by their edge
 // keeps the visible part as the box, as the generator boxes a person cut by the frame. Mirrored
-// half the time, with brightness and contrast jittered.
-TrainingFrame training_crop(const TrainingFrame& frame, int crop, Rng& rng) {
+// half the time, with brightness and contrast jittered. With probability `upscale_small`, a
+// person under 0.4 of the crop tall is enlarged twice, resized as a search at scale 2 does.
+TrainingFrame training_crop(const TrainingFrame& frame, int crop, double upscale_small, Rng& rng) {
   cv::Mat image = frame.bgr;
   std::vector<cv::Rect2d> people = frame.people;
   double scale = std::exp(rng.uniform(-0.1, 0.1));
   if (!people.empty()) scale = std::min(scale, 0.8 * crop / people.front().height);
+  bool upscaled = false;
+  if (upscale_small > 0 && !people.empty() && people.front().height < 0.4 * crop &&
+      rng.bernoulli(upscale_small)) {
+    scale *= 2;
+    upscaled = true;
+  }
   if (std::abs(scale - 1) > 1e-3) {
-    cv::resize(frame.bgr, image, {}, scale, scale, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    cv::resize(frame.bgr, image, {}, scale, scale,
+               scale < 1 || upscaled ? cv::INTER_AREA : cv::INTER_LINEAR);
     for (auto& b : people) b = {b.x * scale, b.y * scale, b.width * scale, b.height * scale};
   }
   if (image.cols < crop || image.rows < crop) {
@@ -174,6 +182,12 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
     return Error{"train-detector: the crop must be a positive multiple of " +
                  std::to_string(detector::kInputMultiple) + " px"};
   }
+  if (!(o.upscale_small >= 0 && o.upscale_small <= 1)) {
+    return Error{"train-detector: the probability of enlarging a small person must be in [0, 1]"};
+  }
+  if (!(o.regression_min_heat > 0 && o.regression_min_heat <= 1)) {
+    return Error{"train-detector: the regression's minimum heat must be in (0, 1]"};
+  }
   auto checked = detector::config_from_json(detector::config_to_json(o.config), "--config");
   if (!checked) return checked.error();
   std::optional<detector::LoadedModel> base;  // the model to fine-tune, checked before any work
@@ -216,16 +230,18 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
     const int cells = o.crop_px / detector::kOutputStride;
     double window_loss = 0;
     for (int step = 0; step < o.steps; ++step) {
-      std::vector<torch::Tensor> inputs, heats, regressions, masks;
+      std::vector<torch::Tensor> inputs, heats, regressions, masks, weights;
       for (int b = 0; b < o.batch_size; ++b) {
         const auto& frame = (*frames)[static_cast<std::size_t>(
             rng.uniform_int(0, static_cast<int>(frames->size()) - 1))];
-        const TrainingFrame sample = training_crop(frame, o.crop_px, rng);
+        const TrainingFrame sample = training_crop(frame, o.crop_px, o.upscale_small, rng);
         inputs.push_back(detector::frame_to_input(sample.bgr));
-        auto targets = detector::encode_targets(sample.people, cells, cells);
+        auto targets =
+            detector::encode_targets(sample.people, cells, cells, o.regression_min_heat);
         heats.push_back(targets.heat);
         regressions.push_back(targets.regression);
         masks.push_back(targets.mask);
+        weights.push_back(targets.regression_weight);
       }
       const double lr = learning_rate_at(o, step);
       for (auto& group : optimizer.param_groups()) {
@@ -233,7 +249,8 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
       }
       optimizer.zero_grad();
       const auto loss = detector::center_loss(net->forward(torch::cat(inputs)), torch::stack(heats),
-                                              torch::stack(regressions), torch::stack(masks));
+                                              torch::stack(regressions), torch::stack(masks),
+                                              torch::stack(weights));
       loss.backward();
       optimizer.step();
       const double value = loss.item<double>();

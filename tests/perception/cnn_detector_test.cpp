@@ -33,6 +33,41 @@ TEST(CnnDetectorTargets, PeakAtTheCentreCellWithItsOffsetAndLogSize) {
   EXPECT_EQ(t.heat[0][0][0].item<float>(), 0.0f);
 }
 
+TEST(CnnDetectorTargets, RegressOnlyAtTheCentreCellsByDefault) {
+  const auto t = detector::encode_targets({cv::Rect2d(40, 20, 16, 48), cv::Rect2d(4, 4, 8, 8)}, 32, 32);
+  EXPECT_TRUE(torch::equal(t.regression_weight, t.mask));
+}
+
+TEST(CnnDetectorTargets, ACoreOfCellsLearnsTheBoxFromWhereEachCellIs) {
+  // Centre cell (12, 11); sigma 0.667 cells across and 2 down, so at heat 0.5 the core is the
+  // cells 1 and 2 rows above and below (heat 0.88 and 0.61) and none beside (heat 0.32).
+  const auto t = detector::encode_targets({cv::Rect2d(40, 20, 16, 48)}, 32, 32, 0.5);
+  EXPECT_EQ(t.mask.sum().item<float>(), 1.0f);
+  EXPECT_EQ(t.regression_weight[0][11][12].item<float>(), 1.0f);
+  EXPECT_EQ(t.regression_weight[0][11][13].item<float>(), 0.0f);
+  EXPECT_FLOAT_EQ(t.regression_weight[0][13][12].item<float>(),
+                  static_cast<float>(std::exp(-4.0 / (2 * 4.0))));
+  EXPECT_EQ(t.regression_weight[0][14][12].item<float>(), 0.0f);  // heat 0.32
+  EXPECT_EQ((t.regression_weight > 0).sum().item<int64_t>(), 5);
+  EXPECT_FLOAT_EQ(t.regression[1][13][12].item<float>(), -2.0f);  // the centre is 2 cells up
+  EXPECT_FLOAT_EQ(t.regression[1][9][12].item<float>(), 2.0f);
+  EXPECT_EQ(t.regression[0][13][12].item<float>(), 0.0f);
+  EXPECT_FLOAT_EQ(t.regression[2][13][12].item<float>(), std::log(4.0f));
+  EXPECT_FLOAT_EQ(t.regression[3][13][12].item<float>(), std::log(12.0f));
+}
+
+TEST(CnnDetectorTargets, ACellTwoPeopleShareLearnsTheNearerCentre) {
+  // Two 8 x 8 px people (sigma 0.6 cells) with centre cells 2 apart: the cell between them has the
+  // same heat for both, the first keeps it; a centre cell is never taken by the other person.
+  const auto t = detector::encode_targets({cv::Rect2d(0, 0, 8, 8), cv::Rect2d(8, 0, 8, 8)}, 4, 6, 0.01);
+  EXPECT_EQ(t.mask[0][1][1].item<float>(), 1.0f);
+  EXPECT_EQ(t.mask[0][1][3].item<float>(), 1.0f);
+  EXPECT_FLOAT_EQ(t.regression[0][1][2].item<float>(), -1.0f);  // the first person's centre
+  EXPECT_FLOAT_EQ(t.regression[0][1][1].item<float>(), 0.0f);
+  EXPECT_FLOAT_EQ(t.regression[0][1][3].item<float>(), 0.0f);
+  EXPECT_FLOAT_EQ(t.regression[0][1][4].item<float>(), -1.0f);  // the second's, beyond it
+}
+
 TEST(CnnDetectorTargets, AFrameWithoutAPersonIsAllBackground) {
   const auto t = detector::encode_targets({}, 8, 10);
   EXPECT_EQ(t.heat.sum().item<float>(), 0.0f);
@@ -81,13 +116,32 @@ TEST(CnnDetectorLoss, IsNearZeroForAPerfectOutputAndAddsTheRegressionError) {
   perfect[0] = torch::where(t.mask[0] > 0, torch::full_like(perfect[0], 20.0),
                             torch::full_like(perfect[0], -20.0));
   const auto loss = detector::center_loss(perfect.unsqueeze(0), t.heat.unsqueeze(0),
-                                          t.regression.unsqueeze(0), t.mask.unsqueeze(0));
+                                          t.regression.unsqueeze(0), t.mask.unsqueeze(0),
+                                          t.regression_weight.unsqueeze(0));
   EXPECT_LT(loss.item<double>(), 1e-3);
   auto off = perfect.clone();
   off[3][11][12] += 0.5;  // log width off by 0.5
   const auto worse = detector::center_loss(off.unsqueeze(0), t.heat.unsqueeze(0),
-                                           t.regression.unsqueeze(0), t.mask.unsqueeze(0));
+                                           t.regression.unsqueeze(0), t.mask.unsqueeze(0),
+                                          t.regression_weight.unsqueeze(0));
   EXPECT_NEAR(worse.item<double>() - loss.item<double>(), 0.5, 1e-5);
+}
+
+TEST(CnnDetectorLoss, AveragesTheRegressionErrorOverTheCoreWithItsWeights) {
+  auto t = detector::encode_targets({cv::Rect2d(40, 20, 16, 48)}, 32, 32, 0.5);
+  auto perfect = output_from_targets(t);
+  perfect[0] = torch::where(t.mask[0] > 0, torch::full_like(perfect[0], 20.0),
+                            torch::full_like(perfect[0], -20.0));
+  const auto loss_of = [&](const torch::Tensor& output) {
+    return detector::center_loss(output.unsqueeze(0), t.heat.unsqueeze(0),
+                                 t.regression.unsqueeze(0), t.mask.unsqueeze(0),
+                                 t.regression_weight.unsqueeze(0))
+        .item<double>();
+  };
+  auto off = perfect.clone();
+  off[4][13][12] += 0.5;  // log height off by 0.5 two cells below the centre
+  const double weight = std::exp(-4.0 / 8), core = 1 + 2 * std::exp(-1.0 / 8) + 2 * weight;
+  EXPECT_NEAR(loss_of(off) - loss_of(perfect), 0.5 * weight / core, 1e-5);
 }
 
 TEST(CnnDetectorInput, PadsToMultiplesOf32AndCentresTheValues) {
@@ -185,11 +239,33 @@ TEST(CnnDetectorTraining, LossFallsAndTheWrittenModelLoads) {
   EXPECT_EQ(no_init.error().message,
             "--init " + (dir.path() / "none.pt").string() + ": detector model file not found");
 
+  // Fine-tuning with the box learnt over each peak's core and small people enlarged also trains
+  // and writes a model that loads.
+  again.init = o.out;
+  again.out = dir.path() / "cnn-3.pt";
+  again.regression_min_heat = 0.5;
+  again.upscale_small = 0.5;
+  auto core = train_cnn_detector(again);
+  ASSERT_TRUE(core.ok()) << core.error().message;
+  EXPECT_TRUE(std::isfinite(core->final_loss));
+  EXPECT_TRUE(make_cnn_detector(again.out).ok());
+
   o.crop_px = 100;
   auto bad = train_cnn_detector(o);
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().message, "train-detector: the crop must be a positive multiple of 32 px");
   o.crop_px = 64;
+  o.upscale_small = 1.5;
+  bad = train_cnn_detector(o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message,
+            "train-detector: the probability of enlarging a small person must be in [0, 1]");
+  o.upscale_small = 0;
+  o.regression_min_heat = 0;
+  bad = train_cnn_detector(o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "train-detector: the regression's minimum heat must be in (0, 1]");
+  o.regression_min_heat = 1;
   o.datasets = {dir.path() / "nowhere"};
   bad = train_cnn_detector(o);
   ASSERT_FALSE(bad.ok());

@@ -112,18 +112,27 @@ torch::Tensor frame_to_input(const cv::Mat& bgr) {
       .contiguous();
 }
 
-Targets encode_targets(const std::vector<cv::Rect2d>& boxes, int rows, int cols) {
+Targets encode_targets(const std::vector<cv::Rect2d>& boxes, int rows, int cols,
+                       double regression_min_heat) {
   Targets t{torch::zeros({1, rows, cols}), torch::zeros({4, rows, cols}),
-            torch::zeros({1, rows, cols})};
+            torch::zeros({1, rows, cols}), torch::zeros({1, rows, cols})};
   auto heat = t.heat.accessor<float, 3>();
   auto regression = t.regression.accessor<float, 3>();
   auto mask = t.mask.accessor<float, 3>();
+  auto weight = t.regression_weight.accessor<float, 3>();
   constexpr double kStride = kOutputStride;
   for (const auto& box : boxes) {
     if (box.width <= 0 || box.height <= 0) continue;
     const double cx = (box.x + box.width / 2) / kStride, cy = (box.y + box.height / 2) / kStride;
     const int ix = std::clamp(static_cast<int>(std::floor(cx)), 0, cols - 1);
     const int iy = std::clamp(static_cast<int>(std::floor(cy)), 0, rows - 1);
+    const auto regress_at = [&](int y, int x, float w) {
+      weight[0][y][x] = w;
+      regression[0][y][x] = static_cast<float>(cx - x);
+      regression[1][y][x] = static_cast<float>(cy - y);
+      regression[2][y][x] = static_cast<float>(std::log(box.width / kStride));
+      regression[3][y][x] = static_cast<float>(std::log(box.height / kStride));
+    };
     // The spread grows with the box (a sixth of its side in cells), never under 0.6 cells.
     const double sx = std::max(0.6, box.width / kStride / 6),
                  sy = std::max(0.6, box.height / kStride / 6);
@@ -133,29 +142,30 @@ Targets encode_targets(const std::vector<cv::Rect2d>& boxes, int rows, int cols)
         const double dx = x - ix, dy = y - iy;
         const float g =
             static_cast<float>(std::exp(-(dx * dx) / (2 * sx * sx) - (dy * dy) / (2 * sy * sy)));
+        if (g >= regression_min_heat && g > weight[0][y][x] && mask[0][y][x] == 0) {
+          regress_at(y, x, g);
+        }
         heat[0][y][x] = std::max(heat[0][y][x], g);
       }
     }
     heat[0][iy][ix] = 1.0f;
     mask[0][iy][ix] = 1.0f;
-    regression[0][iy][ix] = static_cast<float>(cx - ix);
-    regression[1][iy][ix] = static_cast<float>(cy - iy);
-    regression[2][iy][ix] = static_cast<float>(std::log(box.width / kStride));
-    regression[3][iy][ix] = static_cast<float>(std::log(box.height / kStride));
+    regress_at(iy, ix, 1.0f);
   }
   return t;
 }
 
 torch::Tensor center_loss(const torch::Tensor& output, const torch::Tensor& heat,
-                          const torch::Tensor& regression, const torch::Tensor& mask) {
+                          const torch::Tensor& regression, const torch::Tensor& mask,
+                          const torch::Tensor& regression_weight) {
   const auto logits = output.narrow(1, 0, 1);
   const auto p = torch::sigmoid(logits).clamp(1e-4, 1 - 1e-4);
   const auto people = mask.sum().clamp_min(1.0);
   const auto positive = torch::log(p) * (1 - p).pow(2) * mask;
   const auto negative = torch::log(1 - p) * p.pow(2) * (1 - heat).pow(4) * (1 - mask);
   const auto focal = -(positive.sum() + negative.sum()) / people;
-  const auto l1 = (output.narrow(1, 1, 4) - regression).abs() * mask;
-  return focal + l1.sum() / people;
+  const auto l1 = (output.narrow(1, 1, 4) - regression).abs() * regression_weight;
+  return focal + l1.sum() / regression_weight.sum().clamp_min(1.0);
 }
 
 std::vector<Detection> decode(const torch::Tensor& output, int width, int height,

@@ -47,20 +47,26 @@ std::string config_to_json(const CnnDetectorConfig& config);
 torch::Tensor frame_to_input(const cv::Mat& bgr);
 
 // Training targets for one image of the output grid (rows x cols cells) and its person boxes
-// (input pixels): a Gaussian heat map peaked at each box centre, and the centre offset and log
-// size at the centre cell, with a mask of those cells. (pure)
+// (input pixels): a Gaussian heat map peaked at each box centre, with a mask of the centre cells,
+// and the box's offset (from the cell to the centre) and log size at every cell whose heat target
+// is at least `regression_min_heat` (1: the centre cells only), weighted by that heat; a cell two
+// people share belongs to the one whose heat is higher there. (pure)
 struct Targets {
-  torch::Tensor heat;        // (1, rows, cols)
-  torch::Tensor regression;  // (4, rows, cols): offset x, offset y (cells), log w, log h (cells)
-  torch::Tensor mask;        // (1, rows, cols): 1 at centre cells
+  torch::Tensor heat;               // (1, rows, cols)
+  torch::Tensor regression;         // (4, rows, cols): offset x, offset y (cells), log w, log h (cells)
+  torch::Tensor mask;               // (1, rows, cols): 1 at centre cells
+  torch::Tensor regression_weight;  // (1, rows, cols): the heat at regressed cells, 0 elsewhere
 };
-Targets encode_targets(const std::vector<cv::Rect2d>& boxes, int rows, int cols);
+Targets encode_targets(const std::vector<cv::Rect2d>& boxes, int rows, int cols,
+                       double regression_min_heat = 1.0);
 
 // The penalty-reduced focal loss on the heat map (alpha 2, beta 4) normalized by the number of
-// people, plus the L1 loss of offset and log size at the centre cells. (B, 5, h, w) against
-// stacked targets.
+// people, plus the L1 loss of offset and log size averaged over the regressed cells with their
+// weights (with the centre cells only: the L1 loss at the centres per person). (B, 5, h, w)
+// against stacked targets.
 torch::Tensor center_loss(const torch::Tensor& output, const torch::Tensor& heat,
-                          const torch::Tensor& regression, const torch::Tensor& mask);
+                          const torch::Tensor& regression, const torch::Tensor& mask,
+                          const torch::Tensor& regression_weight);
 
 // Heat-map peaks above min_score (3x3 local maxima) as boxes in input pixels, clipped to the
 // image of width x height, best first, after non-maximum suppression. `output` is (5, h, w).

@@ -58,6 +58,12 @@ struct CnnTrainingOptions {
   int steps = 1500;            // optimizer steps
   int batch_size = 16;         // crops per step
   int crop_px = 256;           // square training crops (a multiple of 32), cut around the person
+  // Cells whose heat target is at least this learn the box's offset and size too, weighted by
+  // the heat (1: the centre cell only, as CenterNet; 0.5: the core of each person's peak).
+  double regression_min_heat = 1.0;
+  // The probability that a training crop enlarges a person under 0.4 of the crop tall twice, as a
+  // search at scale 2 sees them (0: never).
+  double upscale_small = 0.0;
   double learning_rate = 2e-3;
   double min_learning_rate = 1e-5;  // the cosine schedule's floor
   int warmup_steps = 50;
