@@ -91,12 +91,14 @@ Action add_train_detector_command(CLI::App& app) {
   cmd->add_option("--learning-rate", args->cnn.learning_rate, "cnn: AdamW peak learning rate")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--regression-min-heat", args->cnn.regression_min_heat,
-                  "cnn: cells whose heat target is at least this learn the box too (1: centres only)")
+  cmd->add_option(
+         "--regression-min-heat", args->cnn.regression_min_heat,
+         "cnn: cells whose heat target is at least this learn the box too (1: centres only)")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 1.0));
-  cmd->add_option("--upscale-small", args->cnn.upscale_small,
-                  "cnn: probability that a crop enlarges a small person twice, as scale 2 sees them")
+  cmd->add_option(
+         "--upscale-small", args->cnn.upscale_small,
+         "cnn: probability that a crop enlarges a small person twice, as scale 2 sees them")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--init", args->cnn.init, "cnn: start from this model (its architecture too)");

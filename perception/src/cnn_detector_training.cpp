@@ -236,8 +236,7 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
             rng.uniform_int(0, static_cast<int>(frames->size()) - 1))];
         const TrainingFrame sample = training_crop(frame, o.crop_px, o.upscale_small, rng);
         inputs.push_back(detector::frame_to_input(sample.bgr));
-        auto targets =
-            detector::encode_targets(sample.people, cells, cells, o.regression_min_heat);
+        auto targets = detector::encode_targets(sample.people, cells, cells, o.regression_min_heat);
         heats.push_back(targets.heat);
         regressions.push_back(targets.regression);
         masks.push_back(targets.mask);

@@ -34,7 +34,8 @@ TEST(CnnDetectorTargets, PeakAtTheCentreCellWithItsOffsetAndLogSize) {
 }
 
 TEST(CnnDetectorTargets, RegressOnlyAtTheCentreCellsByDefault) {
-  const auto t = detector::encode_targets({cv::Rect2d(40, 20, 16, 48), cv::Rect2d(4, 4, 8, 8)}, 32, 32);
+  const auto t =
+      detector::encode_targets({cv::Rect2d(40, 20, 16, 48), cv::Rect2d(4, 4, 8, 8)}, 32, 32);
   EXPECT_TRUE(torch::equal(t.regression_weight, t.mask));
 }
 
@@ -56,10 +57,11 @@ TEST(CnnDetectorTargets, ACoreOfCellsLearnsTheBoxFromWhereEachCellIs) {
   EXPECT_FLOAT_EQ(t.regression[3][13][12].item<float>(), std::log(12.0f));
 }
 
-TEST(CnnDetectorTargets, ACellTwoPeopleShareLearnsTheNearerCentre) {
+TEST(CnnDetectorTargets, ACellTwoPeopleShareEquallyStaysWithTheFirstAndCentresStayTheirOwn) {
   // Two 8 x 8 px people (sigma 0.6 cells) with centre cells 2 apart: the cell between them has the
   // same heat for both, the first keeps it; a centre cell is never taken by the other person.
-  const auto t = detector::encode_targets({cv::Rect2d(0, 0, 8, 8), cv::Rect2d(8, 0, 8, 8)}, 4, 6, 0.01);
+  const auto t =
+      detector::encode_targets({cv::Rect2d(0, 0, 8, 8), cv::Rect2d(8, 0, 8, 8)}, 4, 6, 0.01);
   EXPECT_EQ(t.mask[0][1][1].item<float>(), 1.0f);
   EXPECT_EQ(t.mask[0][1][3].item<float>(), 1.0f);
   EXPECT_FLOAT_EQ(t.regression[0][1][2].item<float>(), -1.0f);  // the first person's centre
@@ -115,15 +117,15 @@ TEST(CnnDetectorLoss, IsNearZeroForAPerfectOutputAndAddsTheRegressionError) {
   // Background pushed to certainty; the centre is certain.
   perfect[0] = torch::where(t.mask[0] > 0, torch::full_like(perfect[0], 20.0),
                             torch::full_like(perfect[0], -20.0));
-  const auto loss = detector::center_loss(perfect.unsqueeze(0), t.heat.unsqueeze(0),
-                                          t.regression.unsqueeze(0), t.mask.unsqueeze(0),
-                                          t.regression_weight.unsqueeze(0));
+  const auto loss =
+      detector::center_loss(perfect.unsqueeze(0), t.heat.unsqueeze(0), t.regression.unsqueeze(0),
+                            t.mask.unsqueeze(0), t.regression_weight.unsqueeze(0));
   EXPECT_LT(loss.item<double>(), 1e-3);
   auto off = perfect.clone();
   off[3][11][12] += 0.5;  // log width off by 0.5
-  const auto worse = detector::center_loss(off.unsqueeze(0), t.heat.unsqueeze(0),
-                                           t.regression.unsqueeze(0), t.mask.unsqueeze(0),
-                                          t.regression_weight.unsqueeze(0));
+  const auto worse =
+      detector::center_loss(off.unsqueeze(0), t.heat.unsqueeze(0), t.regression.unsqueeze(0),
+                            t.mask.unsqueeze(0), t.regression_weight.unsqueeze(0));
   EXPECT_NEAR(worse.item<double>() - loss.item<double>(), 0.5, 1e-5);
 }
 

@@ -52,9 +52,9 @@ torch::Tensor frame_to_input(const cv::Mat& bgr);
 // is at least `regression_min_heat` (1: the centre cells only), weighted by that heat; a cell two
 // people share belongs to the one whose heat is higher there. (pure)
 struct Targets {
-  torch::Tensor heat;               // (1, rows, cols)
-  torch::Tensor regression;         // (4, rows, cols): offset x, offset y (cells), log w, log h (cells)
-  torch::Tensor mask;               // (1, rows, cols): 1 at centre cells
+  torch::Tensor heat;        // (1, rows, cols)
+  torch::Tensor regression;  // (4, rows, cols): offset x, offset y (cells), log w, log h (cells)
+  torch::Tensor mask;        // (1, rows, cols): 1 at centre cells
   torch::Tensor regression_weight;  // (1, rows, cols): the heat at regressed cells, 0 elsewhere
 };
 Targets encode_targets(const std::vector<cv::Rect2d>& boxes, int rows, int cols,
