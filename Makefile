@@ -112,13 +112,20 @@ range-detector: build
 	$(BUILD)/app/digfleet train-detector --data data/det-train --data data/det-train2 --frames-per-clip 8 \
 	  --out models/range-detector.yml
 
+# The detection datasets, each made once when missing (2-50 m, every condition).
+DET_CLIPS := --max-distance 50 --threads $(JOBS) --force --quiet
+data/det-train/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/det-train --clips 260 --seed 101 --split train $(DET_CLIPS)
+data/det-train2/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/det-train2 --clips 300 --seed 303 --split train $(DET_CLIPS)
+data/det-test/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/det-test --clips 91 --seed 202 --split test $(DET_CLIPS)
+data/det-val/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/det-val --clips 91 --seed 505 --split val $(DET_CLIPS)
+
 # Retrains the shipped CNN person detector on the range detector's generated clips, in two stages
 # (models/cnn-detector.pt; about 57 minutes on two cores), then measures both detectors.
-cnn-detector: build
-	test -f data/det-train/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-train --clips 260 --seed 101 \
-	  --split train --max-distance 50 --threads $(JOBS) --force --quiet
-	test -f data/det-train2/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-train2 --clips 300 --seed 303 \
-	  --split train --max-distance 50 --threads $(JOBS) --force --quiet
+cnn-detector: build data/det-train/manifest.jsonl data/det-train2/manifest.jsonl
 	$(BUILD)/app/digfleet train-detector --backend cnn --data data/det-train --data data/det-train2 --steps 3000 \
 	  --threads $(JOBS) --out models/cnn-detector-stage1.pt
 	$(BUILD)/app/digfleet train-detector --backend cnn --init models/cnn-detector-stage1.pt --data data/det-train \
@@ -128,31 +135,19 @@ cnn-detector: build
 
 # Person-box recall by distance for both hyper-range detectors on 91 test clips (2-50 m), and for
 # the cnn detector on a second split of 91 (seed 505).
-detector-eval: build
-	test -f data/det-test/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-test --clips 91 --seed 202 \
-	  --split test --max-distance 50 --threads $(JOBS) --force --quiet
+detector-eval: build data/det-test/manifest.jsonl data/det-val/manifest.jsonl
 	$(BUILD)/app/digfleet detect-eval --data data/det-test --detector cnn --json models/cnn-detector-eval.json
 	$(BUILD)/app/digfleet detect-eval --data data/det-test --detector range --json models/range-detector-eval.json
-	test -f data/det-val/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-val --clips 91 --seed 505 \
-	  --split val --max-distance 50 --threads $(JOBS) --force --quiet
 	$(BUILD)/app/digfleet detect-eval --data data/det-val --detector cnn --json models/cnn-detector-eval-val.json
 
 # An experiment, not shipped (docs/results.md, "The box over the peak's core"): a third stage of
 # the cnn detector from the shipped model, learning each box at every cell of its heat-map peak's
 # core (heat 0.5 and up) rather than at the centre cell alone, to data/cnn-detector-core.pt (about
 # 14 minutes), measured on both detection splits when whole frames are also searched at scale 2.
-cnn-detector-core: build
-	test -f data/det-train/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-train --clips 260 --seed 101 \
-	  --split train --max-distance 50 --threads $(JOBS) --force --quiet
-	test -f data/det-train2/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-train2 --clips 300 --seed 303 \
-	  --split train --max-distance 50 --threads $(JOBS) --force --quiet
+cnn-detector-core: build data/det-train/manifest.jsonl data/det-train2/manifest.jsonl data/det-test/manifest.jsonl data/det-val/manifest.jsonl
 	$(BUILD)/app/digfleet train-detector --backend cnn --init models/cnn-detector.pt --data data/det-train \
 	  --data data/det-train2 --frames-per-clip 16 --steps 2000 --learning-rate 5e-4 --regression-min-heat 0.5 \
 	  --threads $(JOBS) --out data/cnn-detector-core.pt
-	test -f data/det-test/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-test --clips 91 --seed 202 \
-	  --split test --max-distance 50 --threads $(JOBS) --force --quiet
-	test -f data/det-val/manifest.jsonl || $(BUILD)/app/digfleet synth --out data/det-val --clips 91 --seed 505 \
-	  --split val --max-distance 50 --threads $(JOBS) --force --quiet
 	for split in test val; do $(BUILD)/app/digfleet detect-eval --data data/det-$$split --detector cnn \
 	  --cnn-model data/cnn-detector-core.pt --cnn-scales 2 1 0.5 0.25 --json data/cnn-detector-core-$$split.json || exit 1; done
 
