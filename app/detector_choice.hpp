@@ -4,9 +4,11 @@
 
 #include <CLI/CLI.hpp>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "digfleet/core/fnv1a.hpp"
 #include "digfleet/core/result.hpp"
 #include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/person_detector.hpp"
@@ -26,11 +28,9 @@ struct DetectorChoice {
   std::string dnn_flags = "--dnn-model/--dnn-config";  // how errors name the dnn files' flags
 };
 
-// Adds --detector (under `flag`), --range-model, --min-score, --cnn-model, --cnn-min-score,
-// --cnn-scales, --dnn-model and --dnn-config.
-inline void add_detector_options(CLI::App* cmd, DetectorChoice& choice, const std::string& flag,
-                                 const std::string& help) {
-  cmd->add_option(flag, choice.name, help)->capture_default_str();
+// Adds the hyper-range detectors' flags: --range-model, --min-score, --cnn-model, --cnn-min-score
+// and --cnn-scales.
+inline void add_range_and_cnn_options(CLI::App* cmd, DetectorChoice& choice) {
   cmd->add_option("--range-model", choice.range_model, "range: model file")->capture_default_str();
   cmd->add_option("--min-score", choice.min_score, "range: detection threshold (0..1)")
       ->capture_default_str();
@@ -42,10 +42,38 @@ inline void add_detector_options(CLI::App* cmd, DetectorChoice& choice, const st
       ->delimiter(',')
       ->check(CLI::Range(1e-3, 4.0))
       ->capture_default_str();
+}
+
+// Adds --detector (under `flag`), the hyper-range detectors' flags, --dnn-model and --dnn-config.
+inline void add_detector_options(CLI::App* cmd, DetectorChoice& choice, const std::string& flag,
+                                 const std::string& help) {
+  cmd->add_option(flag, choice.name, help)->capture_default_str();
+  add_range_and_cnn_options(cmd, choice);
   cmd->add_option("--dnn-model", choice.dnn_model, "dnn: .weights or .onnx file")
       ->capture_default_str();
   cmd->add_option("--dnn-config", choice.dnn_config, "dnn: Darknet .cfg file")
       ->capture_default_str();
+}
+
+// What the chosen detector's boxes depend on: its model files' contents and its settings (a
+// dataset cache records it, so that a cache from another model or threshold is redone). A file
+// that cannot be read hashes as "unreadable"; making the detector reports it.
+inline std::string detector_setup(const DetectorChoice& choice) {
+  const auto file = [](const std::string& path) {
+    const auto hash = fnv1a_file(path);
+    return hash ? "fnv1a " + std::to_string(*hash) : std::string("unreadable");
+  };
+  std::ostringstream setup;
+  if (choice.name == "range") {
+    setup << "model " << file(choice.range_model) << ", min score " << choice.min_score;
+  } else if (choice.name == "cnn") {
+    setup << "model " << file(choice.cnn_model) << ", min score " << choice.cnn_min_score
+          << ", scales";
+    for (const double scale : choice.cnn_scales) setup << ' ' << scale;
+  } else if (choice.name == "dnn") {
+    setup << "weights " << file(choice.dnn_model) << ", config " << file(choice.dnn_config);
+  }
+  return setup.str();  // hog: built in, nothing to record
 }
 
 // The detector named by the flags; the error names the flag at fault.

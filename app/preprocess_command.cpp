@@ -16,10 +16,7 @@ struct PreprocessArguments {
   perception::CacheOptions options;
   std::string data, out;
   std::string boxes = "truth";
-  std::string range_model = DIGFLEET_DEFAULT_RANGE_MODEL;
-  std::string cnn_model = DIGFLEET_DEFAULT_CNN_MODEL;
-  std::string model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
-  std::string config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
+  DetectorChoice detector;  // for --boxes range, cnn, hog or dnn
   bool quiet = false;
   bool per_frame_boxes = false;
 };
@@ -35,12 +32,8 @@ int run_preprocess(PreprocessArguments& a) {
     o.boxes = perception::BoxSource::kDetector;
     o.detector_name = a.boxes;
     // One detector per thread; the first is made here so that a bad model file fails at once.
-    DetectorChoice choice;
+    DetectorChoice choice = a.detector;
     choice.name = a.boxes;
-    choice.range_model = a.range_model;
-    choice.cnn_model = a.cnn_model;
-    choice.dnn_model = a.model;
-    choice.dnn_config = a.config;
     choice.dnn_flags = "--model/--config";  // preprocess's own names for the dnn files
     auto factory = [choice] { return make_detector(choice, "--boxes"); };
     auto first = factory();
@@ -49,6 +42,7 @@ int run_preprocess(PreprocessArguments& a) {
       return 1;
     }
     o.detector_factory = factory;
+    o.detector_setup = detector_setup(choice);
   } else {
     std::cerr << "digfleet preprocess: --boxes: unknown value '" << a.boxes
               << "' (truth, range, cnn, hog or dnn)\n";
@@ -65,8 +59,9 @@ int run_preprocess(PreprocessArguments& a) {
                   summary->nobody);
     }
     if (summary->discarded > 0) {
-      std::printf("preprocess: %d cached clips came from another manifest or front end: redone\n",
-                  summary->discarded);
+      std::printf(
+          "preprocess: %d cached clips came from another manifest, front end or detector: redone\n",
+          summary->discarded);
     }
     std::printf("preprocess: %d clips (%d written, %d reused), %.1f MB, %.1f s\n", summary->clips,
                 summary->written, summary->reused, summary->bytes / 1e6, summary->seconds);
@@ -85,10 +80,11 @@ Action add_preprocess_command(CLI::App& app) {
   cmd->add_option("--boxes", args->boxes,
                   "Person boxes: truth (the generator's), or a detector: range, cnn, hog or dnn")
       ->capture_default_str();
-  cmd->add_option("--range-model", args->range_model, "range: model file")->capture_default_str();
-  cmd->add_option("--cnn-model", args->cnn_model, "cnn: model file")->capture_default_str();
-  cmd->add_option("--model", args->model, "dnn: .weights or .onnx file")->capture_default_str();
-  cmd->add_option("--config", args->config, "dnn: Darknet .cfg file")->capture_default_str();
+  add_range_and_cnn_options(cmd, args->detector);
+  cmd->add_option("--model", args->detector.dnn_model, "dnn: .weights or .onnx file")
+      ->capture_default_str();
+  cmd->add_option("--config", args->detector.dnn_config, "dnn: Darknet .cfg file")
+      ->capture_default_str();
   cmd->add_option("--threads", args->options.threads, "Clips processed in parallel")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "digfleet/core/fnv1a.hpp"
 #include "digfleet/perception/video_source.hpp"
 
 namespace digfleet::perception {
@@ -114,8 +115,7 @@ std::vector<std::optional<cv::Rect2d>> manifest_boxes(const json& entry, std::si
 }
 
 std::string cache_fingerprint(const std::string& manifest_text, const CacheOptions& options) {
-  std::uint64_t hash = 1469598103934665603ULL;  // FNV-1a, stable across builds and platforms
-  for (const unsigned char ch : manifest_text) hash = (hash ^ ch) * 1099511628211ULL;
+  const std::uint64_t hash = fnv1a(manifest_text);
   const FrontEndConfig& f = options.front_end;
   json j = {{"version", kVersion},
             {"manifest_fnv1a", std::to_string(hash)},
@@ -136,6 +136,8 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
   if (options.boxes == BoxSource::kDetector) {
     // The detector's boxes depend on when the whole frame is searched.
     j["region_misses_before_whole_frame"] = f.region_misses_before_whole_frame;
+    // Only caches that name the detector's model and settings carry this key.
+    if (!options.detector_setup.empty()) j["detector_setup"] = options.detector_setup;
   }
   if (options.window_start != 0 || options.window_frames != 0) {
     // Only sub-window caches carry these keys: whole-clip caches keep their earlier record.

@@ -75,6 +75,11 @@ expect eval_mirror 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --tr
 grep -q '"mirror": true' "$work/mirror.json" || { echo "FAIL eval --mirror not in the JSON"; failures=$((failures + 1)); }
 expect preprocess_view 0 'preprocess: 2 clips \(2 written' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-view" --window-start 21 --window-frames 63 --threads 1
 expect preprocess_view_beyond 1 '84 frames, the window needs frames 40 to 103' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-beyond" --window-start 40 --window-frames 63 --threads 1
+expect preprocess_cnn_scales 0 'preprocess: 2 clips \(2 written' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --cnn-scales 2,1 --cnn-min-score 0.2 --threads 1 --max-clips 2
+grep -q '"detector_setup":"model fnv1a [0-9]*, min score 0.2, scales 2 1"' "$work/win/cache-cnn/cache.json" || { echo "FAIL preprocess --cnn-scales not in cache.json"; failures=$((failures + 1)); }
+expect preprocess_cnn_same_setup 0 'preprocess: 2 clips \(0 written, 2 reused' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --cnn-scales 2,1 --cnn-min-score 0.2 --threads 1 --max-clips 2
+expect preprocess_cnn_other_scales 0 'cached clips came from another manifest, front end or detector: redone' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --threads 1 --max-clips 2
+expect preprocess_scale_above_four 105 '--cnn-scales: Value 5 not in range' -- "$digfleet" preprocess --data "$work/win" --boxes cnn --cnn-scales 1,5
 expect preprocess_negative_start 105 '--window-start' -- "$digfleet" preprocess --data "$work/win" --window-start -1
 expect eval_predictions_unwritable 1 '--predictions .*cannot write' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --quiet --predictions "$work/afile/f/p.jsonl"
 

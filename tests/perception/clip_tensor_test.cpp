@@ -612,6 +612,29 @@ TEST(DatasetCache, DetectorBoxesGetOneDetectorPerThreadAndAFactoryErrorStops) {
   EXPECT_EQ(failed.error().message, "--range-model nowhere.yml: cannot open");
 }
 
+TEST(DatasetCache, AnotherDetectorSetupRedoesTheCacheAndTheSameOneReusesIt) {
+  testing_support::TempDir dir;
+  const auto data = testing_support::write_clips(dir.path(), 2, 16, 320, 240);
+  CacheOptions options;
+  options.data = data;
+  options.boxes = BoxSource::kDetector;
+  options.detector_name = "centre";
+  options.detector = std::make_shared<CentreDetector>();
+  options.detector_setup = "model fnv1a 1, scales 1 0.5";
+  auto first = build_cache(options);
+  ASSERT_TRUE(first.ok()) << first.error().message;
+  EXPECT_EQ(first->written, 2);
+  auto again = build_cache(options);
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  EXPECT_EQ(again->reused, 2);
+  EXPECT_EQ(again->discarded, 0);
+  options.detector_setup = "model fnv1a 2, scales 1 0.5";  // the same detector, another model
+  auto redone = build_cache(options);
+  ASSERT_TRUE(redone.ok()) << redone.error().message;
+  EXPECT_EQ(redone->discarded, 2);
+  EXPECT_EQ(redone->written, 2);
+}
+
 TEST(DatasetCache, RejectsTruncatedAndForeignFiles) {
   testing_support::TempDir dir;
   std::ofstream(dir.path() / "x.dgc") << "not a cache file at all, definitely";

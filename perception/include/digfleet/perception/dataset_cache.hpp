@@ -27,6 +27,9 @@ struct CacheOptions {
   // parallel (detectors keep per-image state and are not thread-safe).
   std::function<Result<std::shared_ptr<PersonDetector>>()> detector_factory;
   std::string detector_name;  // recorded in cache.json (a cache from another detector is redone)
+  // The detector's model and settings (for example its model file's hash and its thresholds),
+  // recorded too when given: a cache from another model or setting is redone.
+  std::string detector_setup;
   FrontEndConfig front_end;
   // A sub-window of each clip instead of the whole clip (frames window_start ..
   // window_start + window_frames - 1; 0 frames: to the end): the windows of the stability score.
