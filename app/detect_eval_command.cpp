@@ -7,11 +7,13 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "commands.hpp"
 #include "detector_choice.hpp"
 #include "digfleet/perception/clip_tensor.hpp"
 #include "digfleet/perception/person_detector.hpp"
+#include "digfleet/perception/person_search.hpp"
 #include "digfleet/perception/video_source.hpp"
 
 namespace digfleet::app {
@@ -27,6 +29,7 @@ struct DetectEvalArguments {
   DetectorChoice detector;
   int stride = 6;
   int max_clips = 0;
+  bool track = false;  // score the followed box (PersonSearch), not every detection
 };
 
 struct Band {
@@ -59,7 +62,8 @@ int run_detect_eval(const DetectEvalArguments& a) {
   std::vector<double> distance_errors;
   long frames = 0, false_positives = 0;
   int clips = 0;
-  double detect_ms = 0;
+  double detect_ms = 0;      // over every frame searched
+  long searched_frames = 0;  // with a person in view or (tracked) without
   std::string line;
   int line_number = 0;
   while (std::getline(manifest, line)) {
@@ -90,6 +94,9 @@ int run_detect_eval(const DetectEvalArguments& a) {
     depth.focal_px = 0.5 * (*source)->size().width /
                      std::tan(0.5 * entry.value("camera", json::object()).value("hfov_deg", 60.0) *
                               3.141592653589793 / 180.0);
+    // Tracked: one search per clip, over the evaluated frames in order, as the front end does.
+    std::optional<perception::PersonSearch> person;
+    if (a.track) person.emplace(**detector, perception::PersonSearchConfig{});
     int index = 0;
     while (true) {
       auto frame = (*source)->next();
@@ -99,19 +106,34 @@ int run_detect_eval(const DetectEvalArguments& a) {
       }
       if (!frame->has_value()) break;
       const int i = index++;
-      if (i % a.stride != 0 || i >= static_cast<int>(boxes.size()) || boxes[i].is_null()) continue;
-      const cv::Rect2d truth(boxes[i][0].get<double>(), boxes[i][1].get<double>(),
-                             boxes[i][2].get<double>(), boxes[i][3].get<double>());
+      const bool has_truth = i < static_cast<int>(boxes.size()) && !boxes[i].is_null();
+      // The tracked search also follows the person through frames where nobody is in view.
+      if (i % a.stride != 0 || (!has_truth && !person)) continue;
       const auto started = std::chrono::steady_clock::now();
-      auto detections = (*detector)->detect((*frame)->image);
-      detect_ms +=
+      Result<std::vector<perception::Detection>> detections = std::vector<perception::Detection>{};
+      if (person) {
+        const auto followed = person->next((*frame)->image);
+        if (!followed) {
+          detections = followed.error();
+        } else if (*followed) {
+          detections->push_back({**followed, 1.0});
+        }
+      } else {
+        detections = (*detector)->detect((*frame)->image);
+      }
+      const double searched_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
               .count();
       if (!detections) {
         std::cerr << "digfleet detect-eval: " << detections.error().message << '\n';
         return 1;
       }
+      detect_ms += searched_ms;
+      ++searched_frames;
+      if (!has_truth) continue;
       ++frames;
+      const cv::Rect2d truth(boxes[i][0].get<double>(), boxes[i][1].get<double>(),
+                             boxes[i][2].get<double>(), boxes[i][3].get<double>());
       const perception::Detection* best = nullptr;
       double best_iou = 0;
       for (const auto& d : *detections) {
@@ -166,13 +188,14 @@ int run_detect_eval(const DetectEvalArguments& a) {
   }
   const json result = {
       {"detector", (*detector)->name()},
+      {"mode", a.track ? "tracked" : "every detection"},
       {"clips", clips},
       {"frames", frames},
       {"recall_by_distance", recall},
       {"distance_error_median", distance_errors.empty() ? json(nullptr) : json(median)},
       {"false_positives_per_frame",
        frames > 0 ? static_cast<double>(false_positives) / frames : 0.0},
-      {"ms_per_frame", frames > 0 ? detect_ms / frames : 0.0}};
+      {"ms_per_frame", searched_frames > 0 ? detect_ms / searched_frames : 0.0}};
   std::cout << result.dump(2) << '\n';
   if (!a.json_out.empty()) {
     std::ofstream out(a.json_out);
@@ -202,6 +225,9 @@ Action add_detect_eval_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-clips", args->max_clips, "Stop after this many clips (0: all)");
+  cmd->add_flag("--track", args->track,
+                "Score the one box the front end's search and tracker follow through each clip's "
+                "evaluated frames, not every detection");
   return [args] { return run_detect_eval(*args); };
 }
 

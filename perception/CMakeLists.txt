@@ -7,6 +7,7 @@ add_library(digfleet_perception
   src/frame_selection.cpp
   src/person_detector.cpp
   src/tracker.cpp
+  src/person_search.cpp
   src/clip_tensor.cpp
   src/front_end.cpp
   src/dataset_cache.cpp

@@ -23,11 +23,6 @@ std::vector<std::optional<cv::Rect2d>> representative_boxes(
   return steady ? steady_boxes(kept) : kept;
 }
 
-cv::Rect2d tracked_search_region(const cv::Rect2d& last) {
-  const double w = std::max(96.0, 3.0 * last.width), h = std::max(96.0, 1.8 * last.height);
-  return {last.x + last.width / 2 - w / 2, last.y + last.height / 2 - h / 2, w, h};
-}
-
 Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDetector& detector,
                                     const FrameEmbedder& embedder, const FrontEndConfig& config,
                                     FrontEndTimings* timings, WindowMemory* memory) {
@@ -52,47 +47,29 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
   if (!representative) return representative.error();
   if (timings) timings->selection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();
-  PersonTracker tracker(config.tracker);
+  PersonSearch person(detector, {config.tracker, config.region_misses_before_whole_frame},
+                      memory ? memory->last_seen : std::nullopt);
   std::vector<std::optional<cv::Rect2d>> boxes(window.size());
-  std::optional<cv::Rect2d> last = memory ? memory->last_seen : std::nullopt;
   if (memory)
     memory->detections.erase(memory->detections.begin(),
                              memory->detections.lower_bound(memory->first_frame));
-  int region_misses = 0;  // in a row, around `last`
-  const auto track = [&](int index, const std::vector<Detection>& detections) {
-    auto& box = boxes[static_cast<std::size_t>(index)];
-    box = tracker.update(detections);
-    if (box) last = box;
-  };
   for (int index : *representative) {
     const cv::Mat& frame = window[static_cast<std::size_t>(index)];
+    auto& box = boxes[static_cast<std::size_t>(index)];
     const long frame_number = memory ? memory->first_frame + index : 0;
     if (memory) {
       if (const auto known = memory->detections.find(frame_number);
           known != memory->detections.end()) {
-        track(index, known->second);
-        region_misses = 0;
+        box = person.follow(known->second, /*remembered=*/true);
         continue;
       }
     }
-    Result<std::vector<Detection>> detections = std::vector<Detection>{};
-    if (last) {
-      // Search around the tracked person first; the whole frame only when the person is not
-      // found there.
-      detections = detector.detect_in(frame, tracked_search_region(*last));
-      if (!detections) return detections.error();
-      region_misses = detections->empty() ? region_misses + 1 : 0;
-    }
-    if (detections->empty() &&
-        (!last || region_misses >= std::max(1, config.region_misses_before_whole_frame))) {
-      detections = detector.detect(frame);
-      if (!detections) return detections.error();
-      if (!detections->empty()) region_misses = 0;
-    }
+    auto detections = person.search(frame);
+    if (!detections) return detections.error();
     if (memory && !detections->empty()) memory->detections[frame_number] = *detections;
-    track(index, *detections);
+    box = person.follow(*detections);
   }
-  if (memory && last) memory->last_seen = last;
+  if (memory && person.last_seen()) memory->last_seen = person.last_seen();
   if (config.steady_boxes) boxes = steady_boxes(boxes);
   if (timings) timings->detection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();

@@ -80,6 +80,16 @@ grep -q '"detector_setup":"model fnv1a [0-9]*, min score 0.2, scales 2 1"' "$wor
 expect preprocess_cnn_same_setup 0 'preprocess: 2 clips \(0 written, 2 reused' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --cnn-scales 2,1 --cnn-min-score 0.2 --threads 1 --max-clips 2
 expect preprocess_cnn_other_scales 0 'cached clips came from another manifest, front end or detector: redone' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --threads 1 --max-clips 2
 expect preprocess_scale_above_four 105 '--cnn-scales: Value 5 not in range' -- "$digfleet" preprocess --data "$work/win" --boxes cnn --cnn-scales 1,5
+expect detect_eval_track 0 '"mode": "tracked"' -- "$digfleet" detect-eval --data "$work/win" --track --stride 6 --json "$work/track.json"
+python3 - "$work/track.json" <<'PY' || { echo "FAIL detect-eval --track JSON"; failures=$((failures + 1)); }
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["mode"] == "tracked" and r["clips"] == 2 and r["frames"] > 0, r
+assert [b["min"] for b in r["recall_by_distance"]] == [2, 15, 30], r
+for b in r["recall_by_distance"]:
+    assert b["boxes"] == 0 or b["recall"] == b["recall_top1"], b  # one box a frame
+assert r["false_positives_per_frame"] <= 1, r
+PY
 expect preprocess_negative_start 105 '--window-start' -- "$digfleet" preprocess --data "$work/win" --window-start -1
 expect eval_predictions_unwritable 1 '--predictions .*cannot write' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --quiet --predictions "$work/afile/f/p.jsonl"
 

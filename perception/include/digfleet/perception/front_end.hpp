@@ -12,6 +12,7 @@
 #include "digfleet/perception/clip_tensor.hpp"
 #include "digfleet/perception/frame_selection.hpp"
 #include "digfleet/perception/person_detector.hpp"
+#include "digfleet/perception/person_search.hpp"
 #include "digfleet/perception/tracker.hpp"
 
 namespace digfleet::perception {
@@ -70,11 +71,6 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
                                     PersonDetector& detector, const FrontEndConfig& config,
                                     FrontEndTimings* timings = nullptr,
                                     WindowMemory* memory = nullptr);
-
-// Where a frame is searched for a person tracked at `last`: a region around its centre 3x its
-// width and 1.8x its height (the extended arm and a step's motion), at least 96 px each way, in
-// frame pixels (not clipped to the frame). (pure)
-cv::Rect2d tracked_search_region(const cv::Rect2d& last);
 
 // Known boxes (the generator's, one per window frame) as the front end would crop them: kept at
 // the representative frames only, and made steady over them when `steady` (steady_boxes()), as

@@ -1,0 +1,55 @@
+#pragma once
+// Follows one person through a sequence of frames, as the front end does over a window's
+// representative frames: each frame is searched around the tracked box first, and whole when
+// nobody is tracked yet or the person has been missed there `region_misses_before_whole_frame`
+// times in a row; the tracker smooths the box and bridges the misses.
+
+#include <optional>
+#include <vector>
+
+#include "digfleet/core/result.hpp"
+#include "digfleet/perception/person_detector.hpp"
+#include "digfleet/perception/tracker.hpp"
+
+namespace digfleet::perception {
+
+struct PersonSearchConfig {
+  TrackerConfig tracker;
+  // 1: the whole frame at the first miss (FrontEndConfig::region_misses_before_whole_frame).
+  int region_misses_before_whole_frame = 2;
+};
+
+class PersonSearch {
+ public:
+  // `detector` must outlive the search; `last_seen` is where the person was last tracked, if
+  // known (a stream's previous window), so the first frame is searched around it.
+  PersonSearch(PersonDetector& detector, PersonSearchConfig config,
+               std::optional<cv::Rect2d> last_seen = std::nullopt);
+
+  // One frame's detections, searched as above (best first; empty when nobody was found).
+  Result<std::vector<Detection>> search(const cv::Mat& bgr);
+  // Feeds one frame's detections to the tracker; returns the tracked box (bridged by prediction
+  // across misses; nothing when the person is lost). `remembered`: the detections were found
+  // for this frame before (a stream's earlier window), which counts as found.
+  std::optional<cv::Rect2d> follow(const std::vector<Detection>& detections,
+                                   bool remembered = false);
+  // search() then follow(): the person's box in the next frame of the sequence.
+  Result<std::optional<cv::Rect2d>> next(const cv::Mat& bgr);
+
+  // The last tracked box (the one given at construction until a frame is followed).
+  const std::optional<cv::Rect2d>& last_seen() const { return last_; }
+
+ private:
+  PersonDetector& detector_;
+  PersonSearchConfig config_;
+  PersonTracker tracker_;
+  std::optional<cv::Rect2d> last_;
+  int region_misses_ = 0;  // in a row, around last_
+};
+
+// Where a frame is searched for a person tracked at `last`: a region around its centre 3x its
+// width and 1.8x its height (the extended arm and a step's motion), at least 96 px each way, in
+// frame pixels (not clipped to the frame). (pure)
+cv::Rect2d tracked_search_region(const cv::Rect2d& last);
+
+}  // namespace digfleet::perception

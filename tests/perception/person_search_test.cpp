@@ -1,0 +1,99 @@
+#include "digfleet/perception/person_search.hpp"
+
+#include <gtest/gtest.h>
+
+#include "centre_detector.hpp"
+
+namespace digfleet::perception {
+namespace {
+
+using testing_support::CountingCentreDetector;
+
+const cv::Mat kFrame(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
+
+TEST(PersonSearch, SearchesTheFirstFrameWholeAndLaterOnesAroundTheTrackedBox) {
+  CountingCentreDetector detector;
+  PersonSearch person(detector, {});
+  auto first = person.next(kFrame);
+  ASSERT_TRUE(first.ok()) << first.error().message;
+  // The whole frame's centre person: 64 x 144 px at (128, 48), taken as the track's first box.
+  EXPECT_EQ(*first, cv::Rect2d(128, 48, 64, 144));
+  EXPECT_EQ(person.last_seen(), cv::Rect2d(128, 48, 64, 144));
+  for (int frame = 1; frame < 3; ++frame) {
+    auto box = person.next(kFrame);
+    ASSERT_TRUE(box.ok()) << box.error().message;
+    ASSERT_TRUE(box->has_value());
+    // Found at the centre of the region around the last box: near the frame's centre still.
+    EXPECT_NEAR((*box)->x + (*box)->width / 2, 160, 2);
+    EXPECT_NEAR((*box)->y + (*box)->height / 2, 120, 2);
+  }
+  EXPECT_EQ(detector.whole_frame_searches, 1);
+  EXPECT_EQ(detector.region_searches, 2);
+}
+
+TEST(PersonSearch, BridgesOneRegionMissAndSearchesTheWholeFrameAfterTheSecond) {
+  CountingCentreDetector detector;
+  detector.missed_region_searches = {1, 2};  // frames 2 and 3 miss around the person
+  PersonSearch person(detector, {});
+  ASSERT_TRUE(person.next(kFrame).ok());  // frame 1: whole
+  auto bridged = person.next(kFrame);     // frame 2: region miss, the tracker predicts
+  ASSERT_TRUE(bridged.ok());
+  EXPECT_TRUE(bridged->has_value());
+  EXPECT_EQ(detector.whole_frame_searches, 1);
+  auto found = person.next(kFrame);  // frame 3: region miss again, then the whole frame
+  ASSERT_TRUE(found.ok());
+  EXPECT_TRUE(found->has_value());
+  EXPECT_EQ(detector.whole_frame_searches, 2);
+  EXPECT_EQ(detector.region_searches, 2);
+}
+
+TEST(PersonSearch, OneMissBeforeTheWholeFrameWhenConfiguredSo) {
+  CountingCentreDetector detector;
+  detector.missed_region_searches = {1};
+  PersonSearchConfig config;
+  config.region_misses_before_whole_frame = 1;
+  PersonSearch person(detector, config);
+  ASSERT_TRUE(person.next(kFrame).ok());
+  ASSERT_TRUE(person.next(kFrame).ok());
+  EXPECT_EQ(detector.whole_frame_searches, 2);
+  EXPECT_EQ(detector.region_searches, 1);
+}
+
+TEST(PersonSearch, StartsAroundAKnownBoxWithoutAWholeFrameSearch) {
+  CountingCentreDetector detector;
+  PersonSearch person(detector, {}, cv::Rect2d(100, 40, 60, 150));
+  auto box = person.next(kFrame);
+  ASSERT_TRUE(box.ok());
+  EXPECT_TRUE(box->has_value());
+  EXPECT_EQ(detector.whole_frame_searches, 0);
+  EXPECT_EQ(detector.region_searches, 1);
+}
+
+TEST(PersonSearch, FindsNobodyWhenNobodyIsThereSearchingEveryFrameWhole) {
+  CountingCentreDetector detector(/*sees_someone=*/false);
+  PersonSearch person(detector, {});
+  for (int frame = 0; frame < 4; ++frame) {
+    auto box = person.next(kFrame);
+    ASSERT_TRUE(box.ok());
+    EXPECT_FALSE(box->has_value());
+  }
+  EXPECT_EQ(detector.whole_frame_searches, 4);
+  EXPECT_EQ(detector.region_searches, 0);
+  EXPECT_FALSE(person.last_seen().has_value());
+}
+
+TEST(PersonSearch, RememberedDetectionsCountAsFound) {
+  CountingCentreDetector detector;
+  detector.missed_region_searches = {1, 2};
+  PersonSearch person(detector, {});
+  ASSERT_TRUE(person.next(kFrame).ok());  // whole
+  ASSERT_TRUE(person.next(kFrame).ok());  // region miss 1
+  const auto remembered = person.follow({{cv::Rect2d(128, 48, 64, 144), 0.9}}, true);
+  EXPECT_TRUE(remembered.has_value());
+  ASSERT_TRUE(person.next(kFrame).ok());  // region miss, the first in a row again: bridged
+  EXPECT_EQ(detector.whole_frame_searches, 1);
+  EXPECT_EQ(detector.region_searches, 2);
+}
+
+}  // namespace
+}  // namespace digfleet::perception
