@@ -30,6 +30,7 @@ struct DetectEvalArguments {
   int stride = 6;
   int max_clips = 0;
   bool track = false;  // score the followed box (PersonSearch), not every detection
+  perception::PersonSearchConfig search;  // for --track
 };
 
 struct Band {
@@ -96,8 +97,8 @@ int run_detect_eval(const DetectEvalArguments& a) {
                               3.141592653589793 / 180.0);
     // Tracked: one search per clip, over the evaluated frames in order, as the front end does.
     std::optional<perception::PersonSearch> person;
-    if (a.track) person.emplace(**detector, perception::PersonSearchConfig{});
-    int index = 0;
+    if (a.track) person.emplace(**detector, a.search);
+    std::vector<cv::Mat> clip;  // every frame: the motion cue looks a few frames ahead
     while (true) {
       auto frame = (*source)->next();
       if (!frame) {
@@ -105,21 +106,29 @@ int run_detect_eval(const DetectEvalArguments& a) {
         return 1;
       }
       if (!frame->has_value()) break;
-      const int i = index++;
+      clip.push_back(std::move((*frame)->image));
+    }
+    const int clip_frames = static_cast<int>(clip.size());
+    for (int i = 0; i < clip_frames; ++i) {
       const bool has_truth = i < static_cast<int>(boxes.size()) && !boxes[i].is_null();
       // The tracked search also follows the person through frames where nobody is in view.
       if (i % a.stride != 0 || (!has_truth && !person)) continue;
       const auto started = std::chrono::steady_clock::now();
       Result<std::vector<perception::Detection>> detections = std::vector<perception::Detection>{};
       if (person) {
-        const auto followed = person->next((*frame)->image);
+        // The motion reference: the frame the flow would pair with this one (later, else earlier).
+        const int gap = perception::ClipTensorConfig{}.flow_gap_frames;
+        const cv::Mat reference = i + gap < clip_frames ? clip[static_cast<std::size_t>(i + gap)]
+                                  : i >= gap            ? clip[static_cast<std::size_t>(i - gap)]
+                                                        : cv::Mat();
+        const auto followed = person->next(clip[static_cast<std::size_t>(i)], reference);
         if (!followed) {
           detections = followed.error();
         } else if (*followed) {
           detections->push_back({**followed, 1.0});
         }
       } else {
-        detections = (*detector)->detect((*frame)->image);
+        detections = (*detector)->detect(clip[static_cast<std::size_t>(i)]);
       }
       const double searched_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
@@ -134,7 +143,8 @@ int run_detect_eval(const DetectEvalArguments& a) {
       ++frames;
       const cv::Rect2d truth(boxes[i][0].get<double>(), boxes[i][1].get<double>(),
                              boxes[i][2].get<double>(), boxes[i][3].get<double>());
-      const perception::Detection* best = nullptr;
+      // The detection that overlaps the person most (the first, when none does).
+      const perception::Detection* best = detections->empty() ? nullptr : &detections->front();
       double best_iou = 0;
       for (const auto& d : *detections) {
         const double overlap = perception::iou(d.box, truth);
@@ -228,6 +238,15 @@ Action add_detect_eval_command(CLI::App& app) {
   cmd->add_flag("--track", args->track,
                 "Score the one box the front end's search and tracker follow through each clip's "
                 "evaluated frames, not every detection");
+  cmd->add_option("--motion-weight", args->search.acquisition.motion_weight,
+                  "--track: weight of motion against the detector's score when a whole-frame "
+                  "search picks the person (0: the score alone)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--motion-full", args->search.acquisition.full_motion_grey,
+                  "--track: mean grey-level change (0..255) that counts as full motion")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 255.0));
   return [args] { return run_detect_eval(*args); };
 }
 

@@ -8,6 +8,7 @@ add_library(digfleet_perception
   src/person_detector.cpp
   src/tracker.cpp
   src/person_search.cpp
+  src/motion_cue.cpp
   src/clip_tensor.cpp
   src/front_end.cpp
   src/dataset_cache.cpp

@@ -47,8 +47,11 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
   if (!representative) return representative.error();
   if (timings) timings->selection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();
-  PersonSearch person(detector, {config.tracker, config.region_misses_before_whole_frame},
+  PersonSearch person(detector,
+                      {config.tracker, config.region_misses_before_whole_frame, config.acquisition},
                       memory ? memory->last_seen : std::nullopt);
+  const int frames = static_cast<int>(window.size());
+  const int gap = config.tensor.flow_gap_frames;
   std::vector<std::optional<cv::Rect2d>> boxes(window.size());
   if (memory)
     memory->detections.erase(memory->detections.begin(),
@@ -64,7 +67,12 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
         continue;
       }
     }
-    auto detections = person.search(frame);
+    // The motion reference: the frame the flow pairs with this one (later, else earlier).
+    const cv::Mat reference = config.acquisition.motion_weight == 0 ? cv::Mat()
+                              : index + gap < frames ? window[static_cast<std::size_t>(index + gap)]
+                              : index >= gap         ? window[static_cast<std::size_t>(index - gap)]
+                                                     : cv::Mat();
+    auto detections = person.search(frame, reference);
     if (!detections) return detections.error();
     if (memory && !detections->empty()) memory->detections[frame_number] = *detections;
     box = person.follow(*detections);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "digfleet/perception/motion_cue.hpp"
+
 namespace digfleet::perception {
 
 cv::Rect2d tracked_search_region(const cv::Rect2d& last) {
@@ -13,7 +15,7 @@ PersonSearch::PersonSearch(PersonDetector& detector, PersonSearchConfig config,
                            std::optional<cv::Rect2d> last_seen)
     : detector_(detector), config_(config), tracker_(config.tracker), last_(last_seen) {}
 
-Result<std::vector<Detection>> PersonSearch::search(const cv::Mat& bgr) {
+Result<std::vector<Detection>> PersonSearch::search(const cv::Mat& bgr, const cv::Mat& reference) {
   Result<std::vector<Detection>> detections = std::vector<Detection>{};
   if (last_) {
     detections = detector_.detect_in(bgr, tracked_search_region(*last_));
@@ -25,6 +27,12 @@ Result<std::vector<Detection>> PersonSearch::search(const cv::Mat& bgr) {
     detections = detector_.detect(bgr);
     if (!detections) return detections.error();
     if (!detections->empty()) region_misses_ = 0;
+    const AcquisitionConfig& acquisition = config_.acquisition;
+    if (detections->size() > 1 && acquisition.motion_weight != 0 && !reference.empty()) {
+      const std::vector<double> motion = box_motion(bgr, reference, *detections);
+      detections = rank_by_motion(std::move(*detections), motion, acquisition.motion_weight,
+                                  acquisition.full_motion_grey);
+    }
   }
   return detections;
 }
@@ -37,8 +45,8 @@ std::optional<cv::Rect2d> PersonSearch::follow(const std::vector<Detection>& det
   return box;
 }
 
-Result<std::optional<cv::Rect2d>> PersonSearch::next(const cv::Mat& bgr) {
-  auto detections = search(bgr);
+Result<std::optional<cv::Rect2d>> PersonSearch::next(const cv::Mat& bgr, const cv::Mat& reference) {
+  auto detections = search(bgr, reference);
   if (!detections) return detections.error();
   return follow(*detections);
 }

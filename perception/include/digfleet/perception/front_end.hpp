@@ -27,6 +27,9 @@ struct FrontEndConfig {
   // below its threshold now and then, and a whole-frame search costs ~20 region searches).
   // 1: the whole frame at the first miss.
   int region_misses_before_whole_frame = 2;
+  // Which detection of a whole-frame search the track starts on; the motion is measured against
+  // the frame the flow pairs with (AcquisitionConfig).
+  AcquisitionConfig acquisition;
 };
 
 // Stage timings of one clip tensor (milliseconds), for the benchmark.

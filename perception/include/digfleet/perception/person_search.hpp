@@ -13,10 +13,19 @@
 
 namespace digfleet::perception {
 
+// Which of a whole-frame search's detections the track starts on (or moves to): the highest
+// score + motion_weight * min(1, motion / full_motion_grey), with the motion between the frame
+// and a reference frame (box_motion) when one is given; motion_weight 0: the highest score.
+struct AcquisitionConfig {
+  double motion_weight = 0.0;
+  double full_motion_grey = 8.0;  // grey levels (0..255) of mean change that count in full
+};
+
 struct PersonSearchConfig {
   TrackerConfig tracker;
   // 1: the whole frame at the first miss (FrontEndConfig::region_misses_before_whole_frame).
   int region_misses_before_whole_frame = 2;
+  AcquisitionConfig acquisition;
 };
 
 class PersonSearch {
@@ -27,14 +36,16 @@ class PersonSearch {
                std::optional<cv::Rect2d> last_seen = std::nullopt);
 
   // One frame's detections, searched as above (best first; empty when nobody was found).
-  Result<std::vector<Detection>> search(const cv::Mat& bgr);
+  // `reference`, a nearby frame of the same size (or empty), ranks a whole-frame search's
+  // detections by motion too (AcquisitionConfig).
+  Result<std::vector<Detection>> search(const cv::Mat& bgr, const cv::Mat& reference = {});
   // Feeds one frame's detections to the tracker; returns the tracked box (bridged by prediction
   // across misses; nothing when the person is lost). `remembered`: the detections were found
   // for this frame before (a stream's earlier window), which counts as found.
   std::optional<cv::Rect2d> follow(const std::vector<Detection>& detections,
                                    bool remembered = false);
   // search() then follow(): the person's box in the next frame of the sequence.
-  Result<std::optional<cv::Rect2d>> next(const cv::Mat& bgr);
+  Result<std::optional<cv::Rect2d>> next(const cv::Mat& bgr, const cv::Mat& reference = {});
 
   // The last tracked box (the one given at construction until a frame is followed).
   const std::optional<cv::Rect2d>& last_seen() const { return last_; }
