@@ -109,6 +109,7 @@ int run_detect_eval(const DetectEvalArguments& a) {
       clip.push_back(std::move((*frame)->image));
     }
     const int clip_frames = static_cast<int>(clip.size());
+    const int gap = perception::ClipTensorConfig{}.flow_gap_frames;  // frames, as the flow's
     for (int i = 0; i < clip_frames; ++i) {
       const bool has_truth = i < static_cast<int>(boxes.size()) && !boxes[i].is_null();
       // The tracked search also follows the person through frames where nobody is in view.
@@ -117,7 +118,6 @@ int run_detect_eval(const DetectEvalArguments& a) {
       Result<std::vector<perception::Detection>> detections = std::vector<perception::Detection>{};
       if (person) {
         // The motion reference: the frame the flow would pair with this one (later, else earlier).
-        const int gap = perception::ClipTensorConfig{}.flow_gap_frames;
         const cv::Mat reference = i + gap < clip_frames ? clip[static_cast<std::size_t>(i + gap)]
                                   : i >= gap            ? clip[static_cast<std::size_t>(i - gap)]
                                                         : cv::Mat();
