@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "detector_choice.hpp"
 #include "digfleet/perception/clip_tensor.hpp"
+#include "digfleet/perception/motion_cue.hpp"
 #include "digfleet/perception/person_detector.hpp"
 #include "digfleet/perception/person_search.hpp"
 #include "digfleet/perception/video_source.hpp"
@@ -117,11 +118,8 @@ int run_detect_eval(const DetectEvalArguments& a) {
       const auto started = std::chrono::steady_clock::now();
       Result<std::vector<perception::Detection>> detections = std::vector<perception::Detection>{};
       if (person) {
-        // The motion reference: the frame the flow would pair with this one (later, else earlier).
-        const cv::Mat reference = i + gap < clip_frames ? clip[static_cast<std::size_t>(i + gap)]
-                                  : i >= gap            ? clip[static_cast<std::size_t>(i - gap)]
-                                                        : cv::Mat();
-        const auto followed = person->next(clip[static_cast<std::size_t>(i)], reference);
+        const auto followed = person->next(clip[static_cast<std::size_t>(i)],
+                                           perception::motion_reference(clip, i, gap));
         if (!followed) {
           detections = followed.error();
         } else if (*followed) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "digfleet/perception/motion_cue.hpp"
+
 namespace digfleet::perception {
 namespace {
 double since_ms(std::chrono::steady_clock::time_point start) {
@@ -50,8 +52,6 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
   PersonSearch person(detector,
                       {config.tracker, config.region_misses_before_whole_frame, config.acquisition},
                       memory ? memory->last_seen : std::nullopt);
-  const int frames = static_cast<int>(window.size());
-  const int gap = config.tensor.flow_gap_frames;
   std::vector<std::optional<cv::Rect2d>> boxes(window.size());
   if (memory)
     memory->detections.erase(memory->detections.begin(),
@@ -67,11 +67,9 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
         continue;
       }
     }
-    // The motion reference: the frame the flow pairs with this one (later, else earlier).
-    const cv::Mat reference = config.acquisition.motion_weight == 0 ? cv::Mat()
-                              : index + gap < frames ? window[static_cast<std::size_t>(index + gap)]
-                              : index >= gap         ? window[static_cast<std::size_t>(index - gap)]
-                                                     : cv::Mat();
+    const cv::Mat reference = config.acquisition.motion_weight == 0
+                                  ? cv::Mat()
+                                  : motion_reference(window, index, config.tensor.flow_gap_frames);
     auto detections = person.search(frame, reference);
     if (!detections) return detections.error();
     if (memory && !detections->empty()) memory->detections[frame_number] = *detections;

@@ -38,6 +38,13 @@ std::vector<double> box_motion(const cv::Mat& bgr, const cv::Mat& reference_bgr,
   return motion;
 }
 
+cv::Mat motion_reference(const std::vector<cv::Mat>& frames, int index, int gap_frames) {
+  const int count = static_cast<int>(frames.size());
+  if (index + gap_frames < count) return frames[static_cast<std::size_t>(index + gap_frames)];
+  if (index >= gap_frames) return frames[static_cast<std::size_t>(index - gap_frames)];
+  return {};
+}
+
 std::vector<Detection> rank_by_motion(std::vector<Detection> detections,
                                       const std::vector<double>& motion, double weight,
                                       double full_motion_grey) {

@@ -71,6 +71,20 @@ TEST(RankByMotion, APartOfAMovingPersonDoesNotOutrankTheWhole) {
   EXPECT_EQ(ranked[2].box, cv::Rect2d(10, 5, 10, 10));
 }
 
+TEST(MotionReference, IsTheFrameTheGapLaterElseEarlierElseNone) {
+  std::vector<cv::Mat> frames;
+  for (int i = 0; i < 5; ++i) frames.emplace_back(1, 1, CV_8UC1, cv::Scalar(i));
+  const auto value = [&](int index, int gap) {
+    const cv::Mat reference = motion_reference(frames, index, gap);
+    return reference.empty() ? -1 : static_cast<int>(reference.at<std::uint8_t>(0, 0));
+  };
+  EXPECT_EQ(value(0, 3), 3);
+  EXPECT_EQ(value(1, 3), 4);
+  EXPECT_EQ(value(2, 3), -1);  // 5 is past the end, -1 before the start
+  EXPECT_EQ(value(3, 3), 0);
+  EXPECT_EQ(value(4, 3), 1);
+}
+
 // Sees a static, person-shaped thing at (10, 10) with a high score and the mover lower.
 class TwoCandidates final : public PersonDetector {
  public:

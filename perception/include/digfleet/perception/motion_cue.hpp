@@ -17,6 +17,11 @@ namespace digfleet::perception {
 std::vector<double> box_motion(const cv::Mat& bgr, const cv::Mat& reference_bgr,
                                const std::vector<Detection>& detections);
 
+// The frame that frame `index` of a sequence is compared with for motion: the one `gap_frames`
+// later (the frame the flow pairs it with), else the one `gap_frames` earlier; empty when the
+// sequence has neither. (pure; the returned header shares the frame's pixels)
+cv::Mat motion_reference(const std::vector<cv::Mat>& frames, int index, int gap_frames);
+
 // The detections reordered, best first, by score + weight * min(1, motion / full_motion_grey),
 // where a box that mostly overlaps another (half of the smaller one's area) takes the larger
 // motion of the two: a part of a moving person does not outrank the whole. Scores are kept as
