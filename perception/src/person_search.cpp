@@ -17,6 +17,7 @@ PersonSearch::PersonSearch(PersonDetector& detector, PersonSearchConfig config,
 
 Result<std::vector<Detection>> PersonSearch::search(const cv::Mat& bgr, const cv::Mat& reference) {
   Result<std::vector<Detection>> detections = std::vector<Detection>{};
+  searched_again_ = false;
   if (last_) {
     detections = detector_.detect_in(bgr, tracked_search_region(*last_));
     if (!detections) return detections.error();
@@ -27,6 +28,7 @@ Result<std::vector<Detection>> PersonSearch::search(const cv::Mat& bgr, const cv
     detections = detector_.detect(bgr);
     if (!detections) return detections.error();
     if (!detections->empty()) region_misses_ = 0;
+    searched_again_ = last_.has_value();
     const AcquisitionConfig& acquisition = config_.acquisition;
     if (detections->size() > 1 && acquisition.motion_weight != 0 && !reference.empty()) {
       const std::vector<double> motion = box_motion(bgr, reference, *detections);
@@ -40,7 +42,9 @@ Result<std::vector<Detection>> PersonSearch::search(const cv::Mat& bgr, const cv
 std::optional<cv::Rect2d> PersonSearch::follow(const std::vector<Detection>& detections,
                                                bool remembered) {
   if (remembered) region_misses_ = 0;
-  const auto box = tracker_.update(detections);
+  const bool again = searched_again_ && !remembered;
+  searched_again_ = false;
+  const auto box = again ? tracker_.reacquire(detections) : tracker_.update(detections);
   if (box) last_ = box;
   return box;
 }

@@ -7,16 +7,19 @@ namespace digfleet::perception {
 
 PersonTracker::PersonTracker(TrackerConfig config) : config_(config) {}
 
-std::optional<cv::Rect2d> PersonTracker::update(const std::vector<Detection>& detections) {
-  if (!box_) {
-    if (detections.empty()) return std::nullopt;
-    box_ = detections.front().box;  // start on the best detection
-    velocity_ = {0, 0};
-    missed_ = 0;
-    return box_;
-  }
-  const cv::Rect2d predicted(box_->x + velocity_.x, box_->y + velocity_.y, box_->width,
-                             box_->height);
+std::optional<cv::Rect2d> PersonTracker::start(const Detection& best) {
+  box_ = best.box;
+  velocity_ = {0, 0};
+  missed_ = 0;
+  return box_;
+}
+
+cv::Rect2d PersonTracker::prediction() const {
+  return {box_->x + velocity_.x, box_->y + velocity_.y, box_->width, box_->height};
+}
+
+const Detection* PersonTracker::associate(const cv::Rect2d& predicted,
+                                          const std::vector<Detection>& detections) const {
   const Detection* match = nullptr;
   double best = -1;
   const cv::Point2d centre(predicted.x + predicted.width / 2, predicted.y + predicted.height / 2);
@@ -27,23 +30,42 @@ std::optional<cv::Rect2d> PersonTracker::update(const std::vector<Detection>& de
     const double affinity = std::max(overlap, near) * (0.5 + 0.5 * d.score);
     if ((overlap >= config_.min_iou || near > 0) && affinity > best) best = affinity, match = &d;
   }
-  if (match == nullptr) {
-    if (++missed_ > config_.max_missed_frames) {
-      box_.reset();
-      return std::nullopt;
-    }
-    box_ = predicted;  // bridge the miss
-    return box_;
-  }
+  return match;
+}
+
+std::optional<cv::Rect2d> PersonTracker::follow(const cv::Rect2d& predicted,
+                                                const Detection& match) {
   const double a = config_.smoothing;
-  const cv::Rect2d smoothed(a * match->box.x + (1 - a) * predicted.x,
-                            a * match->box.y + (1 - a) * predicted.y,
-                            a * match->box.width + (1 - a) * predicted.width,
-                            a * match->box.height + (1 - a) * predicted.height);
+  const cv::Rect2d smoothed(a * match.box.x + (1 - a) * predicted.x,
+                            a * match.box.y + (1 - a) * predicted.y,
+                            a * match.box.width + (1 - a) * predicted.width,
+                            a * match.box.height + (1 - a) * predicted.height);
   velocity_ = 0.5 * velocity_ + 0.5 * cv::Point2d(smoothed.x - box_->x, smoothed.y - box_->y);
   box_ = smoothed;
   missed_ = 0;
   return box_;
+}
+
+std::optional<cv::Rect2d> PersonTracker::update(const std::vector<Detection>& detections) {
+  if (!box_) {
+    if (detections.empty()) return std::nullopt;
+    return start(detections.front());  // start on the best detection
+  }
+  const cv::Rect2d predicted = prediction();
+  if (const Detection* match = associate(predicted, detections)) return follow(predicted, *match);
+  if (++missed_ > config_.max_missed_frames) {
+    box_.reset();
+    return std::nullopt;
+  }
+  box_ = predicted;  // bridge the miss
+  return box_;
+}
+
+std::optional<cv::Rect2d> PersonTracker::reacquire(const std::vector<Detection>& detections) {
+  if (!box_ || detections.empty()) return update(detections);
+  const cv::Rect2d predicted = prediction();
+  if (const Detection* match = associate(predicted, detections)) return follow(predicted, *match);
+  return start(detections.front());
 }
 
 std::vector<std::optional<cv::Rect2d>> track_boxes(

@@ -233,6 +233,28 @@ TEST(SteadyBoxes, LeavesFewerThanTwoBoxesAsTheyAre) {
   EXPECT_TRUE(steady_boxes({}).empty());
 }
 
+TEST(Tracker, ReacquiringRestartsOnTheBestDetectionWhenNoneAssociates) {
+  PersonTracker tracker;
+  (void)tracker.update({{{100, 100, 20, 50}, 0.8}});
+  (void)tracker.update({{{110, 100, 20, 50}, 0.8}});  // moving right: a velocity of 5 px
+  const auto box = tracker.reacquire({{{400, 80, 24, 60}, 0.7}, {{300, 80, 24, 60}, 0.6}});
+  ASSERT_TRUE(box.has_value());
+  EXPECT_EQ(*box, cv::Rect2d(400, 80, 24, 60));
+  // The new track starts still: with nothing found next, it stays where it was found.
+  const auto bridged = tracker.update({});
+  ASSERT_TRUE(bridged.has_value());
+  EXPECT_EQ(*bridged, cv::Rect2d(400, 80, 24, 60));
+}
+
+TEST(Tracker, ReacquiringFollowsADetectionThatAssociatesAsAnUpdateWould) {
+  PersonTracker updated, reacquired;
+  for (PersonTracker* tracker : {&updated, &reacquired})
+    (void)tracker->update({{{100, 100, 20, 50}, 0.8}});
+  const std::vector<Detection> found = {{{400, 80, 24, 60}, 0.9}, {{104, 100, 20, 50}, 0.6}};
+  EXPECT_EQ(reacquired.reacquire(found), updated.update(found));
+  EXPECT_EQ(*reacquired.reacquire({}), *updated.update({}));  // nobody: bridged alike
+}
+
 TEST(Tracker, PrefersTheTrackedPersonOverADistractor) {
   PersonTracker tracker;
   (void)tracker.update({{{100, 100, 20, 50}, 0.8}});

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "centre_detector.hpp"
 
 namespace digfleet::perception {
@@ -93,6 +95,64 @@ TEST(PersonSearch, RememberedDetectionsCountAsFound) {
   ASSERT_TRUE(person.next(kFrame).ok());  // region miss, the first in a row again: bridged
   EXPECT_EQ(detector.whole_frame_searches, 1);
   EXPECT_EQ(detector.region_searches, 2);
+}
+
+// Answers each whole-frame search and each region search with the next of its scripted lists
+// (nobody once a list runs out).
+class ScriptedDetector final : public PersonDetector {
+ public:
+  Result<std::vector<Detection>> detect(const cv::Mat&) override { return next(whole_frame); }
+  Result<std::vector<Detection>> detect_in(const cv::Mat&, const cv::Rect2d&) override {
+    return next(region);
+  }
+  std::string name() const override { return "scripted"; }
+
+  std::vector<std::vector<Detection>> whole_frame, region;
+
+ private:
+  static std::vector<Detection> next(std::vector<std::vector<Detection>>& script) {
+    if (script.empty()) return {};
+    auto answer = script.front();
+    script.erase(script.begin());
+    return answer;
+  }
+};
+
+TEST(PersonSearch, AWholeFrameSearchAfterRegionMissesMovesTheTrackToWhomItFinds) {
+  // The track starts on A (say a person-shaped post); the region around it then finds nobody
+  // twice, and the whole-frame search that follows finds B far from A's predicted box.
+  const cv::Rect2d a(20, 40, 30, 90), b(250, 60, 30, 90);
+  ScriptedDetector detector;
+  detector.whole_frame = {{{a, 0.6}}, {{b, 0.8}}};
+  detector.region = {{{cv::Rect2d(24, 40, 30, 90), 0.6}}, {}, {}};
+  PersonSearch person(detector, {});
+  ASSERT_TRUE(person.next(kFrame).ok());  // whole: A
+  ASSERT_TRUE(person.next(kFrame).ok());  // region: A moved 4 px, so the track has a velocity
+  auto bridged = person.next(kFrame);     // region miss: bridged by prediction
+  ASSERT_TRUE(bridged.ok());
+  ASSERT_TRUE(bridged->has_value());
+  EXPECT_LT((*bridged)->x, 40);
+  auto moved = person.next(kFrame);  // region miss, then the whole frame: B
+  ASSERT_TRUE(moved.ok());
+  ASSERT_TRUE(moved->has_value());
+  EXPECT_EQ(**moved, b);  // restarted on B, not smoothed towards it
+  EXPECT_EQ(person.last_seen(), b);
+}
+
+TEST(PersonSearch, AWholeFrameSearchAfterRegionMissesKeepsATrackItConfirms) {
+  // The whole-frame search finds the tracked person again (and someone else, scored higher):
+  // the track follows its own person, smoothed as usual.
+  const cv::Rect2d a(20, 40, 30, 90), other(250, 60, 30, 90);
+  ScriptedDetector detector;
+  detector.whole_frame = {{{a, 0.6}}, {{other, 0.9}, {cv::Rect2d(22, 40, 30, 90), 0.6}}};
+  detector.region = {{}, {}};
+  PersonSearch person(detector, {});
+  ASSERT_TRUE(person.next(kFrame).ok());  // whole: A
+  ASSERT_TRUE(person.next(kFrame).ok());  // region miss: bridged
+  auto kept = person.next(kFrame);        // region miss, then the whole frame
+  ASSERT_TRUE(kept.ok());
+  ASSERT_TRUE(kept->has_value());
+  EXPECT_EQ(**kept, cv::Rect2d(21, 40, 30, 90));  // half-way from A (still) to its new box
 }
 
 }  // namespace

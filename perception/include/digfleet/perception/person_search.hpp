@@ -2,7 +2,8 @@
 // Follows one person through a sequence of frames, as the front end does over a window's
 // representative frames: each frame is searched around the tracked box first, and whole when
 // nobody is tracked yet or the person has been missed there `region_misses_before_whole_frame`
-// times in a row; the tracker smooths the box and bridges the misses.
+// times in a row; the tracker smooths the box and bridges the misses, and a whole-frame search
+// that finds the person elsewhere moves the track there.
 
 #include <optional>
 #include <vector>
@@ -40,7 +41,9 @@ class PersonSearch {
   // detections by motion too (AcquisitionConfig).
   Result<std::vector<Detection>> search(const cv::Mat& bgr, const cv::Mat& reference = {});
   // Feeds one frame's detections to the tracker; returns the tracked box (bridged by prediction
-  // across misses; nothing when the person is lost). `remembered`: the detections were found
+  // across misses; nothing when the person is lost). Detections of a whole-frame search made
+  // after region misses restart the track on the best of them when none associates with it
+  // (PersonTracker::reacquire). `remembered`: the detections were found
   // for this frame before (a stream's earlier window), which counts as found.
   std::optional<cv::Rect2d> follow(const std::vector<Detection>& detections,
                                    bool remembered = false);
@@ -56,6 +59,7 @@ class PersonSearch {
   PersonTracker tracker_;
   std::optional<cv::Rect2d> last_;
   int region_misses_ = 0;  // in a row, around last_
+  bool searched_again_ = false;  // the last search() was whole-frame after region misses
 };
 
 // Where a frame is searched for a person tracked at `last`: a region around its centre 3x its

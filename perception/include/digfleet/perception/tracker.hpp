@@ -21,6 +21,11 @@ class PersonTracker {
   explicit PersonTracker(TrackerConfig config = {});
   // Updates with one frame's detections (best first); returns the tracked box, if any.
   std::optional<cv::Rect2d> update(const std::vector<Detection>& detections);
+  // The same for detections of a search made because the track was missed where it was
+  // expected (a whole-frame search): when none of them associates with the track, the track
+  // restarts on the best of them instead of bridging the miss by prediction, which would carry
+  // the box away at its last velocity while the person stands elsewhere in view.
+  std::optional<cv::Rect2d> reacquire(const std::vector<Detection>& detections);
   bool lost() const { return !box_; }
   int missed_frames() const { return missed_; }
 
@@ -29,6 +34,12 @@ class PersonTracker {
   std::optional<cv::Rect2d> box_;
   cv::Point2d velocity_{0, 0};
   int missed_ = 0;
+
+  std::optional<cv::Rect2d> start(const Detection& best);
+  cv::Rect2d prediction() const;  // the box moved on by its velocity (a track must exist)
+  const Detection* associate(const cv::Rect2d& predicted,
+                             const std::vector<Detection>& detections) const;
+  std::optional<cv::Rect2d> follow(const cv::Rect2d& predicted, const Detection& match);
 };
 
 // Runs a tracker over every frame's detections.
