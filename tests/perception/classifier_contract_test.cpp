@@ -19,11 +19,13 @@ namespace {
 
 using testing_support::TempDir;
 
-// An architecture name, or "dignet-deep": DiG-Net with the deep stem, motion RGB and a flow gain.
+// An architecture name, or "dignet-deep" / "dignet-strided": DiG-Net with that stem, motion RGB
+// and a flow gain.
 ModelConfig tiny_config(const std::string& variant) {
-  if (variant != "dignet-deep") return testing_support::tiny_model_config(variant);
+  if (variant != "dignet-deep" && variant != "dignet-strided")
+    return testing_support::tiny_model_config(variant);
   ModelConfig c = testing_support::tiny_model_config("dignet");
-  c.stem = "deep";
+  c.stem = variant.substr(std::string("dignet-").size());
   c.motion_rgb = true;
   c.flow_gain = 4.0;
   return c;
@@ -32,6 +34,7 @@ ModelConfig tiny_config(const std::string& variant) {
 std::vector<const char*> variants() {
   std::vector<const char*> names(kArchitectures.begin(), kArchitectures.end());
   names.push_back("dignet-deep");
+  names.push_back("dignet-strided");
   return names;
 }
 

@@ -244,10 +244,18 @@ DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
   if (options.deep_stem) {
     // Space-time from the first layer (motion between neighbouring frames), and a 3x3
     // convolution at each scale before its stride, as inflated image networks have.
-    add_conv_bn_relu(stem_, options.in_channels, c0, {3, 3, 3}, {1, 2, 2}, {1, 1, 1});
+    // The strided variant goes on from S/2 at once, with half the channels there: a 3x3
+    // convolution at S/2 costs 4 times one at S/4.
+    const int first = options.strided_stem ? c0 / 2 : c0;
+    add_conv_bn_relu(stem_, options.in_channels, first, {3, 3, 3}, {1, 2, 2}, {1, 1, 1});
+    int channels = first;
     for (int reach = 4; reach <= options.stem_downsample; reach *= 2) {
-      add_conv_bn_relu(stem_, c0, c0, {1, 3, 3}, {1, 1, 1}, {0, 1, 1});
-      add_conv_bn_relu(stem_, c0, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
+      if (!(options.strided_stem && reach == 4)) {
+        add_conv_bn_relu(stem_, channels, c0, {1, 3, 3}, {1, 1, 1}, {0, 1, 1});
+        channels = c0;
+      }
+      add_conv_bn_relu(stem_, channels, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
+      channels = c0;
     }
     add_conv_bn_relu(stem_, c0, c0, {3, 3, 3}, {1, 1, 1}, {1, 1, 1});
   } else {

@@ -22,7 +22,8 @@ struct DigNetOptions {
   int input_pool = 1;          // average-pool the clip by this factor before the stem
   int stem_downsample = 4;     // the stem's stride: DADA runs at S / input_pool / this
   int stem_channels = 32;      // C0 after the stem, at S/4 x S/4
-  bool deep_stem = false;      // ModelConfig::stem == "deep"
+  bool deep_stem = false;      // ModelConfig::stem == "deep" or "strided"
+  bool strided_stem = false;   // ModelConfig::stem == "strided": no convolution at S/2
   int graph_channels = 64;     // C of the graph nodes, at T/2 x S/8 x S/8
   int dada_blocks = 2;         // successive DADA modules
   int ray_half_taps = 2;       // K: taps k in [-K, K]

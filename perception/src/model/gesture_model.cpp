@@ -39,7 +39,8 @@ DigNetOptions to_options(const ModelConfig& c) {
   o.input_pool = c.input_pool;
   o.stem_downsample = c.stem_downsample;
   o.stem_channels = c.stem_channels;
-  o.deep_stem = c.stem == "deep";
+  o.deep_stem = c.stem == "deep" || c.stem == "strided";
+  o.strided_stem = c.stem == "strided";
   o.graph_channels = c.graph_channels;
   o.dada_blocks = c.dada_blocks;
   o.ray_half_taps = c.ray_half_taps;

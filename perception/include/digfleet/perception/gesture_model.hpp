@@ -19,7 +19,7 @@ inline constexpr int kClassCount = 13;
 // The classifier networks a model file can hold: DiG-Net, and the baselines of the paper's
 // comparison table (an I3D-style inflated 3-D CNN, an X3D-style efficient 3-D CNN, a
 // TimeSformer-style divided space-time transformer, a single-frame 2-D CNN).
-inline constexpr std::array<const char*, 2> kStems = {"basic", "deep"};
+inline constexpr std::array<const char*, 3> kStems = {"basic", "deep", "strided"};
 inline constexpr std::array<const char*, 5> kArchitectures = {"dignet", "i3d", "x3d", "timesformer",
                                                               "frame-cnn"};
 
@@ -34,7 +34,10 @@ struct ModelConfig {
   int stem_downsample = 4;  // the stem's strided convolutions reach S / input_pool / this (4, 8)
   int stem_channels = 32;   // channels after the 3-D stem (at S/4)
   // DiG-Net's stem: "basic", two strided 3x3 convolutions and a temporal one; "deep", a 3x3x3
-  // convolution first, a 3x3 one at each scale before its stride, and a 3x3x3 one last.
+  // convolution first, a 3x3 one at each scale before its stride, and a 3x3x3 one last;
+  // "strided", the deep stem with half the channels at S/2 and no 3x3 convolution there (the
+  // first two convolutions both strided), for full-resolution input (input_pool 1) at about
+  // the cost of the deep stem on input pooled by 2.
   std::string stem = "basic";
   int graph_channels = 64;     // channels of the graph nodes (at T/2 x S/8 x S/8)
   int dada_blocks = 2;         // successive DADA modules

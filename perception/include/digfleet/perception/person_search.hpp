@@ -58,7 +58,7 @@ class PersonSearch {
   PersonSearchConfig config_;
   PersonTracker tracker_;
   std::optional<cv::Rect2d> last_;
-  int region_misses_ = 0;  // in a row, around last_
+  int region_misses_ = 0;        // in a row, around last_
   bool searched_again_ = false;  // the last search() was whole-frame after region misses
 };
 
