@@ -196,7 +196,8 @@ int run_detect_eval(const DetectEvalArguments& a) {
   }
   const json result = {
       {"detector", (*detector)->name()},
-      {"mode", a.track ? "tracked" : "every detection"},
+      {"mode",
+       a.track ? (a.search.reacquire ? "tracked, re-acquiring" : "tracked") : "every detection"},
       {"clips", clips},
       {"frames", frames},
       {"recall_by_distance", recall},
@@ -245,6 +246,9 @@ Action add_detect_eval_command(CLI::App& app) {
                   "--track: mean grey-level change (0..255) that counts as full motion")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 255.0));
+  cmd->add_flag("--reacquire", args->search.reacquire,
+                "--track: a whole-frame search after region misses restarts the track on its best "
+                "detection when none associates with the track");
   return [args] { return run_detect_eval(*args); };
 }
 

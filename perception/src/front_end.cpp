@@ -49,9 +49,7 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
   if (!representative) return representative.error();
   if (timings) timings->selection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();
-  PersonSearch person(detector,
-                      {config.tracker, config.region_misses_before_whole_frame, config.acquisition},
-                      memory ? memory->last_seen : std::nullopt);
+  PersonSearch person(detector, config.search, memory ? memory->last_seen : std::nullopt);
   std::vector<std::optional<cv::Rect2d>> boxes(window.size());
   if (memory)
     memory->detections.erase(memory->detections.begin(),
@@ -67,7 +65,7 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
         continue;
       }
     }
-    const cv::Mat reference = config.acquisition.motion_weight == 0
+    const cv::Mat reference = config.search.acquisition.motion_weight == 0
                                   ? cv::Mat()
                                   : motion_reference(window, index, config.tensor.flow_gap_frames);
     auto detections = person.search(frame, reference);

@@ -28,7 +28,7 @@ Result<std::vector<Detection>> PersonSearch::search(const cv::Mat& bgr, const cv
     detections = detector_.detect(bgr);
     if (!detections) return detections.error();
     if (!detections->empty()) region_misses_ = 0;
-    searched_again_ = last_.has_value();
+    searched_again_ = config_.reacquire && last_.has_value();
     const AcquisitionConfig& acquisition = config_.acquisition;
     if (detections->size() > 1 && acquisition.motion_weight != 0 && !reference.empty()) {
       const std::vector<double> motion = box_motion(bgr, reference, *detections);

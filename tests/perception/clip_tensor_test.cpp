@@ -332,7 +332,7 @@ TEST(FrontEnd, AMissedRegionSearchIsBridgedAndTwoInARowSearchTheWholeFrame) {
     CountingCentreDetector detector;
     detector.missed_region_searches = std::move(missed);
     FrontEndConfig config;
-    config.region_misses_before_whole_frame = misses_before_whole_frame;
+    config.search.region_misses_before_whole_frame = misses_before_whole_frame;
     auto tensor = window_to_tensor(window, detector, AppearanceMotionEmbedder(), config);
     EXPECT_TRUE(tensor.ok());
     return std::make_pair(detector.whole_frame_searches, detector.region_searches);
@@ -497,6 +497,11 @@ TEST(DatasetCache, CachesASubWindowOfEachClipAndRejectsOneBeyondTheClip) {
   EXPECT_EQ(cache_fingerprint("m", CacheOptions{}).find("region_misses_before_whole_frame"),
             std::string::npos)
       << "truth-box caches do not detect";
+  EXPECT_EQ(cache_fingerprint("m", detected).find("reacquire"), std::string::npos)
+      << "caches made without re-acquisition keep the record they had before it";
+  CacheOptions reacquiring = detected;
+  reacquiring.front_end.search.reacquire = true;
+  EXPECT_NE(cache_fingerprint("m", reacquiring).find(R"("reacquire":true)"), std::string::npos);
   options.out = dir.path() / "beyond";
   options.window_start = 10;
   const auto beyond = build_cache(options);

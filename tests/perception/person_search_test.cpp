@@ -118,25 +118,32 @@ class ScriptedDetector final : public PersonDetector {
   }
 };
 
-TEST(PersonSearch, AWholeFrameSearchAfterRegionMissesMovesTheTrackToWhomItFinds) {
-  // The track starts on A (say a person-shaped post); the region around it then finds nobody
-  // twice, and the whole-frame search that follows finds B far from A's predicted box.
-  const cv::Rect2d a(20, 40, 30, 90), b(250, 60, 30, 90);
+// Frames 1-4 of a track that starts on A and moves 4 px, then is missed twice around A, then is
+// searched whole and found at B only; what `next` returns at frame 4.
+cv::Rect2d fourth_box(const cv::Rect2d& a, const cv::Rect2d& b, bool reacquire) {
   ScriptedDetector detector;
   detector.whole_frame = {{{a, 0.6}}, {{b, 0.8}}};
-  detector.region = {{{cv::Rect2d(24, 40, 30, 90), 0.6}}, {}, {}};
-  PersonSearch person(detector, {});
-  ASSERT_TRUE(person.next(kFrame).ok());  // whole: A
-  ASSERT_TRUE(person.next(kFrame).ok());  // region: A moved 4 px, so the track has a velocity
-  auto bridged = person.next(kFrame);     // region miss: bridged by prediction
-  ASSERT_TRUE(bridged.ok());
-  ASSERT_TRUE(bridged->has_value());
-  EXPECT_LT((*bridged)->x, 40);
-  auto moved = person.next(kFrame);  // region miss, then the whole frame: B
-  ASSERT_TRUE(moved.ok());
-  ASSERT_TRUE(moved->has_value());
-  EXPECT_EQ(**moved, b);  // restarted on B, not smoothed towards it
-  EXPECT_EQ(person.last_seen(), b);
+  detector.region = {{{cv::Rect2d(a.x + 4, a.y, a.width, a.height), 0.6}}, {}, {}};
+  PersonSearchConfig config;
+  config.reacquire = reacquire;
+  PersonSearch person(detector, config);
+  for (int frame = 1; frame < 4; ++frame) EXPECT_TRUE(person.next(kFrame).ok());
+  auto fourth = person.next(kFrame);
+  EXPECT_TRUE(fourth.ok());
+  return fourth.ok() && fourth->has_value() ? **fourth : cv::Rect2d();
+}
+
+TEST(PersonSearch, ByDefaultAWholeFrameSearchAfterRegionMissesOnlyOffersItsFindsToTheTrack) {
+  const cv::Rect2d a(20, 40, 30, 90), b(250, 60, 30, 90);
+  // A at x = 20, then found at 24: smoothed to 22 with a velocity of 1 px a frame; bridged to 23
+  // and on to 24, since B does not associate with the track.
+  EXPECT_EQ(fourth_box(a, b, /*reacquire=*/false), cv::Rect2d(24, 40, 30, 90));
+}
+
+TEST(PersonSearch, AWholeFrameSearchAfterRegionMissesMovesTheTrackToWhomItFindsWhenReacquiring) {
+  // A might be a person-shaped post; B is found far from A's predicted box.
+  const cv::Rect2d a(20, 40, 30, 90), b(250, 60, 30, 90);
+  EXPECT_EQ(fourth_box(a, b, /*reacquire=*/true), b);  // restarted on B, not smoothed towards it
 }
 
 TEST(PersonSearch, AWholeFrameSearchAfterRegionMissesKeepsATrackItConfirms) {
@@ -146,7 +153,9 @@ TEST(PersonSearch, AWholeFrameSearchAfterRegionMissesKeepsATrackItConfirms) {
   ScriptedDetector detector;
   detector.whole_frame = {{{a, 0.6}}, {{other, 0.9}, {cv::Rect2d(22, 40, 30, 90), 0.6}}};
   detector.region = {{}, {}};
-  PersonSearch person(detector, {});
+  PersonSearchConfig config;
+  config.reacquire = true;
+  PersonSearch person(detector, config);
   ASSERT_TRUE(person.next(kFrame).ok());  // whole: A
   ASSERT_TRUE(person.next(kFrame).ok());  // region miss: bridged
   auto kept = person.next(kFrame);        // region miss, then the whole frame

@@ -20,16 +20,11 @@ namespace digfleet::perception {
 struct FrontEndConfig {
   FrameSelectionConfig selection;  // r = 8 representative frames
   ClipTensorConfig tensor;         // S = 64 crops
-  TrackerConfig tracker;
-  bool steady_boxes = true;  // detected boxes made steady over the window (steady_boxes())
-  // A tracked person missed by this many region searches in a row is looked for in the whole
-  // frame; fewer misses are bridged by the tracker (the detector's score for a small person dips
-  // below its threshold now and then, and a whole-frame search costs ~20 region searches).
-  // 1: the whole frame at the first miss.
-  int region_misses_before_whole_frame = 2;
-  // Which detection of a whole-frame search the track starts on; the motion is measured against
-  // the frame the flow pairs with (AcquisitionConfig).
-  AcquisitionConfig acquisition;
+  bool steady_boxes = true;        // detected boxes made steady over the window (steady_boxes())
+  // How the person is searched for and tracked over the representative frames: the tracker,
+  // the region misses before a whole-frame search, and which detection a track starts on (its
+  // motion measured against the frame the flow pairs with).
+  PersonSearchConfig search;
 };
 
 // Stage timings of one clip tensor (milliseconds), for the benchmark.

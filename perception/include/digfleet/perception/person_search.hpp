@@ -2,8 +2,8 @@
 // Follows one person through a sequence of frames, as the front end does over a window's
 // representative frames: each frame is searched around the tracked box first, and whole when
 // nobody is tracked yet or the person has been missed there `region_misses_before_whole_frame`
-// times in a row; the tracker smooths the box and bridges the misses, and a whole-frame search
-// that finds the person elsewhere moves the track there.
+// times in a row; the tracker smooths the box and bridges the misses (and, when configured so, a
+// whole-frame search that finds the person elsewhere moves the track there).
 
 #include <optional>
 #include <vector>
@@ -24,9 +24,17 @@ struct AcquisitionConfig {
 
 struct PersonSearchConfig {
   TrackerConfig tracker;
-  // 1: the whole frame at the first miss (FrontEndConfig::region_misses_before_whole_frame).
+  // A tracked person missed by this many region searches in a row is looked for in the whole
+  // frame; fewer misses are bridged by the tracker (the detector's score for a small person dips
+  // below its threshold now and then, and a whole-frame search costs ~20 region searches).
+  // 1: the whole frame at the first miss.
   int region_misses_before_whole_frame = 2;
   AcquisitionConfig acquisition;
+  // true: the detections of a whole-frame search made after region misses restart the track on
+  // the best of them when none associates with it (PersonTracker::reacquire), instead of being
+  // offered to the track alone while it bridges the misses by prediction. Off by default: on the
+  // detection test splits it changed no band by more than a clip (docs/results.md).
+  bool reacquire = false;
 };
 
 class PersonSearch {
@@ -41,9 +49,9 @@ class PersonSearch {
   // detections by motion too (AcquisitionConfig).
   Result<std::vector<Detection>> search(const cv::Mat& bgr, const cv::Mat& reference = {});
   // Feeds one frame's detections to the tracker; returns the tracked box (bridged by prediction
-  // across misses; nothing when the person is lost). Detections of a whole-frame search made
-  // after region misses restart the track on the best of them when none associates with it
-  // (PersonTracker::reacquire). `remembered`: the detections were found
+  // across misses; nothing when the person is lost). With `reacquire`, detections of a
+  // whole-frame search made after region misses restart the track on the best of them when
+  // none associates with it. `remembered`: the detections were found
   // for this frame before (a stream's earlier window), which counts as found.
   std::optional<cv::Rect2d> follow(const std::vector<Detection>& detections,
                                    bool remembered = false);
