@@ -12,7 +12,7 @@
 #include "commands.hpp"
 #include "detector_choice.hpp"
 #include "digfleet/perception/clip_tensor.hpp"
-#include "digfleet/perception/motion_cue.hpp"
+#include "digfleet/perception/frame_lookahead.hpp"
 #include "digfleet/perception/person_detector.hpp"
 #include "digfleet/perception/person_search.hpp"
 #include "digfleet/perception/video_source.hpp"
@@ -99,34 +99,40 @@ int run_detect_eval(const DetectEvalArguments& a) {
     // Tracked: one search per clip, over the evaluated frames in order, as the front end does.
     std::optional<perception::PersonSearch> person;
     if (a.track) person.emplace(**detector, a.search);
-    std::vector<cv::Mat> clip;  // every frame: the motion cue looks a few frames ahead
-    while (true) {
-      auto frame = (*source)->next();
-      if (!frame) {
-        std::cerr << "digfleet detect-eval: " << frame.error().message << '\n';
+    // The motion cue compares a frame with the one the flow pairs it with, a few frames on.
+    const int gap = perception::ClipTensorConfig{}.flow_gap_frames;
+    perception::FrameLookahead clip(**source, gap);
+    for (int i = 0;; ++i) {
+      auto image = clip.at(i);
+      if (!image) {
+        std::cerr << "digfleet detect-eval: " << image.error().message << '\n';
         return 1;
       }
-      if (!frame->has_value()) break;
-      clip.push_back(std::move((*frame)->image));
-    }
-    const int clip_frames = static_cast<int>(clip.size());
-    const int gap = perception::ClipTensorConfig{}.flow_gap_frames;  // frames, as the flow's
-    for (int i = 0; i < clip_frames; ++i) {
+      if (*image == nullptr) break;
+      const cv::Mat& frame = **image;
       const bool has_truth = i < static_cast<int>(boxes.size()) && !boxes[i].is_null();
       // The tracked search also follows the person through frames where nobody is in view.
       if (i % a.stride != 0 || (!has_truth && !person)) continue;
+      cv::Mat reference;
+      if (person && a.search.acquisition.motion_weight != 0) {
+        auto found = clip.reference(i);
+        if (!found) {
+          std::cerr << "digfleet detect-eval: " << found.error().message << '\n';
+          return 1;
+        }
+        reference = *found;
+      }
       const auto started = std::chrono::steady_clock::now();
       Result<std::vector<perception::Detection>> detections = std::vector<perception::Detection>{};
       if (person) {
-        const auto followed = person->next(clip[static_cast<std::size_t>(i)],
-                                           perception::motion_reference(clip, i, gap));
+        const auto followed = person->next(frame, reference);
         if (!followed) {
           detections = followed.error();
         } else if (*followed) {
           detections->push_back({**followed, 1.0});
         }
       } else {
-        detections = (*detector)->detect(clip[static_cast<std::size_t>(i)]);
+        detections = (*detector)->detect(frame);
       }
       const double searched_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)

@@ -9,6 +9,7 @@ add_library(digfleet_perception
   src/tracker.cpp
   src/person_search.cpp
   src/motion_cue.cpp
+  src/frame_lookahead.cpp
   src/clip_tensor.cpp
   src/front_end.cpp
   src/dataset_cache.cpp

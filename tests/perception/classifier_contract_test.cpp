@@ -268,7 +268,7 @@ TEST(CosineOutput, ScalesBothToUnitRowsAndGivesTheirCosines) {
 TEST(ModelConfigStem, AnUnknownStemIsRejected) {
   const auto c = model_config_from_json(R"({"stem": "resnet"})", "m.json");
   ASSERT_FALSE(c.ok());
-  EXPECT_EQ(c.error().message, "m.json: model.stem 'resnet' is not one of basic, deep");
+  EXPECT_EQ(c.error().message, "m.json: model.stem 'resnet' is not one of basic, deep, strided");
 }
 
 TEST(ModelConfigStem, FilesWithoutTheNewKeysKeepTheFirstModelsInput) {
