@@ -137,12 +137,12 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
     // The detector's boxes depend on when the whole frame is searched.
     const PersonSearchConfig& search = f.search;
     j["region_misses_before_whole_frame"] = search.region_misses_before_whole_frame;
-    if (search.acquisition.motion_weight !=
-        0) {  // only caches made with the motion cue carry these
+    // Only caches made with the motion cue or with re-acquisition carry these keys.
+    if (search.acquisition.motion_weight != 0) {
       j["acquisition_motion_weight"] = search.acquisition.motion_weight;
       j["acquisition_full_motion_grey"] = search.acquisition.full_motion_grey;
     }
-    if (search.reacquire) j["reacquire"] = true;  // only caches made with it carry the key
+    if (search.reacquire) j["reacquire"] = true;
     // Only caches that name the detector's model and settings carry this key.
     if (!options.detector_setup.empty()) j["detector_setup"] = options.detector_setup;
   }
