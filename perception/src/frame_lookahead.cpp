@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "digfleet/perception/motion_cue.hpp"
+
 namespace digfleet::perception {
 
 FrameLookahead::FrameLookahead(VideoSource& source, int reach)
@@ -42,9 +44,11 @@ Result<const cv::Mat*> FrameLookahead::at(int index) {
 
 Result<cv::Mat> FrameLookahead::reference(int index) {
   if (auto read = read_to(index + reach_); !read) return read.error();
-  if (const cv::Mat* later = held_frame(index + reach_)) return *later;
-  if (const cv::Mat* earlier = held_frame(index - reach_)) return *earlier;
-  return cv::Mat();
+  // Frame index + reach is held now unless the source ended before it, so the frames read so
+  // far stand for the whole source here.
+  const auto reference = motion_reference_index(index, reach_, first_ + held());
+  const cv::Mat* frame = reference ? held_frame(*reference) : nullptr;
+  return frame ? *frame : cv::Mat();
 }
 
 }  // namespace digfleet::perception

@@ -38,11 +38,15 @@ std::vector<double> box_motion(const cv::Mat& bgr, const cv::Mat& reference_bgr,
   return motion;
 }
 
+std::optional<int> motion_reference_index(int index, int gap_frames, int count) {
+  if (index + gap_frames < count) return index + gap_frames;
+  if (index >= gap_frames) return index - gap_frames;
+  return std::nullopt;
+}
+
 cv::Mat motion_reference(const std::vector<cv::Mat>& frames, int index, int gap_frames) {
-  const int count = static_cast<int>(frames.size());
-  if (index + gap_frames < count) return frames[static_cast<std::size_t>(index + gap_frames)];
-  if (index >= gap_frames) return frames[static_cast<std::size_t>(index - gap_frames)];
-  return {};
+  const auto reference = motion_reference_index(index, gap_frames, static_cast<int>(frames.size()));
+  return reference ? frames[static_cast<std::size_t>(*reference)] : cv::Mat();
 }
 
 std::vector<Detection> rank_by_motion(std::vector<Detection> detections,

@@ -85,6 +85,13 @@ TEST(MotionReference, IsTheFrameTheGapLaterElseEarlierElseNone) {
   EXPECT_EQ(value(4, 3), 1);
 }
 
+TEST(MotionReference, TheIndexFormFollowsTheSameRule) {
+  EXPECT_EQ(motion_reference_index(0, 3, 5), 3);
+  EXPECT_EQ(motion_reference_index(2, 3, 5), std::nullopt);
+  EXPECT_EQ(motion_reference_index(4, 3, 5), 1);
+  EXPECT_EQ(motion_reference_index(0, 0, 1), 0);  // no gap: the frame itself
+}
+
 // Sees a static, person-shaped thing at (10, 10) with a high score and the mover lower.
 class TwoCandidates final : public PersonDetector {
  public:

@@ -2,6 +2,7 @@
 // Motion as a cue for which detection is the person: someone gesturing moves between frames, a
 // person-shaped building edge or parked car does not.
 
+#include <optional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -21,6 +22,8 @@ std::vector<double> box_motion(const cv::Mat& bgr, const cv::Mat& reference_bgr,
 // later (the frame the flow pairs it with), else the one `gap_frames` earlier; empty when the
 // sequence has neither. (pure; the returned header shares the frame's pixels)
 cv::Mat motion_reference(const std::vector<cv::Mat>& frames, int index, int gap_frames);
+// The same rule as an index into a sequence of `count` frames. (pure)
+std::optional<int> motion_reference_index(int index, int gap_frames, int count);
 
 // The detections reordered, best first, by score + weight * min(1, motion / full_motion_grey),
 // where a box that mostly overlaps another (half of the smaller one's area) takes the larger
