@@ -58,8 +58,9 @@ int train_cnn(TrainDetectorArguments& a) {
     return 1;
   }
   std::cout << "train-detector: " << report->frames << " frames with a person, "
-            << report->parameters << " parameters, loss " << report->first_loss << " -> "
-            << report->final_loss << ", " << report->seconds << " s, written to " << a.out << '\n';
+            << report->parameters << " parameters, " << report->hard_negatives
+            << " hard negatives, loss " << report->first_loss << " -> " << report->final_loss
+            << ", " << report->seconds << " s, written to " << a.out << '\n';
   return 0;
 }
 
@@ -99,6 +100,14 @@ Action add_train_detector_command(CLI::App& app) {
   cmd->add_option(
          "--upscale-small", args->cnn.upscale_small,
          "cnn: probability that a crop enlarges a small person twice, as scale 2 sees them")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--hard-negatives", args->cnn.hard_negative_rate,
+                  "cnn: share of crops cut around the --init model's confusers (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--hard-negative-min-score", args->cnn.hard_negative_min_score,
+                  "cnn: a confuser is a detection scoring at least this that covers no person")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--init", args->cnn.init, "cnn: start from this model (its architecture too)");

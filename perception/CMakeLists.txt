@@ -18,6 +18,7 @@ add_library(digfleet_perception
   src/cnn_detector_training.cpp
   src/detector_file.cpp
   src/detector/center_net.cpp
+  src/detector/training_samples.cpp
   src/detector/hog_pyramid.cpp
   src/metrics.cpp
   src/multi_view.cpp

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "detector/center_net.hpp"
+#include "detector/training_samples.hpp"
 #include "digfleet/core/rng.hpp"
 #include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/video_source.hpp"
@@ -21,11 +22,7 @@ namespace digfleet::perception {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct TrainingFrame {
-  cv::Mat bgr;
-  std::vector<cv::Rect2d> people;  // empty when the person is out of view
-};
+using detector::TrainingFrame;
 
 struct ClipEntry {
   fs::path video;
@@ -66,7 +63,7 @@ Result<std::vector<TrainingFrame>> clip_frames(const ClipEntry& clip, int frames
   std::vector<TrainingFrame> out;
   for (int j = 0; j < frames_per_clip && n > 0; ++j) {
     const int i = std::min(n - 1, static_cast<int>((j + 0.5) * n / frames_per_clip));
-    TrainingFrame frame{(*frames)[static_cast<std::size_t>(i)].image, {}};
+    TrainingFrame frame{(*frames)[static_cast<std::size_t>(i)].image, {}, {}};
     if (i < static_cast<int>(clip.boxes.size()) && clip.boxes[i].is_array() &&
         clip.boxes[i].size() == 4) {
       const auto& b = clip.boxes[i];
@@ -107,60 +104,6 @@ Result<std::vector<TrainingFrame>> load_frames(const std::vector<ClipEntry>& cli
   return all;
 }
 
-// One augmented training crop (crop x crop pixels) of a frame. Usually it holds the whole person:
-// a person taller than 0.8 of the crop (closer than about 5 m) is shrunk to that, as a
-// farther person would look; a quarter of the crops fall anywhere, and a person cut by their edge
-// keeps the visible part as the box, as the generator boxes a person cut by the frame. Mirrored
-// half the time, with brightness and contrast jittered. With probability `upscale_small`, a
-// person under 0.4 of the crop tall is enlarged twice, resized as a search at scale 2 does.
-TrainingFrame training_crop(const TrainingFrame& frame, int crop, double upscale_small, Rng& rng) {
-  cv::Mat image = frame.bgr;
-  std::vector<cv::Rect2d> people = frame.people;
-  double scale = std::exp(rng.uniform(-0.1, 0.1));
-  if (!people.empty()) scale = std::min(scale, 0.8 * crop / people.front().height);
-  bool upscaled = false;
-  if (upscale_small > 0 && !people.empty() && people.front().height < 0.4 * crop &&
-      rng.bernoulli(upscale_small)) {
-    scale *= 2;
-    upscaled = true;
-  }
-  if (std::abs(scale - 1) > 1e-3) {
-    cv::resize(frame.bgr, image, {}, scale, scale,
-               scale < 1 || upscaled ? cv::INTER_AREA : cv::INTER_LINEAR);
-    for (auto& b : people) b = {b.x * scale, b.y * scale, b.width * scale, b.height * scale};
-  }
-  if (image.cols < crop || image.rows < crop) {
-    cv::copyMakeBorder(image, image, 0, std::max(0, crop - image.rows), 0,
-                       std::max(0, crop - image.cols), cv::BORDER_REPLICATE);
-  }
-  const int max_x = image.cols - crop, max_y = image.rows - crop;
-  int x0 = rng.uniform_int(0, max_x), y0 = rng.uniform_int(0, max_y);
-  if (!people.empty() && rng.bernoulli(0.75)) {
-    const cv::Rect2d& b = people.front();
-    const int lo_x = std::clamp(static_cast<int>(std::ceil(b.x + b.width)) - crop, 0, max_x);
-    const int hi_x = std::clamp(static_cast<int>(std::floor(b.x)), lo_x, max_x);
-    const int lo_y = std::clamp(static_cast<int>(std::ceil(b.y + b.height)) - crop, 0, max_y);
-    const int hi_y = std::clamp(static_cast<int>(std::floor(b.y)), lo_y, max_y);
-    x0 = rng.uniform_int(lo_x, hi_x);
-    y0 = rng.uniform_int(lo_y, hi_y);
-  }
-  TrainingFrame out;
-  const double contrast = rng.uniform(0.75, 1.25), brightness = rng.uniform(-25.0, 25.0);
-  image(cv::Rect(x0, y0, crop, crop))
-      .convertTo(out.bgr, CV_8UC3, contrast, brightness + 127.5 * (1 - contrast));
-  const cv::Rect2d window(x0, y0, crop, crop);
-  for (const auto& b : people) {
-    const cv::Rect2d visible = b & window;
-    if (visible.area() < 0.5 * b.area()) continue;  // mostly outside: not this crop's person
-    out.people.push_back(visible - cv::Point2d(x0, y0));
-  }
-  if (rng.bernoulli(0.5)) {
-    cv::flip(out.bgr, out.bgr, 1);
-    for (auto& b : out.people) b.x = crop - b.x - b.width;
-  }
-  return out;
-}
-
 double learning_rate_at(const CnnTrainingOptions& o, int step) {
   if (step < o.warmup_steps) return o.learning_rate * (step + 1) / o.warmup_steps;
   const double progress =
@@ -187,6 +130,12 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
   }
   if (!(o.regression_min_heat > 0 && o.regression_min_heat <= 1)) {
     return Error{"train-detector: the regression's minimum heat must be in (0, 1]"};
+  }
+  if (!(o.hard_negative_rate >= 0 && o.hard_negative_rate <= 1)) {
+    return Error{"train-detector: the share of crops on hard negatives must be in [0, 1]"};
+  }
+  if (o.hard_negative_rate > 0 && o.init.empty()) {
+    return Error{"train-detector: hard negatives are mined with the --init model; give one"};
   }
   auto checked = detector::config_from_json(detector::config_to_json(o.config), "--config");
   if (!checked) return checked.error();
@@ -221,6 +170,22 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
       net = base->net;
       if (log) log("starting from " + o.init.string());
     }
+    std::vector<detector::ConfuserRef> confusers;
+    if (o.hard_negative_rate > 0) {
+      auto searcher = make_cnn_detector(o.init);
+      if (!searcher) return Error{"--init " + searcher.error().message};
+      const auto progress = [&](std::size_t searched, std::size_t found) {
+        if (log && (searched % 1000 == 0 || searched == frames->size())) {
+          log("searched " + std::to_string(searched) + "/" + std::to_string(frames->size()) +
+              " frames for hard negatives: " + std::to_string(found));
+        }
+      };
+      auto mined = detector::mine_hard_negatives(*frames, **searcher, o.hard_negative_min_score,
+                                                 o.hard_negative_max_iou, progress);
+      if (!mined) return Error{"train-detector: " + mined.error().message};
+      confusers = std::move(mined).value();
+      report.hard_negatives = static_cast<int>(confusers.size());
+    }
     net->train();
     for (const auto& p : net->parameters()) report.parameters += p.numel();
     torch::optim::AdamW optimizer(
@@ -232,9 +197,19 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
     for (int step = 0; step < o.steps; ++step) {
       std::vector<torch::Tensor> inputs, heats, regressions, masks, weights;
       for (int b = 0; b < o.batch_size; ++b) {
-        const auto& frame = (*frames)[static_cast<std::size_t>(
-            rng.uniform_int(0, static_cast<int>(frames->size()) - 1))];
-        const TrainingFrame sample = training_crop(frame, o.crop_px, o.upscale_small, rng);
+        std::optional<cv::Rect2d> confuser;
+        std::size_t index = 0;
+        if (o.hard_negative_rate > 0 && !confusers.empty() && rng.bernoulli(o.hard_negative_rate)) {
+          const detector::ConfuserRef& ref = confusers[static_cast<std::size_t>(
+              rng.uniform_int(0, static_cast<int>(confusers.size()) - 1))];
+          index = ref.frame;
+          confuser = (*frames)[ref.frame].confusers[ref.confuser];
+        } else {
+          index =
+              static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(frames->size()) - 1));
+        }
+        const TrainingFrame sample =
+            detector::training_crop((*frames)[index], o.crop_px, o.upscale_small, confuser, rng);
         inputs.push_back(detector::frame_to_input(sample.bgr));
         auto targets = detector::encode_targets(sample.people, cells, cells, o.regression_min_heat);
         heats.push_back(targets.heat);

@@ -52,6 +52,8 @@ expect detect_eval_bad_detector 1 "--detector: unknown value 'yolo9' \(range, cn
 expect detect_eval_scale_above_four 105 '--cnn-scales: Value 5 not in range' -- "$digfleet" detect-eval --data "$work/ok" --cnn-scales 1,5
 expect preprocess_missing_cnn 1 '--cnn-model /nonexistent/cnn.pt: detector model file not found' -- "$digfleet" preprocess --data "$work/ok" --boxes cnn --cnn-model /nonexistent/cnn.pt
 expect train_detector_bad_backend 105 '--backend' -- "$digfleet" train-detector --data "$work/ok" --out "$work/d.pt" --backend svm
+expect train_detector_hard_negatives_share 105 '--hard-negatives' -- "$digfleet" train-detector --data "$work/ok" --out "$work/d.pt" --backend cnn --hard-negatives 1.5
+expect train_detector_hard_negatives_need_init 1 'mined with the --init model' -- "$digfleet" train-detector --data "$work/ok" --out "$work/d.pt" --backend cnn --hard-negatives 0.3
 echo '{"training": {"epochs": 2}, "subset": 3}' >"$work/exp.json"
 expect experiments_bad_key 2 "exp.json: unknown key 'subset'" -- "$digfleet" experiments --out "$work/exp" --config "$work/exp.json"
 [ -e "$work/exp" ] && { echo "FAIL experiments wrote $work/exp after a bad configuration"; failures=$((failures + 1)); }

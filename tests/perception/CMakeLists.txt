@@ -10,7 +10,7 @@ gtest_discover_tests(test_perception DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300
 # The model's tests reach its internals (torch modules, loss, optimizer) through the library's
 # private headers; they are the only test sources that include torch.
 add_executable(test_model model_test.cpp classifier_contract_test.cpp metrics_test.cpp multi_view_test.cpp
-                          cnn_detector_test.cpp)
+                          cnn_detector_test.cpp training_samples_test.cpp)
 target_link_libraries(test_model PRIVATE digfleet_perception digfleet_synth GTest::gtest_main ${TORCH_LIBRARIES})
 target_include_directories(test_model PRIVATE ${CMAKE_SOURCE_DIR}/perception/src)
 # Under the sanitizers GCC 12's flow analysis flags libtorch's own inline headers (c10::optional

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -251,6 +252,35 @@ TEST(CnnDetectorTraining, LossFallsAndTheWrittenModelLoads) {
   ASSERT_TRUE(core.ok()) << core.error().message;
   EXPECT_TRUE(std::isfinite(core->final_loss));
   EXPECT_TRUE(make_cnn_detector(again.out).ok());
+
+  // Fine-tuning with a share of the crops on the model's own confusers trains too.
+  again.regression_min_heat = 1;
+  again.upscale_small = 0;
+  again.out = dir.path() / "cnn-4.pt";
+  again.hard_negative_rate = 0.5;
+  again.hard_negative_min_score = 0.15;
+  std::vector<std::string> mining_lines;
+  auto hard = train_cnn_detector(again, [&](const std::string& l) { mining_lines.push_back(l); });
+  ASSERT_TRUE(hard.ok()) << hard.error().message;
+  EXPECT_TRUE(std::isfinite(hard->final_loss));
+  EXPECT_TRUE(make_cnn_detector(again.out).ok());
+  EXPECT_NE(std::find_if(mining_lines.begin(), mining_lines.end(),
+                         [](const std::string& l) {
+                           return l.starts_with("searched 12/12 frames for hard negatives: ");
+                         }),
+            mining_lines.end());
+
+  o.hard_negative_rate = 0.5;
+  auto no_miner = train_cnn_detector(o);
+  ASSERT_FALSE(no_miner.ok());
+  EXPECT_EQ(no_miner.error().message,
+            "train-detector: hard negatives are mined with the --init model; give one");
+  o.hard_negative_rate = 1.5;
+  no_miner = train_cnn_detector(o);
+  ASSERT_FALSE(no_miner.ok());
+  EXPECT_EQ(no_miner.error().message,
+            "train-detector: the share of crops on hard negatives must be in [0, 1]");
+  o.hard_negative_rate = 0;
 
   o.crop_px = 100;
   auto bad = train_cnn_detector(o);

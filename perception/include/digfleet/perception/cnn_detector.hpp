@@ -64,6 +64,13 @@ struct CnnTrainingOptions {
   // The probability that a training crop enlarges a person under 0.4 of the crop tall twice, as a
   // search at scale 2 sees them (0: never).
   double upscale_small = 0.0;
+  // Hard negatives: before training, the --init model searches every training frame as at run
+  // time, and its detections scoring at least hard_negative_min_score that overlap no person at
+  // IoU hard_negative_max_iou are the frame's confusers; this share of the crops is then cut
+  // around a random confuser (0: none, and no search). Needs `init`.
+  double hard_negative_rate = 0.0;
+  double hard_negative_min_score = 0.3;
+  double hard_negative_max_iou = 0.3;
   double learning_rate = 2e-3;
   double min_learning_rate = 1e-5;  // the cosine schedule's floor
   int warmup_steps = 50;
@@ -77,6 +84,7 @@ struct CnnTrainingReport {
   double first_loss = 0;  // mean loss of the first 50 steps
   double final_loss = 0;  // mean loss of the last 50 steps
   std::int64_t parameters = 0;
+  int hard_negatives = 0;  // confusers mined in the training frames
   double seconds = 0;
 };
 
