@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean range-detector cnn-detector cnn-detector-core detector-eval dignet dignet-eval experiments
+.PHONY: all deps build test demo asan fuzz bench format clean range-detector cnn-detector cnn-detector-core cnn-detector-hard detector-eval dignet dignet-eval experiments
 
 all: build
 
@@ -153,6 +153,22 @@ cnn-detector-core: build data/det-train/manifest.jsonl data/det-train2/manifest.
 	  --threads $(JOBS) --out data/cnn-detector-core.pt
 	for split in test val; do $(BUILD)/app/digfleet detect-eval --data data/det-$$split --detector cnn \
 	  --cnn-model data/cnn-detector-core.pt --cnn-scales 2 1 0.5 0.25 --json data/cnn-detector-core-$$split.json || exit 1; done
+
+# An experiment, not shipped (docs/results.md, "The detector's own confusers as hard negatives"):
+# a third stage of the cnn detector from the shipped model in which 30 % of the training crops
+# are cut around the shipped model's own confident detections that cover no person (mined over
+# the 4,480 training frames first), beside the same stage without them (the control), each
+# 2,000 steps at 5e-4 (about 21 and 24 minutes on one thread); then the tracked box's recall on
+# both detection splits.
+cnn-detector-hard: build data/det-train/manifest.jsonl data/det-train2/manifest.jsonl data/det-test/manifest.jsonl data/det-val/manifest.jsonl
+	$(BUILD)/app/digfleet train-detector --backend cnn --init models/cnn-detector.pt --data data/det-train \
+	  --data data/det-train2 --steps 2000 --learning-rate 5e-4 --threads 1 --out data/cnn-detector-control.pt
+	$(BUILD)/app/digfleet train-detector --backend cnn --init models/cnn-detector.pt --data data/det-train \
+	  --data data/det-train2 --steps 2000 --learning-rate 5e-4 --hard-negatives 0.3 --threads 1 \
+	  --out data/cnn-detector-hard.pt
+	for model in control hard; do for split in test val; do $(BUILD)/app/digfleet detect-eval --data data/det-$$split \
+	  --detector cnn --cnn-model data/cnn-detector-$$model.pt --track --json data/cnn-detector-$$model-tracked-$$split.json \
+	  || exit 1; done; done
 
 bench: build
 	$(BUILD)/bench/bench_synth
