@@ -63,7 +63,7 @@ Result<std::vector<TrainingFrame>> clip_frames(const ClipEntry& clip, int frames
   std::vector<TrainingFrame> out;
   for (int j = 0; j < frames_per_clip && n > 0; ++j) {
     const int i = std::min(n - 1, static_cast<int>((j + 0.5) * n / frames_per_clip));
-    TrainingFrame frame{(*frames)[static_cast<std::size_t>(i)].image, {}, {}};
+    TrainingFrame frame{(*frames)[static_cast<std::size_t>(i)].image, {}};
     if (i < static_cast<int>(clip.boxes.size()) && clip.boxes[i].is_array() &&
         clip.boxes[i].size() == 4) {
       const auto& b = clip.boxes[i];
@@ -170,7 +170,7 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
       net = base->net;
       if (log) log("starting from " + o.init.string());
     }
-    std::vector<detector::ConfuserRef> confusers;
+    std::vector<detector::Confuser> confusers;
     if (o.hard_negative_rate > 0) {
       auto searcher = make_cnn_detector(o.init);
       if (!searcher) return Error{"--init " + searcher.error().message};
@@ -200,10 +200,10 @@ Result<CnnTrainingReport> train_cnn_detector(const CnnTrainingOptions& o,
         std::optional<cv::Rect2d> confuser;
         std::size_t index = 0;
         if (o.hard_negative_rate > 0 && !confusers.empty() && rng.bernoulli(o.hard_negative_rate)) {
-          const detector::ConfuserRef& ref = confusers[static_cast<std::size_t>(
+          const detector::Confuser& picked = confusers[static_cast<std::size_t>(
               rng.uniform_int(0, static_cast<int>(confusers.size()) - 1))];
-          index = ref.frame;
-          confuser = (*frames)[ref.frame].confusers[ref.confuser];
+          index = picked.frame;
+          confuser = picked.box;
         } else {
           index =
               static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(frames->size()) - 1));

@@ -42,11 +42,11 @@ TEST(HardNegatives, AreConfidentDetectionsThatCoverNoPerson) {
 }
 
 // A grey 640 x 480 frame with a green person at (500, 300) and a red confuser at (20, 20).
+const cv::Rect2d kPaintedConfuser(20, 20, 40, 80);
 TrainingFrame painted_frame() {
   TrainingFrame frame;
   frame.bgr = cv::Mat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
   frame.people = {cv::Rect2d(500, 300, 20, 60)};
-  frame.confusers = {cv::Rect2d(20, 20, 40, 80)};
   cv::rectangle(frame.bgr, cv::Rect(500, 300, 20, 60), cv::Scalar(0, 255, 0), cv::FILLED);
   cv::rectangle(frame.bgr, cv::Rect(20, 20, 40, 80), cv::Scalar(0, 0, 255), cv::FILLED);
   return frame;
@@ -64,13 +64,12 @@ TEST(TrainingCrop, CutAroundAConfuserHoldsItWholeAndNotTheFarPerson) {
   const TrainingFrame frame = painted_frame();
   Rng rng(7);
   for (int draw = 0; draw < 40; ++draw) {
-    const TrainingFrame crop = training_crop(frame, 256, 0.0, frame.confusers[0], rng);
+    const TrainingFrame crop = training_crop(frame, 256, 0.0, kPaintedConfuser, rng);
     ASSERT_EQ(crop.bgr.size(), cv::Size(256, 256));
     // The frame is scaled by exp(u), |u| <= 0.1: the confuser covers at least 40 x 80 e^-0.2 px,
     // less a pixel of interpolation at each edge.
     EXPECT_GE(red_pixels(crop.bgr), static_cast<int>(38 * 78 * std::exp(-0.2))) << draw;
     EXPECT_TRUE(crop.people.empty()) << draw;  // the person is 440 px away
-    EXPECT_TRUE(crop.confusers.empty());
   }
 }
 
@@ -101,10 +100,10 @@ class ScriptedDetector final : public PersonDetector {
   std::size_t next_ = 0;
 };
 
-TEST(HardNegativeMining, KeepsEachFramesConfusersAndWhereTheyAre) {
+TEST(HardNegativeMining, KeepsEachFramesConfusersInFrameOrder) {
   const cv::Mat grey(48, 64, CV_8UC3, cv::Scalar::all(128));
   const cv::Rect2d person(10, 10, 8, 24), post(40, 5, 6, 30), car(30, 30, 20, 10);
-  std::vector<TrainingFrame> frames = {{grey, {person}, {}}, {grey, {}, {}}, {grey, {person}, {}}};
+  const std::vector<TrainingFrame> frames = {{grey, {person}}, {grey, {}}, {grey, {person}}};
   ScriptedDetector detector(
       {{{person, 0.9}, {post, 0.6}}, {{car, 0.4}, {post, 0.35}}, {{person, 0.8}, {car, 0.1}}});
   std::vector<std::size_t> progress;
@@ -112,10 +111,7 @@ TEST(HardNegativeMining, KeepsEachFramesConfusersAndWhereTheyAre) {
       frames, detector, 0.3, 0.3,
       [&](std::size_t searched, std::size_t found) { progress.push_back(searched * 10 + found); });
   ASSERT_TRUE(pool.ok()) << pool.error().message;
-  EXPECT_EQ(*pool, (std::vector<ConfuserRef>{{0, 0}, {1, 0}, {1, 1}}));
-  EXPECT_EQ(frames[0].confusers, std::vector<cv::Rect2d>{post});
-  EXPECT_EQ(frames[1].confusers, (std::vector<cv::Rect2d>{car, post}));
-  EXPECT_TRUE(frames[2].confusers.empty());
+  EXPECT_EQ(*pool, (std::vector<Confuser>{{0, post}, {1, car}, {1, post}}));
   EXPECT_EQ(progress, (std::vector<std::size_t>{11, 23, 33}));
 
   ScriptedDetector failing({{{post, 0.6}}, {}});

@@ -83,18 +83,19 @@ std::vector<cv::Rect2d> hard_negatives(const std::vector<Detection>& detections,
   return confusers;
 }
 
-Result<std::vector<ConfuserRef>> mine_hard_negatives(
-    std::vector<TrainingFrame>& frames, PersonDetector& detector, double min_score, double max_iou,
-    const std::function<void(std::size_t searched, std::size_t found)>& progress) {
-  std::vector<ConfuserRef> pool;
+Result<std::vector<Confuser>> mine_hard_negatives(
+    const std::vector<TrainingFrame>& frames, PersonDetector& detector, double min_score,
+    double max_iou, const std::function<void(std::size_t searched, std::size_t found)>& progress) {
+  std::vector<Confuser> pool;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     auto found = detector.detect(frames[i].bgr);
     if (!found) {
       return Error{"hard negatives, training frame " + std::to_string(i) + ": " +
                    found.error().message};
     }
-    frames[i].confusers = hard_negatives(*found, frames[i].people, min_score, max_iou);
-    for (std::size_t c = 0; c < frames[i].confusers.size(); ++c) pool.push_back({i, c});
+    for (const cv::Rect2d& box : hard_negatives(*found, frames[i].people, min_score, max_iou)) {
+      pool.push_back({i, box});
+    }
     if (progress) progress(i + 1, pool.size());
   }
   return pool;

@@ -16,8 +16,7 @@ namespace digfleet::perception::detector {
 
 struct TrainingFrame {
   cv::Mat bgr;
-  std::vector<cv::Rect2d> people;     // empty when the person is out of view (frame pixels)
-  std::vector<cv::Rect2d> confusers;  // a detector's hard negatives in this frame (frame pixels)
+  std::vector<cv::Rect2d> people;  // empty when the person is out of view (frame pixels)
 };
 
 // One augmented training crop (crop x crop pixels) of a frame. A person taller than 0.8 of the
@@ -27,8 +26,7 @@ struct TrainingFrame {
 // person, else anywhere; a person cut by the crop's edge keeps the visible part as the box, as the
 // generator boxes a person cut by the frame, or is dropped when most of them is outside. Mirrored
 // half the time, with brightness and contrast jittered. With probability `upscale_small`, a
-// person under 0.4 of the crop tall is enlarged twice, resized as a search at scale 2 does. The
-// crop's confusers are left empty.
+// person under 0.4 of the crop tall is enlarged twice, resized as a search at scale 2 does.
 TrainingFrame training_crop(const TrainingFrame& frame, int crop, double upscale_small,
                             const std::optional<cv::Rect2d>& confuser, Rng& rng);
 
@@ -47,18 +45,19 @@ std::vector<cv::Rect2d> hard_negatives(const std::vector<Detection>& detections,
                                        const std::vector<cv::Rect2d>& people, double min_score,
                                        double max_iou);
 
-// A frame and one of its confusers, as the pool of hard negatives holds them.
-struct ConfuserRef {
-  std::size_t frame = 0;
-  std::size_t confuser = 0;
-  bool operator==(const ConfuserRef&) const = default;
+// A hard negative: a confuser and the training frame it is in.
+struct Confuser {
+  std::size_t frame = 0;  // index into the frames mined
+  cv::Rect2d box;         // frame pixels
+  bool operator==(const Confuser&) const = default;
 };
 
-// Searches every frame with `detector` (detect: the whole frame, as at run time) and keeps its
-// hard negatives in the frames' confusers; returns where they are, in frame order. `progress`
-// is called with the frames searched so far. A detector error names the frame's index.
-Result<std::vector<ConfuserRef>> mine_hard_negatives(
-    std::vector<TrainingFrame>& frames, PersonDetector& detector, double min_score, double max_iou,
+// Searches every frame with `detector` (detect: the whole frame, as at run time) and returns its
+// hard negatives, in frame order. `progress` is called with the frames searched so far and the
+// confusers found. A detector error names the frame's index.
+Result<std::vector<Confuser>> mine_hard_negatives(
+    const std::vector<TrainingFrame>& frames, PersonDetector& detector, double min_score,
+    double max_iou,
     const std::function<void(std::size_t searched, std::size_t found)>& progress = {});
 
 }  // namespace digfleet::perception::detector
