@@ -252,6 +252,11 @@ Action add_detect_eval_command(CLI::App& app) {
                   "--track: mean grey-level change (0..255) that counts as full motion")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 255.0));
+  cmd->add_option("--track-smoothing", args->search.tracker.smoothing,
+                  "--track: weight of a frame's detection in the tracked box (1: the detection "
+                  "alone; less blends in the box predicted from the earlier frames)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 1.0));
   cmd->add_flag("--reacquire", args->search.reacquire,
                 "--track: a whole-frame search after region misses restarts the track on its best "
                 "detection when none associates with the track");

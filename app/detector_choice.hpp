@@ -23,13 +23,14 @@ struct DetectorChoice {
   std::string cnn_model = DIGFLEET_DEFAULT_CNN_MODEL;
   double cnn_min_score = 0.15;  // cnn: heat-map peak threshold
   std::vector<double> cnn_scales = perception::CnnDetectorOptions{}.scales;  // cnn: frame scales
+  std::vector<double> cnn_region_scales;  // cnn: a tracked region's scales (empty: cnn_scales)
   std::string dnn_model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
   std::string dnn_config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
   std::string dnn_flags = "--dnn-model/--dnn-config";  // how errors name the dnn files' flags
 };
 
 // Adds the hyper-range detectors' flags: --range-model, --min-score, --cnn-model, --cnn-min-score
-// and --cnn-scales.
+// --cnn-scales and --cnn-region-scales.
 inline void add_range_and_cnn_options(CLI::App* cmd, DetectorChoice& choice) {
   cmd->add_option("--range-model", choice.range_model, "range: model file")->capture_default_str();
   cmd->add_option("--min-score", choice.min_score, "range: detection threshold (0..1)")
@@ -42,6 +43,11 @@ inline void add_range_and_cnn_options(CLI::App* cmd, DetectorChoice& choice) {
       ->delimiter(',')
       ->check(CLI::Range(1e-3, 4.0))
       ->capture_default_str();
+  cmd->add_option("--cnn-region-scales", choice.cnn_region_scales,
+                  "cnn: scales at which a region around a tracked person is searched, each in "
+                  "[0.001, 4] (default: those of --cnn-scales)")
+      ->delimiter(',')
+      ->check(CLI::Range(1e-3, 4.0));
 }
 
 // Adds --detector (under `flag`), the hyper-range detectors' flags, --dnn-model and --dnn-config.
@@ -70,6 +76,10 @@ inline std::string detector_setup(const DetectorChoice& choice) {
     setup << "model " << file(choice.cnn_model) << ", min score " << choice.cnn_min_score
           << ", scales";
     for (const double scale : choice.cnn_scales) setup << ' ' << scale;
+    if (!choice.cnn_region_scales.empty()) {
+      setup << ", region scales";
+      for (const double scale : choice.cnn_region_scales) setup << ' ' << scale;
+    }
   } else if (choice.name == "dnn") {
     setup << "weights " << file(choice.dnn_model) << ", config " << file(choice.dnn_config);
   }
@@ -90,6 +100,7 @@ inline Result<std::shared_ptr<perception::PersonDetector>> make_detector(
     perception::CnnDetectorOptions options;
     options.min_score = choice.cnn_min_score;
     options.scales = choice.cnn_scales;
+    options.region_scales = choice.cnn_region_scales;
     auto made = perception::make_cnn_detector(choice.cnn_model, options);
     if (!made) return Error{"--cnn-model " + made.error().message};
     return std::shared_ptr<perception::PersonDetector>(std::move(made).value());

@@ -42,7 +42,9 @@ class CnnDetector final : public PersonDetector {
   // network was trained on, and the search costs a fraction of three scales.
   Result<std::vector<Detection>> detect_in(const cv::Mat& bgr, const cv::Rect2d& region) override {
     return search_region(bgr, region, [this](const cv::Mat& cut) {
-      return detect_at_scales(cut, {region_scale(cut.size(), options_.scales)});
+      const auto& scales =
+          options_.region_scales.empty() ? options_.scales : options_.region_scales;
+      return detect_at_scales(cut, {region_scale(cut.size(), scales)});
     });
   }
 

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <functional>
 
+#include "digfleet/perception/person_search.hpp"
 #include "digfleet/perception/tracker.hpp"
 #include "digfleet/perception/video_source.hpp"
 #include "digfleet/synth/clip.hpp"
@@ -312,6 +313,45 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(Backend{"range", [] { return or_throw(make_range_detector(kRangeModel)); }},
                       Backend{"cnn", [] { return or_throw(make_cnn_detector(kCnnModel)); }}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// A region around a tracked person is searched at one scale picked from region_scales when they
+// are given, from the whole frame's scales when not: each answer is the network's at that scale
+// on the cut, moved back into the frame.
+TEST(CnnDetector, SearchesATrackedRegionAtItsOwnScalesWhenGiven) {
+  const auto frame = person_at(24.0, 3);
+  const cv::Rect2d truth(frame.boxes[0].x, frame.boxes[0].y, frame.boxes[0].width,
+                         frame.boxes[0].height);
+  const cv::Rect2d region = tracked_search_region(truth);
+  ASSERT_LE(std::max(region.width, region.height), 128.0);  // fits the crop at scale 2
+  const cv::Rect cut_rect(region & cv::Rect2d(0, 0, frame.image.cols, frame.image.rows));
+  const cv::Mat cut = frame.image(cut_rect).clone();
+  const auto at_one_scale = [&](double scale) {
+    CnnDetectorOptions options;
+    options.scales = {scale};
+    auto found = or_throw(make_cnn_detector(kCnnModel, options))->detect(cut);
+    if (!found) throw std::runtime_error(found.error().message);
+    for (auto& d : *found) d.box += cv::Point2d(cut_rect.x, cut_rect.y);
+    return *found;
+  };
+  const auto same = [](const std::vector<Detection>& a, const std::vector<Detection>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (a[i].box != b[i].box || a[i].score != b[i].score) return false;
+    }
+    return true;
+  };
+  auto frame_scales = or_throw(make_cnn_detector(kCnnModel))->detect_in(frame.image, region);
+  CnnDetectorOptions enlarged;
+  enlarged.region_scales = {2.0, 1.0, 0.5, 0.25};
+  auto region_scales =
+      or_throw(make_cnn_detector(kCnnModel, enlarged))->detect_in(frame.image, region);
+  ASSERT_TRUE(frame_scales.ok() && region_scales.ok());
+  const auto at_1 = at_one_scale(1.0), at_2 = at_one_scale(2.0);
+  ASSERT_FALSE(at_1.empty());
+  ASSERT_FALSE(same(at_1, at_2));  // the two scales answer differently, so the test can tell
+  EXPECT_TRUE(same(*frame_scales, at_1));
+  EXPECT_TRUE(same(*region_scales, at_2));
+}
 
 TEST(RangeDetector, TrainsOnATinyDatasetAndRoundTripsThroughItsFile) {
   testing_support::TempDir dir;

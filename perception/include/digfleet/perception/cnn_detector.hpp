@@ -30,6 +30,10 @@ struct CnnDetectorOptions {
   // The frame is searched at these scales: the network is trained on people up to 0.8 of its
   // training crop (205 px), so a 2 m person (about 470 px tall) is found at a quarter scale.
   std::vector<double> scales = {1.0, 0.5, 0.25};
+  // The scales a region cut around a tracked person is searched at (region_scale picks one of
+  // them); empty: the whole frame's. A scale above 1 here enlarges a small tracked person
+  // without searching the whole frame at it, where it would find person-shaped structure too.
+  std::vector<double> region_scales;
   double min_score = 0.15;  // heat-map peak threshold (0..1)
   int max_detections = 8;
   double nms_iou = 0.4;
