@@ -15,6 +15,7 @@
 #include "digfleet/perception/frame_lookahead.hpp"
 #include "digfleet/perception/person_detector.hpp"
 #include "digfleet/perception/person_search.hpp"
+#include "digfleet/perception/tracker.hpp"
 #include "digfleet/perception/video_source.hpp"
 
 namespace digfleet::app {
@@ -30,9 +31,32 @@ struct DetectEvalArguments {
   DetectorChoice detector;
   int stride = 6;
   int max_clips = 0;
-  bool track = false;  // score the followed box (PersonSearch), not every detection
+  bool track = false;   // score the followed box (PersonSearch), not every detection
+  bool steady = false;  // --track: score the clip's followed boxes made steady, as cropped
   perception::PersonSearchConfig search;  // for --track
 };
+
+// One evaluated frame with a person in view: what was found there.
+struct EvaluatedFrame {
+  int index;  // in the clip
+  cv::Rect2d truth;
+  bool clipped;  // the person's box is cut by the frame's edge
+  std::vector<perception::Detection> detections;
+};
+
+// --steady: the followed boxes of a clip replaced by the steady boxes the front end crops (a line
+// through the centres over the frame index, the median size).
+void make_steady(std::vector<EvaluatedFrame>& frames) {
+  if (frames.empty()) return;
+  std::vector<std::optional<cv::Rect2d>> boxes(static_cast<std::size_t>(frames.back().index) + 1);
+  for (const EvaluatedFrame& f : frames) {
+    if (!f.detections.empty()) boxes[static_cast<std::size_t>(f.index)] = f.detections.front().box;
+  }
+  boxes = perception::steady_boxes(boxes);
+  for (EvaluatedFrame& f : frames) {
+    if (!f.detections.empty()) f.detections.front().box = *boxes[static_cast<std::size_t>(f.index)];
+  }
+}
 
 struct Band {
   double min, max;
@@ -41,6 +65,10 @@ struct Band {
 };
 
 int run_detect_eval(const DetectEvalArguments& a) {
+  if (a.steady && !a.track) {
+    std::cerr << "digfleet detect-eval: --steady makes the followed boxes steady; give --track\n";
+    return 1;
+  }
   auto detector = make_detector(a.detector, "--detector");
   if (!detector) {
     std::cerr << "digfleet detect-eval: " << detector.error().message << '\n';
@@ -102,6 +130,7 @@ int run_detect_eval(const DetectEvalArguments& a) {
     // The motion cue compares a frame with the one the flow pairs it with, a few frames on.
     const int gap = perception::ClipTensorConfig{}.flow_gap_frames;
     perception::FrameLookahead clip(**source, gap);
+    std::vector<EvaluatedFrame> evaluated;  // the clip's frames with a person, scored below
     for (int i = 0;; ++i) {
       auto image = clip.at(i);
       if (!image) {
@@ -144,29 +173,36 @@ int run_detect_eval(const DetectEvalArguments& a) {
       detect_ms += searched_ms;
       ++searched_frames;
       if (!has_truth) continue;
-      ++frames;
       const cv::Rect2d truth(boxes[i][0].get<double>(), boxes[i][1].get<double>(),
                              boxes[i][2].get<double>(), boxes[i][3].get<double>());
+      const bool clipped = entry.contains("box_clipped") && entry["box_clipped"][i].get<bool>();
+      evaluated.push_back({i, truth, clipped, std::move(*detections)});
+    }
+    if (a.steady) make_steady(evaluated);
+    for (const EvaluatedFrame& f : evaluated) {
+      ++frames;
       // The detection that overlaps the person most (the first, when none does).
-      const perception::Detection* best = detections->empty() ? nullptr : &detections->front();
+      const perception::Detection* best = f.detections.empty() ? nullptr : &f.detections.front();
       double best_iou = 0;
-      for (const auto& d : *detections) {
-        const double overlap = perception::iou(d.box, truth);
+      for (const auto& d : f.detections) {
+        const double overlap = perception::iou(d.box, f.truth);
         if (overlap > best_iou) best_iou = overlap, best = &d;
       }
       if (misses && best_iou < 0.5) {
-        json miss = {
-            {"video", entry["video"]}, {"frame", i},
-            {"distance_m", distance},  {"truth", {truth.x, truth.y, truth.width, truth.height}},
-            {"best_iou", best_iou},    {"detections", detections->size()}};
+        json miss = {{"video", entry["video"]},
+                     {"frame", f.index},
+                     {"distance_m", distance},
+                     {"truth", {f.truth.x, f.truth.y, f.truth.width, f.truth.height}},
+                     {"best_iou", best_iou},
+                     {"detections", f.detections.size()}};
         if (best != nullptr)
           miss["best"] = {best->box.x, best->box.y, best->box.width, best->box.height};
         misses << miss.dump() << '\n';
       }
       const bool top1 =
-          !detections->empty() && perception::iou(detections->front().box, truth) >= 0.5;
-      for (const auto& d : *detections)
-        false_positives += perception::iou(d.box, truth) < 0.5 ? 1 : 0;
+          !f.detections.empty() && perception::iou(f.detections.front().box, f.truth) >= 0.5;
+      for (const auto& d : f.detections)
+        false_positives += perception::iou(d.box, f.truth) < 0.5 ? 1 : 0;
       for (Band& band : bands) {
         if (distance >= band.min && (distance < band.max || (band.max == 50 && distance <= 50))) {
           ++band.boxes;
@@ -174,8 +210,7 @@ int run_detect_eval(const DetectEvalArguments& a) {
           if (top1) ++band.top1_hits;
         }
       }
-      const bool clipped = entry.contains("box_clipped") && entry["box_clipped"][i].get<bool>();
-      if (best != nullptr && best_iou >= 0.5 && !clipped) {
+      if (best != nullptr && best_iou >= 0.5 && !f.clipped) {
         distance_errors.push_back(
             std::abs(perception::estimate_distance_m(best->box, depth) - distance) / distance);
       }
@@ -202,8 +237,9 @@ int run_detect_eval(const DetectEvalArguments& a) {
   }
   const json result = {
       {"detector", (*detector)->name()},
-      {"mode",
-       a.track ? (a.search.reacquire ? "tracked, re-acquiring" : "tracked") : "every detection"},
+      {"mode", a.track ? std::string(a.search.reacquire ? "tracked, re-acquiring" : "tracked") +
+                             (a.steady ? ", steady" : "")
+                       : std::string("every detection")},
       {"clips", clips},
       {"frames", frames},
       {"recall_by_distance", recall},
@@ -243,6 +279,9 @@ Action add_detect_eval_command(CLI::App& app) {
   cmd->add_flag("--track", args->track,
                 "Score the one box the front end's search and tracker follow through each clip's "
                 "evaluated frames, not every detection");
+  cmd->add_flag("--steady", args->steady,
+                "--track: score each clip's followed boxes made steady as the front end crops them "
+                "(a line through the centres over the frame index, the median size)");
   cmd->add_option("--motion-weight", args->search.acquisition.motion_weight,
                   "--track: weight of motion against the detector's score when a whole-frame "
                   "search picks the person (0: the score alone)")
