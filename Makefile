@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean range-detector cnn-detector cnn-detector-core cnn-detector-hard detector-eval dignet dignet-eval experiments
+.PHONY: all deps build test demo asan fuzz bench format clean range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes detector-eval dignet dignet-eval experiments
 
 all: build
 
@@ -118,6 +118,14 @@ data/det-train/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/det-train --clips 260 --seed 101 --split train $(DET_CLIPS)
 data/det-train2/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/det-train2 --clips 300 --seed 303 --split train $(DET_CLIPS)
+data/det-train3/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/det-train3 --clips 300 --seed 606 --split train $(DET_CLIPS)
+data/det-train4/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/det-train4 --clips 260 --seed 707 --split train $(DET_CLIPS)
+data/det-train5/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/det-train5 --clips 560 --seed 808 --split train $(DET_CLIPS)
+data/det-train6/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/det-train6 --clips 560 --seed 909 --split train $(DET_CLIPS)
 data/det-test/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/det-test --clips 91 --seed 202 --split test $(DET_CLIPS)
 data/det-val/manifest.jsonl: | build
@@ -169,6 +177,21 @@ cnn-detector-hard: build data/det-train/manifest.jsonl data/det-train2/manifest.
 	for model in control hard; do for split in test val; do $(BUILD)/app/digfleet detect-eval --data data/det-$$split \
 	  --detector cnn --cnn-model data/cnn-detector-$$model.pt --track --json data/cnn-detector-$$model-tracked-$$split.json \
 	  || exit 1; done; done
+
+# The cnn detector on four times the scenes (models/cnn-detector-scenes.pt, card
+# models/cnn-detector-scenes.json; docs/results.md, "Four times the detector's training scenes"):
+# a third stage from the shipped model on its 560 clips and 1,680 more (seeds 606, 707, 808 and
+# 909), 4 frames a clip (8,960 frames), 2,000 steps at 5e-4 on one thread (about 24 minutes), then
+# its recall on both detection splits, by any detection and by the tracked box. Not yet the
+# pipeline's default: DiG-Net's stages 3 and 4 learnt the shipped detector's boxes.
+DET_SCENES := data/det-train data/det-train2 data/det-train3 data/det-train4 data/det-train5 data/det-train6
+cnn-detector-scenes: build $(addsuffix /manifest.jsonl,$(DET_SCENES)) data/det-test/manifest.jsonl data/det-val/manifest.jsonl
+	$(BUILD)/app/digfleet train-detector --backend cnn --init models/cnn-detector.pt $(addprefix --data ,$(DET_SCENES)) \
+	  --frames-per-clip 4 --steps 2000 --learning-rate 5e-4 --threads 1 --seed 1 --out models/cnn-detector-scenes.pt
+	for split in test val; do $(BUILD)/app/digfleet detect-eval --data data/det-$$split --detector cnn \
+	  --cnn-model models/cnn-detector-scenes.pt --json models/cnn-detector-scenes-eval-$$split.json || exit 1; \
+	  $(BUILD)/app/digfleet detect-eval --data data/det-$$split --detector cnn --cnn-model models/cnn-detector-scenes.pt \
+	  --track --json models/cnn-detector-scenes-eval-tracked-$$split.json || exit 1; done
 
 bench: build
 	$(BUILD)/bench/bench_synth

@@ -277,6 +277,8 @@ namespace {
 const fs::path kRangeModel = fs::path(DIGFLEET_SOURCE_DIR) / "models/range-detector.yml";
 
 const fs::path kCnnModel = fs::path(DIGFLEET_SOURCE_DIR) / "models/cnn-detector.pt";
+// The same network trained on four times the scenes (shipped beside it, not yet the default).
+const fs::path kCnnScenesModel = fs::path(DIGFLEET_SOURCE_DIR) / "models/cnn-detector-scenes.pt";
 
 template <typename Made>
 std::unique_ptr<PersonDetector> or_throw(Made made) {
@@ -287,7 +289,9 @@ std::unique_ptr<PersonDetector> or_throw(Made made) {
 INSTANTIATE_TEST_SUITE_P(
     HyperRange, DetectorContract,
     ::testing::Values(Backend{"range", [] { return or_throw(make_range_detector(kRangeModel)); }},
-                      Backend{"cnn", [] { return or_throw(make_cnn_detector(kCnnModel)); }}),
+                      Backend{"cnn", [] { return or_throw(make_cnn_detector(kCnnModel)); }},
+                      Backend{"cnn_scenes",
+                              [] { return or_throw(make_cnn_detector(kCnnScenesModel)); }}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // People about 30 px tall, 28-31 m away: each shipped hyper-range model finds them.
@@ -311,7 +315,9 @@ TEST_P(ShippedHyperRangeDetector, FindsAPersonAtThirtyMetres) {
 INSTANTIATE_TEST_SUITE_P(
     Shipped, ShippedHyperRangeDetector,
     ::testing::Values(Backend{"range", [] { return or_throw(make_range_detector(kRangeModel)); }},
-                      Backend{"cnn", [] { return or_throw(make_cnn_detector(kCnnModel)); }}),
+                      Backend{"cnn", [] { return or_throw(make_cnn_detector(kCnnModel)); }},
+                      Backend{"cnn_scenes",
+                              [] { return or_throw(make_cnn_detector(kCnnScenesModel)); }}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // A region around a tracked person is searched at one scale picked from region_scales when they
