@@ -57,30 +57,49 @@ demo: build
 # of training on two cores (2026-12-19), and 80 to 115 minutes of data generation and caching.
 NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
   --degradation none --sensor none --threads $(JOBS) --force --quiet
-dignet: build
+# The same curriculum for an experiment: `make dignet DIGNET_TAG=-spans DIGNET_TIME_WEIGHT=16
+# DIGNET_CONFIGS=experiments/curriculum-spans` writes its caches and models under data/ with the
+# tag in their names and leaves the shipped models alone; DIGNET_DETECTOR picks the detector whose
+# boxes stages 3 and 4 learn.
+DIGNET_TAG ?=
+DIGNET_CONFIGS ?= models
+DIGNET_TIME_WEIGHT ?= 1
+DIGNET_DETECTOR ?= models/cnn-detector.pt
+DIGNET_OUT := $(if $(DIGNET_TAG),data/dignet$(DIGNET_TAG),models/dignet)
+DIGNET_DATA := $(if $(DIGNET_TAG),data/dignet$(DIGNET_TAG),data/dignet)
+CACHE_OPTIONS := --time-weight $(DIGNET_TIME_WEIGHT) --threads $(JOBS) --quiet
+CNN_BOXES := --boxes cnn --cnn-model $(DIGNET_DETECTOR) $(CACHE_OPTIONS)
+# The curriculum's datasets (each clip a function of the seed and its index, so they are made once).
+data/near-train/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/near-train --clips 2600 --seed 61 --split train $(NEAR_CLIPS)
+data/near-val/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/near-val --clips 200 --seed 62 --split val $(NEAR_CLIPS)
-	$(BUILD)/app/digfleet preprocess --data data/near-train --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet preprocess --data data/near-val --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet train --data data/near-train/cache --val data/near-val/cache \
-	  --out models/dignet-near.pt --config models/dignet-near-train.json
+data/train/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/train --clips 5000 --seed 1001 --split train --threads $(JOBS) --force --quiet
+data/val/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/val --clips 500 --seed 1002 --split val --threads $(JOBS) --force --quiet
-	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-steady --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet train --data data/train/cache-steady --val data/val/cache-steady \
-	  --init models/dignet-near.pt --out data/dignet-all.pt --config models/dignet-train.json
-	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn --boxes cnn --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn --boxes cnn --threads $(JOBS) --quiet
-	$(BUILD)/app/digfleet train --data data/train/cache-cnn --val data/val/cache-cnn \
-	  --init data/dignet-all.pt --out data/dignet-stage3.pt --config models/dignet-detector-train.json
-	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn-2000 --boxes cnn --max-clips 2000 \
-	  --threads $(JOBS) --quiet
-	for start in 0 10 21; do $(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn-2000-v$$start \
-	  --boxes cnn --max-clips 2000 --window-start $$start --window-frames 63 --threads $(JOBS) --quiet || exit 1; done
-	$(BUILD)/app/digfleet train --data data/train/cache-cnn-2000 data/train/cache-cnn-2000-v0 data/train/cache-cnn-2000-v10 \
-	  data/train/cache-cnn-2000-v21 --val data/val/cache-cnn --init data/dignet-stage3.pt --out models/dignet.pt \
-	  --config models/dignet-detector-train.json
+dignet: build data/near-train/manifest.jsonl data/near-val/manifest.jsonl data/train/manifest.jsonl \
+  data/val/manifest.jsonl
+	$(BUILD)/app/digfleet preprocess --data data/near-train --out data/near-train/cache$(DIGNET_TAG) $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet preprocess --data data/near-val --out data/near-val/cache$(DIGNET_TAG) $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet train --data data/near-train/cache$(DIGNET_TAG) --val data/near-val/cache$(DIGNET_TAG) \
+	  --out $(DIGNET_OUT)-near.pt --config $(DIGNET_CONFIGS)/dignet-near-train.json
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-steady$(DIGNET_TAG) $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady$(DIGNET_TAG) $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet train --data data/train/cache-steady$(DIGNET_TAG) --val data/val/cache-steady$(DIGNET_TAG) \
+	  --init $(DIGNET_OUT)-near.pt --out $(DIGNET_DATA)-all.pt --config $(DIGNET_CONFIGS)/dignet-train.json
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn$(DIGNET_TAG) $(CNN_BOXES)
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn$(DIGNET_TAG) $(CNN_BOXES)
+	$(BUILD)/app/digfleet train --data data/train/cache-cnn$(DIGNET_TAG) --val data/val/cache-cnn$(DIGNET_TAG) \
+	  --init $(DIGNET_DATA)-all.pt --out $(DIGNET_DATA)-stage3.pt --config $(DIGNET_CONFIGS)/dignet-detector-train.json
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn-2000$(DIGNET_TAG) --max-clips 2000 \
+	  $(CNN_BOXES)
+	for start in 0 10 21; do $(BUILD)/app/digfleet preprocess --data data/train \
+	  --out data/train/cache-cnn-2000-v$$start$(DIGNET_TAG) --max-clips 2000 --window-start $$start --window-frames 63 \
+	  $(CNN_BOXES) || exit 1; done
+	$(BUILD)/app/digfleet train --data data/train/cache-cnn-2000$(DIGNET_TAG) $(foreach v,0 10 21,data/train/cache-cnn-2000-v$(v)$(DIGNET_TAG)) \
+	  --val data/val/cache-cnn$(DIGNET_TAG) --init $(DIGNET_DATA)-stage3.pt --out $(DIGNET_OUT).pt \
+	  --config $(DIGNET_CONFIGS)/dignet-detector-train.json
 
 # The shipped model's test metrics through the full pipeline (cnn detector, video files):
 # 458 clips at 2-30 m and 200 at 30-50 m, performer- and scene-disjoint from training.

@@ -220,6 +220,7 @@ int run_eval(EvalArguments& a) {
   }
   perception::FrontEndConfig front_end;
   front_end.selection.frames = model.config().frames;
+  front_end.selection.time_weight = model.config().selection_time_weight;
   front_end.tensor.crop.size_px = model.config().size;
   front_end.steady_boxes = !a.per_frame_boxes;
 

@@ -10,6 +10,7 @@ StreamRecognizer::StreamRecognizer(std::shared_ptr<const GestureModel> model,
                                    RecognizerConfig config)
     : model_(std::move(model)), config_(config) {
   config_.streaming.front_end.selection.frames = model_->config().frames;
+  config_.streaming.front_end.selection.time_weight = model_->config().selection_time_weight;
   config_.streaming.front_end.tensor.crop.size_px = model_->config().size;
   front_end_ = std::make_unique<StreamingFrontEnd>(std::move(detector), config_.streaming);
 }

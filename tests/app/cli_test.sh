@@ -100,6 +100,9 @@ expect detect_eval_track_smoothing_zero 105 '--track-smoothing: Value 0 not in r
 expect detect_eval_track_steady 0 '"mode": "tracked, steady"' -- "$digfleet" detect-eval --data "$work/win" --track --steady --max-clips 1
 expect detect_eval_steady_untracked 1 'digfleet detect-eval: --steady makes the followed boxes steady; give --track' -- "$digfleet" detect-eval --data "$work/win" --steady
 expect detect_eval_negative_motion_weight 105 '--motion-weight: Value -1 not in range' -- "$digfleet" detect-eval --data "$work/win" --track --motion-weight -1
+expect preprocess_time_weight 0 'preprocess: 2 clips \(2 written' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-tw" --time-weight 16 --threads 1 --max-clips 2
+grep -q '"time_weight":16.0' "$work/win/cache-tw/cache.json" || { echo "FAIL preprocess --time-weight not in cache.json"; failures=$((failures + 1)); }
+expect preprocess_negative_time_weight 105 '--time-weight: Value -1 not in range' -- "$digfleet" preprocess --data "$work/win" --time-weight -1
 expect preprocess_negative_start 105 '--window-start' -- "$digfleet" preprocess --data "$work/win" --window-start -1
 expect eval_predictions_unwritable 1 '--predictions .*cannot write' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --quiet --predictions "$work/afile/f/p.jsonl"
 

@@ -279,6 +279,24 @@ TEST(ModelConfigStem, FilesWithoutTheNewKeysKeepTheFirstModelsInput) {
   EXPECT_EQ(c->flow_gain, 1.0);
 }
 
+TEST(ModelConfigSelectionTimeWeight, IsWrittenOnlyWhenNotTheDefaultAndReadBack) {
+  ModelConfig c;
+  EXPECT_EQ(model_config_to_json(c).find("selection_time_weight"), std::string::npos);
+  c.selection_time_weight = 16.0;
+  const std::string text = model_config_to_json(c);
+  EXPECT_NE(text.find("\"selection_time_weight\":16.0"), std::string::npos) << text;
+  const auto back = model_config_from_json(text, "m.json");
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->selection_time_weight, 16.0);
+  const auto old =
+      model_config_from_json(R"({"frames": 4, "size": 32, "laplacian_dims": 4})", "old");
+  ASSERT_TRUE(old.ok()) << old.error().message;
+  EXPECT_EQ(old->selection_time_weight, 1.0);
+  const auto bad = model_config_from_json(R"({"selection_time_weight": -1})", "m.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "m.json: model.selection_time_weight must be in [0, 100]");
+}
+
 TEST(ModelConfigFlowGain, MustBePositive) {
   const auto c = model_config_from_json(R"({"flow_gain": 0})", "m.json");
   ASSERT_FALSE(c.ok());

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 
 #include "digfleet/perception/video_source.hpp"
@@ -53,6 +54,29 @@ TEST(FrameSelection, ThumbnailsKeptAlongAStreamEmbedEachWindowAsItsFramesDo) {
   for (std::size_t d = 16 * 12; d < features.front().size(); ++d) {
     for (const auto& v : features) EXPECT_LE(features.front()[d], v[d]) << d;
   }
+}
+
+// The longest run of frames, from the window's start to its end, that holds no chosen frame.
+int longest_stretch_without_a_chosen_frame(const std::vector<int>& chosen, int window) {
+  int longest = 0, previous = -1;
+  for (const int f : chosen) longest = std::max(longest, f - previous - 1), previous = f;
+  return std::max(longest, window - previous - 1);
+}
+
+// Weighting time above appearance (preprocess --time-weight 16) spreads the frames over the
+// window: the clusters become stretches of consecutive frames, each still represented by the
+// member nearest its centroid (eq. 2), so the window's start is represented too.
+TEST(FrameSelection, ALargerTimeWeightSpreadsTheFramesOverTheWindow) {
+  const auto features = AppearanceMotionEmbedder().embed(generated_window(84));
+  const auto by_appearance = select_representative_frames(features, {});
+  FrameSelectionConfig config;
+  config.time_weight = 16.0;
+  const auto spread = select_representative_frames(features, config);
+  ASSERT_TRUE(by_appearance.ok() && spread.ok());
+  EXPECT_LT(longest_stretch_without_a_chosen_frame(*spread, 84),
+            longest_stretch_without_a_chosen_frame(*by_appearance, 84));
+  EXPECT_GE(by_appearance->front(), 84 / 8);
+  EXPECT_LT(spread->front(), 84 / 8);
 }
 
 TEST(FrameSelection, IsDeterministicForASeed) {

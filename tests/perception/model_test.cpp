@@ -551,6 +551,22 @@ TEST(Training, KeepingByValidationAccuracyKeepsTheMostAccurateEpoch) {
   EXPECT_EQ(report->best_val_loss, most_accurate->val_loss);
 }
 
+// Frames selected one way and a model told another: the trainer refuses, naming both.
+TEST(Training, RefusesCachesSelectedWithAnotherTimeWeightThanTheModels) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 14);
+  ASSERT_FALSE(data.empty());
+
+  TrainConfig config = tiny_train_config(1);
+  config.model.selection_time_weight = 4.0;
+  const auto refused = train_model(config, tiny_train_run(dir, data));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message,
+            "--data: " + (data / "cache" / "cache.json").string() +
+                ": the cache's frames were selected with time weight 1, the model's configuration "
+                "says 4 (model.selection_time_weight)");
+}
+
 TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {
   TempDir dir;
   std::ofstream(dir.path() / "a.json") << R"({"epochs": 3, "augment": {"flip": 1}})";

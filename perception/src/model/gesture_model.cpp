@@ -82,29 +82,33 @@ Result<torch::Tensor> stack_clips(const std::vector<ClipTensor>& clips, const Mo
 }  // namespace model
 
 std::string model_config_to_json(const ModelConfig& c) {
-  const nlohmann::json j = {{"architecture", c.architecture},
-                            {"frames", c.frames},
-                            {"size", c.size},
-                            {"input_pool", c.input_pool},
-                            {"stem_downsample", c.stem_downsample},
-                            {"stem_channels", c.stem_channels},
-                            {"stem", c.stem},
-                            {"graph_channels", c.graph_channels},
-                            {"dada_blocks", c.dada_blocks},
-                            {"ray_half_taps", c.ray_half_taps},
-                            {"stg_blocks", c.stg_blocks},
-                            {"transformer_layers", c.transformer_layers},
-                            {"heads", c.heads},
-                            {"laplacian_dims", c.laplacian_dims},
-                            {"embedding", c.embedding},
-                            {"dropout", c.dropout},
-                            {"cosine_scale", c.cosine_scale},
-                            {"use_dada", c.use_dada},
-                            {"use_stg", c.use_stg},
-                            {"use_transformer", c.use_transformer},
-                            {"use_flow", c.use_flow},
-                            {"motion_rgb", c.motion_rgb},
-                            {"flow_gain", c.flow_gain}};
+  nlohmann::json j = {{"architecture", c.architecture},
+                      {"frames", c.frames},
+                      {"size", c.size},
+                      {"input_pool", c.input_pool},
+                      {"stem_downsample", c.stem_downsample},
+                      {"stem_channels", c.stem_channels},
+                      {"stem", c.stem},
+                      {"graph_channels", c.graph_channels},
+                      {"dada_blocks", c.dada_blocks},
+                      {"ray_half_taps", c.ray_half_taps},
+                      {"stg_blocks", c.stg_blocks},
+                      {"transformer_layers", c.transformer_layers},
+                      {"heads", c.heads},
+                      {"laplacian_dims", c.laplacian_dims},
+                      {"embedding", c.embedding},
+                      {"dropout", c.dropout},
+                      {"cosine_scale", c.cosine_scale},
+                      {"use_dada", c.use_dada},
+                      {"use_stg", c.use_stg},
+                      {"use_transformer", c.use_transformer},
+                      {"use_flow", c.use_flow},
+                      {"motion_rgb", c.motion_rgb},
+                      {"flow_gain", c.flow_gain}};
+  // Only models trained on another frame selection carry the key, so the files of the models
+  // before it keep their bytes.
+  if (c.selection_time_weight != ModelConfig{}.selection_time_weight)
+    j["selection_time_weight"] = c.selection_time_weight;
   return j.dump();
 }
 
@@ -165,6 +169,8 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
         c.motion_rgb = value.get<bool>();
       else if (key == "flow_gain")
         c.flow_gain = value.get<double>();
+      else if (key == "selection_time_weight")
+        c.selection_time_weight = value.get<double>();
       else
         return Error{source + ": model: unknown key '" + key + "'"};
     }
@@ -193,6 +199,9 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
   }
   if (!(c.flow_gain > 0 && c.flow_gain <= 100)) {
     return Error{source + ": model.flow_gain must be in (0, 100]"};
+  }
+  if (!(c.selection_time_weight >= 0 && c.selection_time_weight <= 100)) {
+    return Error{source + ": model.selection_time_weight must be in [0, 100]"};
   }
   const int reach = 2 * c.stem_downsample;
   if ((c.size / c.input_pool) % reach != 0) {

@@ -96,11 +96,34 @@ struct ClipSet {
   int64_t size() const { return labels.defined() ? labels.size(0) : 0; }
 };
 
+// A model learns the frames its caches' selection picked, and a front end feeds it frames picked
+// with the model's selection_time_weight: the two must agree. Caches without a record (made by
+// hand, or before the record) are taken as they are.
+Status check_cache_selection(const fs::path& folder, const ModelConfig& config) {
+  std::ifstream record(folder / "cache.json");
+  if (!record) return Status::success();
+  try {
+    const json fingerprint = json::parse(record);
+    const double made_with = fingerprint.value("time_weight", ModelConfig{}.selection_time_weight);
+    if (made_with != config.selection_time_weight) {
+      std::ostringstream message;
+      message << (folder / "cache.json").string() << ": the cache's frames were selected with time "
+              << "weight " << made_with << ", the model's configuration says "
+              << config.selection_time_weight << " (model.selection_time_weight)";
+      return Error{message.str()};
+    }
+  } catch (const json::exception& e) {
+    return Error{(folder / "cache.json").string() + ": " + e.what()};
+  }
+  return Status::success();
+}
+
 Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelConfig& config,
                             const ClipSelection& selection) {
   std::vector<fs::path> all_files;
   std::vector<int> all_labels;
   for (const fs::path& folder : folders) {
+    if (auto same = check_cache_selection(folder, config); !same) return same.error();
     std::ifstream index(folder / "index.jsonl");
     if (!index) {
       return Error{folder.string() + ": no index.jsonl (make it with digfleet preprocess)"};

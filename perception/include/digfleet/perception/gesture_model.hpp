@@ -59,6 +59,10 @@ struct ModelConfig {
   // The flow channels (crop pixels per frame, a far arm moves well under one) are multiplied by
   // this at the input, to the RGB channels' unit scale.
   double flow_gain = 1.0;
+  // The frame selection the model's training caches were made with (FrameSelectionConfig::
+  // time_weight): the weight of a frame's position in time beside its appearance. A front end
+  // that feeds the model selects a window's frames with it.
+  double selection_time_weight = 1.0;
 };
 
 struct Prediction {
