@@ -24,6 +24,7 @@
 #include "digfleet/perception/gesture_model.hpp"
 #include "digfleet/perception/metrics.hpp"
 #include "digfleet/perception/multi_view.hpp"
+#include "digfleet/perception/stream_recognizer.hpp"
 #include "digfleet/perception/video_source.hpp"
 #include "digfleet/synth/gesture.hpp"
 #include "progress.hpp"
@@ -218,10 +219,7 @@ int run_eval(EvalArguments& a) {
     }
     if (a.max_clips > 0 && static_cast<int>(entries.size()) >= a.max_clips) break;
   }
-  perception::FrontEndConfig front_end;
-  front_end.selection.frames = model.config().frames;
-  front_end.selection.time_weight = model.config().selection_time_weight;
-  front_end.tensor.crop.size_px = model.config().size;
+  perception::FrontEndConfig front_end = perception::front_end_for(model.config());
   front_end.steady_boxes = !a.per_frame_boxes;
 
   const int workers = std::max(1, std::min<int>(a.threads, static_cast<int>(entries.size())));

@@ -56,10 +56,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::shared_ptr<perception::PersonDetector> detector = std::move(*detector_made);
-  perception::FrontEndConfig front_end;
-  front_end.selection.frames = model->config().frames;
-  front_end.selection.time_weight = model->config().selection_time_weight;
-  front_end.tensor.crop.size_px = model->config().size;
+  const perception::FrontEndConfig front_end = perception::front_end_for(model->config());
   perception::AppearanceMotionEmbedder embedder;
   const std::vector<cv::Mat> clip = render_window(84);
 

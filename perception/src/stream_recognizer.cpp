@@ -5,13 +5,18 @@
 
 namespace digfleet::perception {
 
+FrontEndConfig front_end_for(const ModelConfig& model, FrontEndConfig front_end) {
+  front_end.selection.frames = model.frames;
+  front_end.selection.time_weight = model.selection_time_weight;
+  front_end.tensor.crop.size_px = model.size;
+  return front_end;
+}
+
 StreamRecognizer::StreamRecognizer(std::shared_ptr<const GestureModel> model,
                                    std::shared_ptr<PersonDetector> detector,
                                    RecognizerConfig config)
     : model_(std::move(model)), config_(config) {
-  config_.streaming.front_end.selection.frames = model_->config().frames;
-  config_.streaming.front_end.selection.time_weight = model_->config().selection_time_weight;
-  config_.streaming.front_end.tensor.crop.size_px = model_->config().size;
+  config_.streaming.front_end = front_end_for(model_->config(), config_.streaming.front_end);
   front_end_ = std::make_unique<StreamingFrontEnd>(std::move(detector), config_.streaming);
 }
 

@@ -26,6 +26,23 @@ std::vector<cv::Mat> noise_frames(int count) {
   return frames;
 }
 
+TEST(FrontEndFor, TakesTheModelsFramesSelectionAndCropSizeAndKeepsTheRest) {
+  ModelConfig model;
+  model.frames = 4;
+  model.size = 32;
+  model.selection_time_weight = 16.0;
+  FrontEndConfig base;
+  base.steady_boxes = false;
+  base.selection.seed = 9;
+  const FrontEndConfig front_end = front_end_for(model, base);
+  EXPECT_EQ(front_end.selection.frames, 4);
+  EXPECT_EQ(front_end.selection.time_weight, 16.0);
+  EXPECT_EQ(front_end.tensor.crop.size_px, 32);
+  EXPECT_FALSE(front_end.steady_boxes);
+  EXPECT_EQ(front_end.selection.seed, 9u);
+  EXPECT_EQ(front_end_for(ModelConfig{}).selection.time_weight, FrameSelectionConfig{}.time_weight);
+}
+
 struct Stream {
   std::shared_ptr<CountingCentreDetector> detector;
   StreamRecognizer recognizer;

@@ -28,6 +28,12 @@ struct RecognizerConfig {
   int average_windows = 8;
 };
 
+// The front end's settings a model was trained on, from its configuration: r (model.frames), the
+// frame selection's time weight (model.selection_time_weight) and the crop size S (model.size).
+// Every front end that feeds a model goes through this, so none of them selects or crops its
+// windows otherwise. (pure)
+FrontEndConfig front_end_for(const ModelConfig& model, FrontEndConfig front_end = {});
+
 // One recognition window.
 struct WindowScores {
   double time_s = 0;          // time of the window's last frame
