@@ -94,7 +94,8 @@ Action add_preprocess_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--time-weight", args->options.front_end.selection.time_weight,
                   "Frame selection: weight of a frame's position in time beside its appearance "
-                  "(0: appearance alone; 4 and more: about equal spans of the window)")
+                  "(0: appearance alone; larger: clusters of consecutive frames spread over the "
+                  "window)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--size", args->options.front_end.tensor.crop.size_px, "S: crop size in pixels")
