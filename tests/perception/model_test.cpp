@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "digfleet/perception/dataset_cache.hpp"
 #include "digfleet/perception/gesture_model.hpp"
@@ -565,6 +567,39 @@ TEST(Training, RefusesCachesSelectedWithAnotherTimeWeightThanTheModels) {
             "--data: " + (data / "cache" / "cache.json").string() +
                 ": the cache's frames were selected with time weight 1, the model's configuration "
                 "says 4 (model.selection_time_weight)");
+}
+
+// Frame selection is not architecture: a model fine-tuned from --init on caches selected with
+// another time weight learns those frames, and the model written says which weight it needs.
+TEST(Training, FineTuningMovesAModelToTheConfigurationsSelectionTimeWeight) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 14);
+  ASSERT_FALSE(data.empty());
+  TrainConfig config = tiny_train_config(1);
+  TrainRun run = tiny_train_run(dir, data);
+  ASSERT_TRUE(train_model(config, run).ok());
+
+  // The same tensors, recorded as selected with weight 4.
+  const auto record = data / "cache" / "cache.json";
+  std::string text;
+  {
+    std::ifstream in(record);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string weight_one = "\"time_weight\":1.0";
+  ASSERT_NE(text.find(weight_one), std::string::npos) << text;
+  text.replace(text.find(weight_one), weight_one.size(), "\"time_weight\":4.0");
+  std::ofstream(record) << text;
+
+  config.model.selection_time_weight = 4.0;
+  TrainRun tune = run;
+  tune.init = run.out;
+  tune.out = dir.path() / "tuned.pt";
+  const auto tuned = train_model(config, tune);
+  ASSERT_TRUE(tuned.ok()) << tuned.error().message;
+  const auto written = GestureModel::load(tune.out);
+  ASSERT_TRUE(written.ok()) << written.error().message;
+  EXPECT_EQ(written->config().selection_time_weight, 4.0);
 }
 
 TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {

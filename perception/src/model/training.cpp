@@ -96,6 +96,13 @@ struct ClipSet {
   int64_t size() const { return labels.defined() ? labels.size(0) : 0; }
 };
 
+// Whether an --init model's weights fit the configuration's network: everything but the frame
+// selection, which changes what the network sees and not its shape, must agree.
+bool same_architecture(ModelConfig a, ModelConfig b) {
+  a.selection_time_weight = b.selection_time_weight;
+  return model_config_to_json(a) == model_config_to_json(b);
+}
+
 // A model learns the frames its caches' selection picked, and a front end feeds it frames picked
 // with the model's selection_time_weight: the two must agree. Caches without a record (made by
 // hand, or before the record) are taken as they are.
@@ -385,10 +392,13 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
     if (!run.init.empty()) {
       auto initial = GestureModel::load(run.init);
       if (!initial) return Error{"--init " + initial.error().message};
-      if (model_config_to_json(initial->config()) != model_config_to_json(config.model)) {
+      if (!same_architecture(initial->config(), config.model)) {
         return Error{"--init " + run.init.string() +
                      ": its architecture differs from the configuration's model"};
       }
+      // The frames a model sees are the configuration's: fine-tuning may move a model to
+      // another selection time weight, and the model written records the new one.
+      initial->impl().config.selection_time_weight = config.model.selection_time_weight;
       created = std::move(initial);
     }
     GestureModel& gesture_model = *created;
