@@ -164,11 +164,11 @@ cnn-detector: build data/det-train/manifest.jsonl data/det-train2/manifest.jsonl
 # the cnn detector on a second split of 91 (seed 505); then the cnn detector's tracked box, the one
 # the pipeline crops (--track), on both splits.
 detector-eval: build data/det-test/manifest.jsonl data/det-val/manifest.jsonl
-	$(BUILD)/app/digfleet detect-eval --data data/det-test --detector cnn --json models/cnn-detector-eval.json
+	$(BUILD)/app/digfleet detect-eval --data data/det-test --detector cnn --cnn-model models/cnn-detector.pt --json models/cnn-detector-eval.json
 	$(BUILD)/app/digfleet detect-eval --data data/det-test --detector range --json models/range-detector-eval.json
-	$(BUILD)/app/digfleet detect-eval --data data/det-val --detector cnn --json models/cnn-detector-eval-val.json
-	$(BUILD)/app/digfleet detect-eval --data data/det-test --detector cnn --track --json models/cnn-detector-eval-tracked.json
-	$(BUILD)/app/digfleet detect-eval --data data/det-val --detector cnn --track --json models/cnn-detector-eval-tracked-val.json
+	$(BUILD)/app/digfleet detect-eval --data data/det-val --detector cnn --cnn-model models/cnn-detector.pt --json models/cnn-detector-eval-val.json
+	$(BUILD)/app/digfleet detect-eval --data data/det-test --detector cnn --cnn-model models/cnn-detector.pt --track --json models/cnn-detector-eval-tracked.json
+	$(BUILD)/app/digfleet detect-eval --data data/det-val --detector cnn --cnn-model models/cnn-detector.pt --track --json models/cnn-detector-eval-tracked-val.json
 
 # An experiment, not shipped (docs/results.md, "The box over the peak's core"): a third stage of
 # the cnn detector from the shipped model, learning each box at every cell of its heat-map peak's

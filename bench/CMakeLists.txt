@@ -10,7 +10,8 @@ target_compile_definitions(bench_interpreter PRIVATE DIGFLEET_GRAMMAR_DIR="${CMA
 add_executable(bench_perception bench_perception.cpp)
 target_link_libraries(bench_perception PRIVATE digfleet_perception digfleet_synth benchmark::benchmark)
 target_compile_definitions(bench_perception PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_SHARED_DIR}"
-                                                   DIGFLEET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+                                                   DIGFLEET_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                   DIGFLEET_SHIPPED_CNN_DETECTOR="${DIGFLEET_SHIPPED_CNN_DETECTOR}")
 
 # Benchmarks of modules in progress: bench/<module>/CMakeLists.txt joins when it exists.
 foreach(module planner sim2d fleet scenarios)
@@ -21,4 +22,5 @@ endforeach()
 
 add_executable(bench_recognizer bench_recognizer.cpp)
 target_link_libraries(bench_recognizer PRIVATE digfleet_perception digfleet_synth)
-target_compile_definitions(bench_recognizer PRIVATE DIGFLEET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(bench_recognizer PRIVATE DIGFLEET_SHIPPED_MODEL="${DIGFLEET_SHIPPED_MODEL}"
+                                                   DIGFLEET_SHIPPED_CNN_DETECTOR="${DIGFLEET_SHIPPED_CNN_DETECTOR}")

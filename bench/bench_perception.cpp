@@ -82,8 +82,7 @@ BENCHMARK(BM_FrontEndRange)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRe
 
 // The shipped cnn detector, or nothing after marking the benchmark skipped with the reason.
 std::unique_ptr<perception::PersonDetector> shipped_cnn_detector(benchmark::State& state) {
-  auto detector =
-      perception::make_cnn_detector(std::string(DIGFLEET_SOURCE_DIR) + "/models/cnn-detector.pt");
+  auto detector = perception::make_cnn_detector(DIGFLEET_SHIPPED_CNN_DETECTOR);
   if (!detector) {
     state.SkipWithError(detector.error().message.c_str());
     return nullptr;

@@ -41,16 +41,14 @@ std::vector<cv::Mat> render_window(int frames) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string model_file =
-      argc > 1 ? argv[1] : std::string(DIGFLEET_SOURCE_DIR) + "/models/dignet.pt";
+  const std::string model_file = argc > 1 ? argv[1] : std::string(DIGFLEET_SHIPPED_MODEL);
   auto loaded = perception::GestureModel::load(model_file);
   if (!loaded) {
     std::fprintf(stderr, "bench_recognizer: %s\n", loaded.error().message.c_str());
     return 1;
   }
   auto model = std::make_shared<const perception::GestureModel>(std::move(*loaded));
-  auto detector_made =
-      perception::make_cnn_detector(std::string(DIGFLEET_SOURCE_DIR) + "/models/cnn-detector.pt");
+  auto detector_made = perception::make_cnn_detector(DIGFLEET_SHIPPED_CNN_DETECTOR);
   if (!detector_made) {
     std::fprintf(stderr, "bench_recognizer: %s\n", detector_made.error().message.c_str());
     return 1;

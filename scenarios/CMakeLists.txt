@@ -20,6 +20,6 @@ target_link_libraries(digfleet_scenarios
   PUBLIC digfleet_core digfleet_sim2d digfleet_interpreter digfleet_perception digfleet_planner
   PRIVATE digfleet_fleet yaml-cpp nlohmann_json::nlohmann_json opencv_imgproc)
 target_compile_definitions(digfleet_scenarios PRIVATE
-  DIGFLEET_SCENARIOS_DEFAULT_MODEL="${CMAKE_SOURCE_DIR}/models/dignet.pt"
-  DIGFLEET_SCENARIOS_DEFAULT_DETECTOR="${CMAKE_SOURCE_DIR}/models/cnn-detector.pt"
+  DIGFLEET_SCENARIOS_DEFAULT_MODEL="${DIGFLEET_SHIPPED_MODEL}"
+  DIGFLEET_SCENARIOS_DEFAULT_DETECTOR="${DIGFLEET_SHIPPED_CNN_DETECTOR}"
   DIGFLEET_SCENARIOS_DEFAULT_GRAMMAR="${CMAKE_SOURCE_DIR}/interpreter/grammars/assistive.gram")
