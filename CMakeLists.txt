@@ -33,7 +33,7 @@ set(DIGFLEET_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Path to the 
 # ships by changing these two lines. The cnn detector is the one whose boxes DiG-Net's last
 # stages were trained at.
 set(DIGFLEET_SHIPPED_MODEL "${CMAKE_SOURCE_DIR}/models/dignet.pt")
-set(DIGFLEET_SHIPPED_CNN_DETECTOR "${CMAKE_SOURCE_DIR}/models/cnn-detector.pt")
+set(DIGFLEET_SHIPPED_CNN_DETECTOR "${CMAKE_SOURCE_DIR}/models/cnn-detector-scenes.pt")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video dnn objdetect)

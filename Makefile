@@ -43,28 +43,32 @@ demo: build
 	@echo "demo: $(DEMO_OUT)/scenario.json (tokens, commands, outcome), $(DEMO_OUT)/scenario.mp4 (top-down replay), $(DEMO_OUT)/preview.png"
 
 # Retrains the shipped DiG-Net in four stages (a curriculum; from scratch on every distance at
-# once it stayed at chance, see docs/results.md). Stage 1: 2600 training and 200 validation clips
-# at 2-6 m in clean conditions, 20 epochs from scratch, keeping the most accurate epoch
-# (models/dignet-near-train.json) to models/dignet-near.pt. Stage 2: 5000 training and 500
+# once it stayed at chance, see docs/results.md). Every stage's frames are selected with a time
+# weight of 16 (model.selection_time_weight in each configuration, DIGNET_TIME_WEIGHT for the
+# caches): stretches of consecutive frames over the whole window. Stage 1: 2600 training and 200
+# validation clips at 2-6 m in clean conditions, 20 epochs from scratch, keeping the most accurate
+# epoch (models/dignet-near-train.json) to models/dignet-near.pt. Stage 2: 5000 training and 500
 # validation clips (2-30 m, every condition) at the generator's boxes steadied over each window,
 # 24 epochs from stage 1, keeping the most accurate epoch (models/dignet-train.json) to
 # data/dignet-all.pt. Stage 3: the same 5000 training and 500 validation clips cropped at the cnn
-# detector's steadied boxes, as the pipeline sees them, 6 epochs from stage 2
-# (models/dignet-detector-train.json) to data/dignet-stage3.pt. Stage 4, training views: the
-# first 2000 training clips cropped at the cnn detector's boxes, each as the whole clip and as
-# three 63-frame sub-windows (frames 0, 10 and 21 on), 8000 tensors, 6 epochs from stage 3 with
-# the same configuration, to models/dignet.pt and its card models/dignet.json. About 57 minutes
-# of training on two cores (2026-12-19), and 80 to 115 minutes of data generation and caching.
+# detector's steadied boxes (models/cnn-detector-scenes.pt, the pipeline's default), as the
+# pipeline sees them, 6 epochs from stage 2 (models/dignet-detector-train.json) to
+# data/dignet-stage3.pt. Stage 4, training views: the first 2000 training clips cropped at the
+# detector's boxes, each as the whole clip and as three 63-frame sub-windows (frames 0, 10 and 21
+# on), 8000 tensors, 6 epochs from stage 3 with the same configuration, to models/dignet.pt and
+# its card models/dignet.json. About 60 minutes of training on two cores (2026-12-20), and 80 to
+# 115 minutes of data generation and caching.
 NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
   --degradation none --sensor none --threads $(JOBS) --force --quiet
-# The same curriculum for an experiment: `make dignet DIGNET_TAG=-spans DIGNET_TIME_WEIGHT=16
-# DIGNET_CONFIGS=experiments/curriculum-spans` writes its caches and models under data/ with the
-# tag in their names and leaves the shipped models alone; DIGNET_DETECTOR picks the detector whose
-# boxes stages 3 and 4 learn.
+# The same curriculum for an experiment: `make dignet DIGNET_TAG=-x DIGNET_CONFIGS=DIR` (DIR holds
+# its own three configurations) writes its caches and models under data/ with the tag in their
+# names and leaves the shipped models alone; DIGNET_TIME_WEIGHT must match the configurations'
+# model.selection_time_weight, and DIGNET_DETECTOR picks the detector whose boxes stages 3 and 4
+# learn.
 DIGNET_TAG ?=
 DIGNET_CONFIGS ?= models
-DIGNET_TIME_WEIGHT ?= 1
-DIGNET_DETECTOR ?= models/cnn-detector.pt
+DIGNET_TIME_WEIGHT ?= 16
+DIGNET_DETECTOR ?= models/cnn-detector-scenes.pt
 DIGNET_OUT := $(if $(DIGNET_TAG),data/dignet$(DIGNET_TAG),models/dignet)
 DIGNET_DATA := $(if $(DIGNET_TAG),data/dignet$(DIGNET_TAG),data/dignet)
 CACHE_OPTIONS := --time-weight $(DIGNET_TIME_WEIGHT) --threads $(JOBS) --quiet
