@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "digfleet/perception/cnn_detector.hpp"
+#include "digfleet/perception/frame_selection.hpp"
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/perception/gesture_model.hpp"
 #include "digfleet/perception/range_detector.hpp"
@@ -79,6 +80,24 @@ void BM_FrontEndRange(benchmark::State& state) {
   run(state, **detector);
 }
 BENCHMARK(BM_FrontEndRange)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+// K-means alone (select_representative_frames) over the bench window's 84 frame features, as a
+// stream runs it for every tensor (the features come from thumbnails kept along the stream). The
+// argument: the time weight (16 for the shipped models).
+void BM_FrameSelectionKMeans(benchmark::State& state) {
+  use_one_core();
+  const auto features = perception::AppearanceMotionEmbedder().embed(window());
+  perception::FrameSelectionConfig config;
+  config.time_weight = static_cast<double>(state.range(0));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(perception::select_representative_frames(features, config).ok());
+}
+BENCHMARK(BM_FrameSelectionKMeans)
+    ->Arg(1)
+    ->Arg(16)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(200)
+    ->UseRealTime();
 
 // The shipped cnn detector, or nothing after marking the benchmark skipped with the reason.
 std::unique_ptr<perception::PersonDetector> shipped_cnn_detector(benchmark::State& state) {

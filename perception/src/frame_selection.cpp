@@ -53,6 +53,42 @@ std::vector<std::vector<float>> AppearanceMotionEmbedder::embed(
   return embed_thumbnails(thumbnails);
 }
 
+namespace {
+
+// Points of one length in one block, row i at data[i * dims].
+struct Points {
+  std::size_t dims = 0;
+  std::vector<double> data;
+  const double* row(int i) const { return data.data() + static_cast<std::size_t>(i) * dims; }
+  double* row(int i) { return data.data() + static_cast<std::size_t>(i) * dims; }
+};
+
+// The squared distance |a - b|^2, summed in index order. (pure)
+double squared_distance(const double* a, const double* b, std::size_t dims) {
+  double s = 0;
+  for (std::size_t k = 0; k < dims; ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
+  return s;
+}
+
+// squared_distance(a, b) when it is below `bound`, otherwise some value at least `bound`. The
+// terms are nonnegative, so a partial sum (or the last term, the time coordinate, alone) that
+// reaches the bound proves the whole sum does; a nearest centre found with it is exactly the one
+// the full sums give. The time coordinate is tried first: weighted as the shipped models weigh
+// it, it alone rules out most centres. (pure)
+double squared_distance_below(const double* a, const double* b, std::size_t dims, double bound) {
+  const std::size_t last = dims - 1;
+  const double time_term = (a[last] - b[last]) * (a[last] - b[last]);
+  if (time_term >= bound) return time_term;
+  double s = 0;
+  for (std::size_t k = 0; k < last; ++k) {
+    s += (a[k] - b[k]) * (a[k] - b[k]);
+    if ((k & 31) == 31 && s >= bound) return s;
+  }
+  return s + (a[last] - b[last]) * (a[last] - b[last]);
+}
+
+}  // namespace
+
 Result<std::vector<int>> select_representative_frames(
     const std::vector<std::vector<float>>& features, const FrameSelectionConfig& config) {
   const int n = static_cast<int>(features.size());
@@ -66,57 +102,60 @@ Result<std::vector<int>> select_representative_frames(
   for (const auto& f : features) {
     if (f.size() != dims) return Error{"frame selection: feature vectors differ in length"};
   }
-  // Points: features plus the scaled time position, so clusters are also coherent in time.
+  // Points: features plus the scaled time position (the last coordinate), so clusters are also
+  // coherent in time.
   const double time_scale =
       config.time_weight * std::sqrt(static_cast<double>(std::max<std::size_t>(dims, 1)));
-  std::vector<std::vector<double>> x(static_cast<std::size_t>(n));
+  Points x{dims + 1, {}};
+  x.data.reserve(static_cast<std::size_t>(n) * x.dims);
   for (int i = 0; i < n; ++i) {
-    x[i].assign(features[i].begin(), features[i].end());
-    x[i].push_back(time_scale * (n > 1 ? static_cast<double>(i) / (n - 1) : 0.0));
+    x.data.insert(x.data.end(), features[i].begin(), features[i].end());
+    x.data.push_back(time_scale * (n > 1 ? static_cast<double>(i) / (n - 1) : 0.0));
   }
-  auto dist2 = [](const std::vector<double>& a, const std::vector<double>& b) {
-    double s = 0;
-    for (std::size_t k = 0; k < a.size(); ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
-    return s;
+  Points centres{x.dims, std::vector<double>(static_cast<std::size_t>(r) * x.dims)};
+  auto set_centre = [&](int c, int point) {
+    std::copy(x.row(point), x.row(point) + x.dims, centres.row(c));
   };
   // k-means++ initialization.
   Rng rng(config.seed);
-  std::vector<std::vector<double>> centres;
-  centres.push_back(x[static_cast<std::size_t>(rng.uniform_int(0, n - 1))]);
+  set_centre(0, static_cast<int>(rng.uniform_int(0, n - 1)));
   std::vector<double> nearest(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
-  while (static_cast<int>(centres.size()) < r) {
+  for (int placed = 1; placed < r; ++placed) {
     double total = 0;
     for (int i = 0; i < n; ++i) {
-      nearest[i] = std::min(nearest[i], dist2(x[i], centres.back()));
+      nearest[i] = std::min(nearest[i], squared_distance_below(x.row(i), centres.row(placed - 1),
+                                                               x.dims, nearest[i]));
       total += nearest[i];
     }
     int pick = 0;
     if (total <= 0) {
-      pick = static_cast<int>(centres.size());  // all points coincide: spread by index
+      pick = placed;  // all points coincide: spread by index
     } else {
       double u = rng.uniform() * total;
       for (pick = 0; pick < n - 1 && u >= nearest[pick]; ++pick) u -= nearest[pick];
     }
-    centres.push_back(x[static_cast<std::size_t>(pick)]);
+    set_centre(placed, pick);
   }
   std::vector<int> label(static_cast<std::size_t>(n), -1);
+  std::vector<double> sums(centres.data.size());
+  std::vector<int> counts(static_cast<std::size_t>(r));
   for (int iteration = 0; iteration < config.max_iterations; ++iteration) {
     bool changed = false;
     for (int i = 0; i < n; ++i) {
       int best = 0;
       double best_d = std::numeric_limits<double>::infinity();
       for (int c = 0; c < r; ++c) {
-        const double d = dist2(x[i], centres[c]);
+        const double d = squared_distance_below(x.row(i), centres.row(c), x.dims, best_d);
         if (d < best_d) best_d = d, best = c;
       }
       if (label[i] != best) label[i] = best, changed = true;
     }
     // Recompute centres; an empty cluster takes the point farthest from its centre.
-    std::vector<std::vector<double>> sums(static_cast<std::size_t>(r),
-                                          std::vector<double>(x[0].size(), 0.0));
-    std::vector<int> counts(static_cast<std::size_t>(r), 0);
+    std::fill(sums.begin(), sums.end(), 0.0);
+    std::fill(counts.begin(), counts.end(), 0);
     for (int i = 0; i < n; ++i) {
-      for (std::size_t k = 0; k < x[i].size(); ++k) sums[label[i]][k] += x[i][k];
+      double* sum = sums.data() + static_cast<std::size_t>(label[i]) * x.dims;
+      for (std::size_t k = 0; k < x.dims; ++k) sum[k] += x.row(i)[k];
       ++counts[label[i]];
     }
     for (int c = 0; c < r; ++c) {
@@ -124,17 +163,18 @@ Result<std::vector<int>> select_representative_frames(
         int far = 0;
         double far_d = -1;
         for (int i = 0; i < n; ++i) {
-          const double d = dist2(x[i], centres[label[i]]);
+          const double d = squared_distance(x.row(i), centres.row(label[i]), x.dims);
           if (counts[label[i]] > 1 && d > far_d) far_d = d, far = i;
         }
         --counts[label[far]];
         label[far] = c;
         counts[c] = 1;
-        centres[c] = x[far];
+        set_centre(c, far);
         changed = true;
         continue;
       }
-      for (std::size_t k = 0; k < sums[c].size(); ++k) centres[c][k] = sums[c][k] / counts[c];
+      const double* sum = sums.data() + static_cast<std::size_t>(c) * x.dims;
+      for (std::size_t k = 0; k < x.dims; ++k) centres.row(c)[k] = sum[k] / counts[c];
     }
     if (!changed) break;
   }
@@ -145,7 +185,7 @@ Result<std::vector<int>> select_representative_frames(
     double best_d = std::numeric_limits<double>::infinity();
     for (int i = 0; i < n; ++i) {
       if (label[i] != c) continue;
-      const double d = dist2(x[i], centres[c]);
+      const double d = squared_distance(x.row(i), centres.row(c), x.dims);
       if (d < best_d) best_d = d, best = i;
     }
     chosen.push_back(best);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <random>
 #include <set>
 
 #include "digfleet/perception/video_source.hpp"
@@ -85,6 +86,63 @@ TEST(FrameSelection, IsDeterministicForASeed) {
   config.seed = 9;
   EXPECT_EQ(select_representative_frames(features, config).value(),
             select_representative_frames(features, config).value());
+}
+
+// Features that drift through a window as a gesture's do, with noise: a function of the seed
+// alone (std::mt19937's raw outputs are fixed by the standard).
+std::vector<std::vector<float>> drifting_features(int frames, int dims, unsigned seed) {
+  std::mt19937 random(seed);
+  auto uniform = [&random] { return static_cast<float>(random() >> 8) * 0x1p-24f; };
+  std::vector<float> position(static_cast<std::size_t>(dims));
+  for (float& p : position) p = uniform();
+  std::vector<std::vector<float>> out;
+  for (int f = 0; f < frames; ++f) {
+    for (float& p : position) p += 0.1f * (uniform() - 0.5f);
+    std::vector<float> v = position;
+    for (float& x : v) x += 0.05f * uniform();
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+// The frames chosen, recorded from the straightforward K-means (every point's distance to every
+// centre summed in full, 2026-12-21): a faster assignment must choose exactly these.
+TEST(FrameSelection, ChoosesTheRecordedFramesForFixedWindows) {
+  struct Case {
+    int frames;
+    unsigned feature_seed;
+    double time_weight;
+    std::uint64_t seed;
+    std::vector<int> expected;
+  };
+  const std::vector<Case> cases = {
+      {84, 1, 0.0, 1, {7, 22, 33, 45, 54, 63, 72, 80}},
+      {84, 1, 1.0, 1, {6, 19, 33, 45, 55, 64, 74, 80}},
+      {84, 2, 4.0, 3, {4, 14, 24, 37, 48, 58, 69, 79}},
+      {84, 3, 16.0, 1, {6, 19, 33, 44, 55, 65, 73, 80}},
+      {84, 4, 16.0, 7, {3, 12, 22, 33, 44, 56, 67, 78}},
+      {20, 5, 1.0, 2, {1, 5, 7, 10, 13, 15, 17, 19}},
+      {20, 6, 16.0, 1, {1, 3, 6, 10, 12, 15, 17, 18}},
+      {8, 7, 1.0, 1, {0, 1, 2, 3, 4, 5, 6, 7}},
+  };
+  for (const Case& c : cases) {
+    FrameSelectionConfig config;
+    config.time_weight = c.time_weight;
+    config.seed = c.seed;
+    const auto chosen =
+        select_representative_frames(drifting_features(c.frames, 385, c.feature_seed), config);
+    ASSERT_TRUE(chosen.ok()) << chosen.error().message;
+    EXPECT_EQ(chosen.value(), c.expected) << c.frames << " frames, feature seed " << c.feature_seed
+                                          << ", time weight " << c.time_weight;
+  }
+  // And a generated clip's own features, by appearance and spread over time.
+  const auto features = AppearanceMotionEmbedder().embed(generated_window(84));
+  FrameSelectionConfig spread;
+  spread.time_weight = 16.0;
+  EXPECT_EQ(select_representative_frames(features, {}).value(),
+            (std::vector<int>{19, 36, 45, 57, 71, 78, 79, 81}));
+  EXPECT_EQ(select_representative_frames(features, spread).value(),
+            (std::vector<int>{6, 19, 30, 44, 55, 67, 77, 78}));
 }
 
 TEST(FrameSelection, HandlesIdenticalFramesAndTheMinimumWindow) {
