@@ -46,17 +46,17 @@ demo: build
 # once it stayed at chance, see docs/results.md). Every stage's frames are selected with a time
 # weight of 16 (model.selection_time_weight in each configuration, DIGNET_TIME_WEIGHT for the
 # caches): stretches of consecutive frames over the whole window. Stage 1: 2600 training and 200
-# validation clips at 2-6 m in clean conditions, 20 epochs from scratch, keeping the most accurate
+# validation clips at 2-6 m in clean conditions, 16 epochs from scratch, keeping the most accurate
 # epoch (models/dignet-near-train.json) to models/dignet-near.pt. Stage 2: 5000 training and 500
 # validation clips (2-30 m, every condition) at the generator's boxes steadied over each window,
-# 24 epochs from stage 1, keeping the most accurate epoch (models/dignet-train.json) to
+# 22 epochs from stage 1, keeping the most accurate epoch (models/dignet-train.json) to
 # data/dignet-all.pt. Stage 3: the same 5000 training and 500 validation clips cropped at the cnn
 # detector's steadied boxes (models/cnn-detector-scenes.pt, the pipeline's default), as the
 # pipeline sees them, 6 epochs from stage 2 (models/dignet-detector-train.json) to
 # data/dignet-stage3.pt. Stage 4, training views: the first 2000 training clips cropped at the
 # detector's boxes, each as the whole clip and as three 63-frame sub-windows (frames 0, 10 and 21
-# on), 8000 tensors, 6 epochs from stage 3 with the same configuration, to models/dignet.pt and
-# its card models/dignet.json. About 60 minutes of training on two cores (2026-12-20), and 80 to
+# on), 8000 tensors, 3 epochs from stage 3 (models/dignet-views-train.json), to models/dignet.pt
+# and its card models/dignet.json. 48.7 minutes of training on two cores (2026-12-21), and 80 to
 # 115 minutes of data generation and caching.
 NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
   --degradation none --sensor none --threads $(JOBS) --force --quiet
@@ -103,7 +103,7 @@ dignet: build data/near-train/manifest.jsonl data/near-val/manifest.jsonl data/t
 	  $(CNN_BOXES) || exit 1; done
 	$(BUILD)/app/digfleet train --data data/train/cache-cnn-2000$(DIGNET_TAG) $(foreach v,0 10 21,data/train/cache-cnn-2000-v$(v)$(DIGNET_TAG)) \
 	  --val data/val/cache-cnn$(DIGNET_TAG) --init $(DIGNET_DATA)-stage3.pt --out $(DIGNET_OUT).pt \
-	  --config $(DIGNET_CONFIGS)/dignet-detector-train.json
+	  --config $(DIGNET_CONFIGS)/dignet-views-train.json
 
 # The shipped model's test metrics through the full pipeline (cnn detector, video files):
 # 458 clips at 2-30 m and 200 at 30-50 m, performer- and scene-disjoint from training.
