@@ -61,7 +61,7 @@ demo: build
 NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
   --degradation none --sensor none --threads $(JOBS) --force --quiet
 # The same curriculum for an experiment: `make dignet DIGNET_TAG=-x DIGNET_CONFIGS=DIR` (DIR holds
-# its own three configurations) writes its caches and models under data/ with the tag in their
+# its own four configurations) writes its caches and models under data/ with the tag in their
 # names and leaves the shipped models alone; DIGNET_TIME_WEIGHT must match the configurations'
 # model.selection_time_weight, and DIGNET_DETECTOR picks the detector whose boxes stages 3 and 4
 # learn.
