@@ -205,8 +205,8 @@ cnn-detector-hard: build data/det-train/manifest.jsonl data/det-train2/manifest.
 # models/cnn-detector-scenes.json; docs/results.md, "Four times the detector's training scenes"):
 # a third stage from the shipped model on its 560 clips and 1,680 more (seeds 606, 707, 808 and
 # 909), 4 frames a clip (8,960 frames), 2,000 steps at 5e-4 on one thread (about 24 minutes), then
-# its recall on both detection splits, by any detection and by the tracked box. Not yet the
-# pipeline's default: DiG-Net's stages 3 and 4 learnt the shipped detector's boxes.
+# its recall on both detection splits, by any detection and by the tracked box. The pipeline's
+# default since 2026-12-20, when DiG-Net's stages 3 and 4 were re-run at its boxes.
 DET_SCENES := data/det-train data/det-train2 data/det-train3 data/det-train4 data/det-train5 data/det-train6
 cnn-detector-scenes: build $(addsuffix /manifest.jsonl,$(DET_SCENES)) data/det-test/manifest.jsonl data/det-val/manifest.jsonl
 	$(BUILD)/app/digfleet train-detector --backend cnn --init models/cnn-detector.pt $(addprefix --data ,$(DET_SCENES)) \

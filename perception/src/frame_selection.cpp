@@ -94,6 +94,9 @@ Result<std::vector<int>> select_representative_frames(
   const int n = static_cast<int>(features.size());
   const int r = config.frames;
   if (r < 1) return Error{"frame selection: frames (r) must be at least 1"};
+  if (config.max_iterations < 1)
+    return Error{"frame selection: max_iterations must be at least 1, not " +
+                 std::to_string(config.max_iterations)};
   if (n < r) {
     return Error{"frame selection: the window has " + std::to_string(n) +
                  " frames, fewer than r = " + std::to_string(r)};

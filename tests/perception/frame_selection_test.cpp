@@ -152,6 +152,15 @@ TEST(FrameSelection, HandlesIdenticalFramesAndTheMinimumWindow) {
   EXPECT_EQ(chosen.value(), (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
 }
 
+TEST(FrameSelection, RejectsNoLloydIterations) {
+  const std::vector<std::vector<float>> window(8, std::vector<float>(4, 0.f));
+  FrameSelectionConfig config;
+  config.max_iterations = 0;
+  auto chosen = select_representative_frames(window, config);
+  ASSERT_FALSE(chosen.ok());
+  EXPECT_EQ(chosen.error().message, "frame selection: max_iterations must be at least 1, not 0");
+}
+
 TEST(FrameSelection, RejectsAWindowShorterThanR) {
   const std::vector<std::vector<float>> few(5, std::vector<float>(4, 0.f));
   auto chosen = select_representative_frames(few, {});
