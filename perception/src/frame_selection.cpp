@@ -63,13 +63,6 @@ struct Points {
   double* row(int i) { return data.data() + static_cast<std::size_t>(i) * dims; }
 };
 
-// The squared distance |a - b|^2, summed in index order. (pure)
-double squared_distance(const double* a, const double* b, std::size_t dims) {
-  double s = 0;
-  for (std::size_t k = 0; k < dims; ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
-  return s;
-}
-
 // squared_distance(a, b) when it is below `bound`, otherwise some value at least `bound`. The
 // terms are nonnegative, so a partial sum (or the last term, the time coordinate, alone) that
 // reaches the bound proves the whole sum does; a nearest centre found with it is exactly the one
@@ -85,6 +78,11 @@ double squared_distance_below(const double* a, const double* b, std::size_t dims
     if ((k & 31) == 31 && s >= bound) return s;
   }
   return s + (a[last] - b[last]) * (a[last] - b[last]);
+}
+
+// The squared distance |a - b|^2, summed in index order. (pure)
+double squared_distance(const double* a, const double* b, std::size_t dims) {
+  return squared_distance_below(a, b, dims, std::numeric_limits<double>::infinity());
 }
 
 }  // namespace
@@ -140,7 +138,7 @@ Result<std::vector<int>> select_representative_frames(
     set_centre(placed, pick);
   }
   std::vector<int> label(static_cast<std::size_t>(n), -1);
-  std::vector<double> sums(centres.data.size());
+  Points sums{x.dims, std::vector<double>(centres.data.size())};
   std::vector<int> counts(static_cast<std::size_t>(r));
   for (int iteration = 0; iteration < config.max_iterations; ++iteration) {
     bool changed = false;
@@ -154,10 +152,10 @@ Result<std::vector<int>> select_representative_frames(
       if (label[i] != best) label[i] = best, changed = true;
     }
     // Recompute centres; an empty cluster takes the point farthest from its centre.
-    std::fill(sums.begin(), sums.end(), 0.0);
+    std::fill(sums.data.begin(), sums.data.end(), 0.0);
     std::fill(counts.begin(), counts.end(), 0);
     for (int i = 0; i < n; ++i) {
-      double* sum = sums.data() + static_cast<std::size_t>(label[i]) * x.dims;
+      double* sum = sums.row(label[i]);
       for (std::size_t k = 0; k < x.dims; ++k) sum[k] += x.row(i)[k];
       ++counts[label[i]];
     }
@@ -176,7 +174,7 @@ Result<std::vector<int>> select_representative_frames(
         changed = true;
         continue;
       }
-      const double* sum = sums.data() + static_cast<std::size_t>(c) * x.dims;
+      const double* sum = sums.row(c);
       for (std::size_t k = 0; k < x.dims; ++k) centres.row(c)[k] = sum[k] / counts[c];
     }
     if (!changed) break;

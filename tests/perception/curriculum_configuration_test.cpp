@@ -20,6 +20,10 @@ namespace digfleet::perception {
 namespace {
 
 const std::string kSource = std::string(DIGFLEET_SOURCE_DIR) + "/";
+// The curriculum's configurations, from its last stage to its first, as the cards nest them.
+const std::vector<std::string> kStages = {
+    "models/dignet-views-train.json", "models/dignet-detector-train.json",
+    "models/dignet-train.json", "models/dignet-near-train.json"};
 
 std::string read_text(const std::string& file) {
   std::ifstream in(file);
@@ -50,15 +54,12 @@ TEST(CurriculumConfiguration, EveryStagesCardNamesTheFileItWasTrainedWith) {
     const auto init = stage->find("init");
     stage = init != stage->end() && init->contains("card") ? &init->at("card") : nullptr;
   }
-  const std::vector<std::string> stages = {
-      "models/dignet-views-train.json", "models/dignet-detector-train.json",
-      "models/dignet-train.json", "models/dignet-near-train.json"};
-  EXPECT_EQ(files, stages);
+  EXPECT_EQ(files, kStages);
 
   // make dignet runs them from the first stage to the last.
   const std::string makefile = read_text(kSource + "Makefile");
   std::size_t previous = 0;
-  for (auto stage = stages.rbegin(); stage != stages.rend(); ++stage) {
+  for (auto stage = kStages.rbegin(); stage != kStages.rend(); ++stage) {
     const std::string name = "$(DIGNET_CONFIGS)/" + stage->substr(stage->find('/') + 1);
     const auto at = makefile.find(name, previous);
     ASSERT_NE(at, std::string::npos) << name << " after byte " << previous << " of the Makefile";
@@ -72,9 +73,8 @@ TEST(CurriculumConfiguration, EveryStageDescribesTheShippedModel) {
   ASSERT_TRUE(shipped.ok()) << shipped.error().message;
   ASSERT_TRUE(near.ok()) << near.error().message;
   EXPECT_EQ(model_config_to_json(near->config()), model_config_to_json(shipped->config()));
-  for (const char* stage : {"dignet-near-train.json", "dignet-train.json",
-                            "dignet-detector-train.json", "dignet-views-train.json"}) {
-    const auto config = load_train_config(kSource + "models/" + stage);
+  for (const std::string& stage : kStages) {
+    const auto config = load_train_config(kSource + stage);
     ASSERT_TRUE(config.ok()) << config.error().message;
     EXPECT_EQ(model_config_to_json(config->model), model_config_to_json(shipped->config()))
         << stage;
