@@ -14,6 +14,19 @@ option(DIGFLEET_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(DIGFLEET_BUILD_BENCH "Build the benchmark programs in bench/" ON)
 set(DIGFLEET_SKIP_MODULES "" CACHE STRING "Modules to leave out of this build (a list, e.g. planner;sim2d)")
 option(DIGFLEET_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(DIGFLEET_UNITY_BUILD "Compile the libtorch-heavy targets in batches of sources (see digfleet_unity_build)" ON)
+
+# libtorch's headers cost about 20 s of compiler time per source file on this machine, and the
+# perception library, the CLI and the model tests include them (or headers almost as heavy) in
+# most of their files. A target passed here is compiled as batches of 8 sources joined into one
+# translation unit, so those headers are parsed and their inline code optimized once per batch:
+# the perception library takes 196 s of compiler time instead of 553 s. The sources themselves
+# stay one concept per file; a developer editing one file may turn this off for faster rebuilds.
+function(digfleet_unity_build target)
+  if(DIGFLEET_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
+endfunction()
 
 add_compile_options(-Wall -Wextra -Werror)
 if(DIGFLEET_SANITIZE)

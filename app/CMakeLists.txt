@@ -16,6 +16,7 @@ if(TARGET digfleet_scenarios)
 endif()
 target_link_libraries(digfleet PRIVATE digfleet_synth digfleet_interpreter digfleet_perception digfleet_experiments CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json
   opencv_imgproc opencv_imgcodecs)
+digfleet_unity_build(digfleet)
 target_compile_definitions(digfleet PRIVATE
   DIGFLEET_VERSION="${PROJECT_VERSION}"
   DIGFLEET_DEFAULT_MOCAP_DIR="${DIGFLEET_SHARED_DIR}/data/mocap/cmu"

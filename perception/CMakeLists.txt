@@ -40,4 +40,5 @@ target_link_libraries(digfleet_perception
           nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
 # libtorch stays private: no public header of this library includes torch.
 target_include_directories(digfleet_perception SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+digfleet_unity_build(digfleet_perception)
 add_subdirectory(experiments)

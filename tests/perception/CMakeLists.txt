@@ -13,6 +13,7 @@ add_executable(test_model model_test.cpp classifier_contract_test.cpp metrics_te
                           cnn_detector_test.cpp training_samples_test.cpp)
 target_link_libraries(test_model PRIVATE digfleet_perception digfleet_synth GTest::gtest_main ${TORCH_LIBRARIES})
 target_include_directories(test_model PRIVATE ${CMAKE_SOURCE_DIR}/perception/src)
+digfleet_unity_build(test_model)
 # Under the sanitizers GCC 12's flow analysis flags libtorch's own inline headers (c10::optional
 # copies of at::Generator in Tensor::normal_ and friends) as maybe-uninitialized: a false positive
 # in code that is not ours, which -Werror would turn into a failed build.

@@ -11,12 +11,14 @@
 #include "model/baselines.hpp"
 #include "model/model_impl.hpp"
 #include "model/rstdal.hpp"
+#include "random_clip.hpp"
 #include "test_support.hpp"
 #include "tiny_model.hpp"
 
 namespace digfleet::perception {
 namespace {
 
+using testing_support::random_clip;
 using testing_support::TempDir;
 
 // An architecture name, or "dignet-deep" / "dignet-strided": DiG-Net with that stem, motion RGB
@@ -36,16 +38,6 @@ std::vector<const char*> variants() {
   names.push_back("dignet-deep");
   names.push_back("dignet-strided");
   return names;
-}
-
-ClipTensor random_clip(const ModelConfig& c, std::uint64_t seed) {
-  torch::manual_seed(seed);
-  const auto values = torch::randn({c.frames * ClipTensor::kChannels * c.size * c.size});
-  ClipTensor clip;
-  clip.frames = c.frames;
-  clip.size = c.size;
-  clip.data.assign(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
-  return clip;
 }
 
 class ClassifierContract : public ::testing::TestWithParam<const char*> {

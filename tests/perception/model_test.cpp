@@ -16,31 +16,19 @@
 #include "model/lion.hpp"
 #include "model/model_impl.hpp"
 #include "model/rstdal.hpp"
+#include "random_clip.hpp"
 #include "test_support.hpp"
 #include "tiny_model.hpp"
 
 namespace digfleet::perception {
 namespace {
 
+using testing_support::random_clip;
+using testing_support::random_clips;
 using testing_support::TempDir;
 
 ModelConfig tiny_config() {
   return testing_support::tiny_model_config();
-}
-
-torch::Tensor random_clips(int batch, const ModelConfig& c) {
-  return torch::randn({batch, c.frames, 6, c.size, c.size});
-}
-
-// One clip tensor of normal noise in the model's shape, fixed by the seed.
-ClipTensor random_clip(const ModelConfig& c, std::uint64_t seed) {
-  torch::manual_seed(seed);
-  const auto values = random_clips(1, c).contiguous();
-  ClipTensor clip;
-  clip.frames = c.frames;
-  clip.size = c.size;
-  clip.data.assign(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
-  return clip;
 }
 
 TEST(RstdalMargin, MatchesEquationFiveOnHandComputedValues) {
