@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes detector-eval dignet dignet-eval experiments
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes detector-eval dignet dignet-eval experiments
 
 all: build
 
@@ -104,6 +104,25 @@ dignet: build data/near-train/manifest.jsonl data/near-val/manifest.jsonl data/t
 	$(BUILD)/app/digfleet train --data data/train/cache-cnn-2000$(DIGNET_TAG) $(foreach v,0 10 21,data/train/cache-cnn-2000-v$(v)$(DIGNET_TAG)) \
 	  --val data/val/cache-cnn$(DIGNET_TAG) --init $(DIGNET_DATA)-stage3.pt --out $(DIGNET_OUT).pt \
 	  --config $(DIGNET_CONFIGS)/dignet-views-train.json
+
+# An experiment, not shipped (docs/results.md, "Half as many clips again for stage 2"): after
+# `make dignet` and `make dignet-eval`, stage 2 on their 5,000 training clips and 2,500 more (seed 1005), 20 epochs from
+# the shipped stage 1 (experiments/dignet-train-7500.json), then stages 3 and 4 as shipped, to
+# data/dignet-more-clips.pt (about 64 minutes of training), and both test splits through the
+# pipeline. 55.9 % on the test clips against the shipped 55.2 %, in 3.7 minutes over the hour.
+data/train-b/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/train-b --clips 2500 --seed 1005 --split train --threads $(JOBS) --force --quiet
+dignet-more-clips: build data/train-b/manifest.jsonl
+	$(BUILD)/app/digfleet preprocess --data data/train-b --out data/train-b/cache-steady $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet train --data data/train/cache-steady data/train-b/cache-steady --val data/val/cache-steady \
+	  --init models/dignet-near.pt --out data/dignet-more-clips-all.pt --config experiments/dignet-train-7500.json
+	$(BUILD)/app/digfleet train --data data/train/cache-cnn --val data/val/cache-cnn --init data/dignet-more-clips-all.pt \
+	  --out data/dignet-more-clips-stage3.pt --config models/dignet-detector-train.json
+	$(BUILD)/app/digfleet train --data data/train/cache-cnn-2000 $(foreach v,0 10 21,data/train/cache-cnn-2000-v$(v)) \
+	  --val data/val/cache-cnn --init data/dignet-more-clips-stage3.pt --out data/dignet-more-clips.pt \
+	  --config models/dignet-views-train.json
+	for split in test test-far; do $(BUILD)/app/digfleet eval --data data/$$split --model data/dignet-more-clips.pt \
+	  --json data/dignet-more-clips-$$split.json || exit 1; done
 
 # The shipped model's test metrics through the full pipeline (cnn detector, video files):
 # 458 clips at 2-30 m and 200 at 30-50 m, performer- and scene-disjoint from training.
