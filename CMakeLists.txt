@@ -20,7 +20,7 @@ option(DIGFLEET_UNITY_BUILD "Compile the libtorch-heavy targets in batches of so
 # perception library, the CLI and the model tests include them (or headers almost as heavy) in
 # most of their files. A target passed here is compiled as batches of 8 sources joined into one
 # translation unit, so those headers are parsed and their inline code optimized once per batch:
-# the perception library takes 196 s of compiler time instead of 553 s. The sources themselves
+# the perception library takes 180 s of compiler time instead of 553 s. The sources themselves
 # stay one concept per file; a developer editing one file may turn this off for faster rebuilds.
 function(digfleet_unity_build target)
   if(DIGFLEET_UNITY_BUILD)
