@@ -106,16 +106,17 @@ dignet: build data/near-train/manifest.jsonl data/near-val/manifest.jsonl data/t
 	  --config $(DIGNET_CONFIGS)/dignet-views-train.json
 
 # An experiment, not shipped (docs/results.md, "Half as many clips again for stage 2"): after
-# `make dignet` and `make dignet-eval`, stage 2 on their 5,000 training clips and 2,500 more (seed 1005), 20 epochs from
-# the shipped stage 1 (experiments/dignet-train-7500.json), then stages 3 and 4 as shipped, to
-# data/dignet-more-clips.pt (about 64 minutes of training), and both test splits through the
-# pipeline. 55.9 % on the test clips against the shipped 55.2 %, in 3.7 minutes over the hour.
+# `make dignet` and `make dignet-eval`, stage 2 on their 5,000 training clips and 2,500 more
+# (seed 1005), 20 epochs of models/dignet-train.json from the shipped stage 1, then stages 3 and 4
+# as shipped, to data/dignet-more-clips.pt (about 64 minutes of training), and both test splits
+# through the pipeline: 55.9 % on the test clips against the shipped 55.2 %, 3.7 minutes over the
+# hour.
 data/train-b/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/train-b --clips 2500 --seed 1005 --split train --threads $(JOBS) --force --quiet
 dignet-more-clips: build data/train-b/manifest.jsonl
 	$(BUILD)/app/digfleet preprocess --data data/train-b --out data/train-b/cache-steady $(CACHE_OPTIONS)
 	$(BUILD)/app/digfleet train --data data/train/cache-steady data/train-b/cache-steady --val data/val/cache-steady \
-	  --init models/dignet-near.pt --out data/dignet-more-clips-all.pt --config experiments/dignet-train-7500.json
+	  --init models/dignet-near.pt --out data/dignet-more-clips-all.pt --config models/dignet-train.json --epochs 20
 	$(BUILD)/app/digfleet train --data data/train/cache-cnn --val data/val/cache-cnn --init data/dignet-more-clips-all.pt \
 	  --out data/dignet-more-clips-stage3.pt --config models/dignet-detector-train.json
 	$(BUILD)/app/digfleet train --data data/train/cache-cnn-2000 $(foreach v,0 10 21,data/train/cache-cnn-2000-v$(v)) \
