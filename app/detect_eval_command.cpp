@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <tuple>
 
 #include "commands.hpp"
 #include "detector_choice.hpp"
@@ -28,6 +29,7 @@ struct DetectEvalArguments {
   std::string data;
   std::string json_out;
   std::string misses_out;  // one JSON line per missed person box
+  std::string boxes_out;   // one JSON line per evaluated person box, found or not
   DetectorChoice detector;
   int stride = 6;
   int max_clips = 0;
@@ -80,11 +82,13 @@ int run_detect_eval(const DetectEvalArguments& a) {
     std::cerr << "digfleet detect-eval: --data " << a.data << ": no manifest.jsonl\n";
     return 1;
   }
-  std::ofstream misses;
-  if (!a.misses_out.empty()) {
-    misses.open(a.misses_out);
-    if (!misses) {
-      std::cerr << "digfleet detect-eval: --misses " << a.misses_out << ": cannot write\n";
+  std::ofstream misses, every_box;
+  for (auto [stream, path, flag] : {std::tuple{&misses, &a.misses_out, "--misses"},
+                                    std::tuple{&every_box, &a.boxes_out, "--boxes"}}) {
+    if (path->empty()) continue;
+    stream->open(*path);
+    if (!*stream) {
+      std::cerr << "digfleet detect-eval: " << flag << " " << *path << ": cannot write\n";
       return 1;
     }
   }
@@ -188,7 +192,7 @@ int run_detect_eval(const DetectEvalArguments& a) {
         const double overlap = perception::iou(d.box, f.truth);
         if (overlap > best_iou) best_iou = overlap, best = &d;
       }
-      if (misses && best_iou < 0.5) {
+      if ((misses && best_iou < 0.5) || every_box) {
         json miss = {{"video", entry["video"]},
                      {"frame", f.index},
                      {"distance_m", distance},
@@ -197,7 +201,15 @@ int run_detect_eval(const DetectEvalArguments& a) {
                      {"detections", f.detections.size()}};
         if (best != nullptr)
           miss["best"] = {best->box.x, best->box.y, best->box.width, best->box.height};
-        misses << miss.dump() << '\n';
+        if (misses && best_iou < 0.5) misses << miss.dump() << '\n';
+        if (every_box) {
+          // Every detection with its score, for reading how the search ranked the person.
+          json all = json::array();
+          for (const auto& d : f.detections)
+            all.push_back({d.box.x, d.box.y, d.box.width, d.box.height, d.score});
+          miss["all"] = std::move(all);
+          every_box << miss.dump() << '\n';
+        }
       }
       const bool top1 =
           !f.detections.empty() && perception::iou(f.detections.front().box, f.truth) >= 0.5;
@@ -270,6 +282,9 @@ Action add_detect_eval_command(CLI::App& app) {
   cmd->add_option(
       "--misses", args->misses_out,
       "Write every missed person box here (JSON lines: video, frame, truth, best match)");
+  cmd->add_option("--boxes", args->boxes_out,
+                  "Write every evaluated person box here, found or not (the lines of --misses, and "
+                  "every detection as x, y, w, h, score)");
   add_detector_options(cmd, args->detector, "--detector",
                        "Person detector: cnn, range, hog or dnn");
   cmd->add_option("--stride", args->stride, "Evaluate every k-th frame")

@@ -24,3 +24,11 @@ add_executable(bench_recognizer bench_recognizer.cpp)
 target_link_libraries(bench_recognizer PRIVATE digfleet_perception digfleet_synth)
 target_compile_definitions(bench_recognizer PRIVATE DIGFLEET_SHIPPED_MODEL="${DIGFLEET_SHIPPED_MODEL}"
                                                    DIGFLEET_SHIPPED_CNN_DETECTOR="${DIGFLEET_SHIPPED_CNN_DETECTOR}")
+
+# DiG-Net's training step by phase; it reads the model's private headers, as test_model does.
+add_executable(bench_training bench_training.cpp)
+target_link_libraries(bench_training PRIVATE digfleet_perception ${TORCH_LIBRARIES})
+target_include_directories(bench_training PRIVATE ${CMAKE_SOURCE_DIR}/perception/src)
+target_include_directories(bench_training SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+target_compile_definitions(bench_training PRIVATE DIGFLEET_SHIPPED_MODEL="${DIGFLEET_SHIPPED_MODEL}"
+                                                 DIGFLEET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
