@@ -60,6 +60,21 @@ void make_steady(std::vector<EvaluatedFrame>& frames) {
   }
 }
 
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+// A manifest's [x, y, w, h] box.
+cv::Rect2d truth_box(const json& box) {
+  return {box[0].get<double>(), box[1].get<double>(), box[2].get<double>(), box[3].get<double>()};
+}
+
+// Whether the manifest marks the person's box in frame `i` as cut by the frame's edge.
+bool clipped_at(const json& entry, int i) {
+  return entry.contains("box_clipped") && entry["box_clipped"][i].get<bool>();
+}
+
 struct Band {
   double min, max;
   long boxes = 0, hits = 0;
@@ -128,13 +143,16 @@ int run_detect_eval(const DetectEvalArguments& a) {
     depth.focal_px = 0.5 * (*source)->size().width /
                      std::tan(0.5 * entry.value("camera", json::object()).value("hfov_deg", 60.0) *
                               3.141592653589793 / 180.0);
-    // Tracked: one search per clip, over the evaluated frames in order, as the front end does.
-    std::optional<perception::PersonSearch> person;
-    if (a.track) person.emplace(**detector, a.search);
+    // Tracked: the person followed through the clip's evaluated frames in order, as the front
+    // end follows a window's representative frames (follow_person).
+    const bool motion = a.track && (a.search.acquisition.motion_weight != 0 ||
+                                    a.search.acquisition.track_motion_weight != 0);
     // The motion cue compares a frame with the one the flow pairs it with, a few frames on.
     const int gap = perception::ClipTensorConfig{}.flow_gap_frames;
     perception::FrameLookahead clip(**source, gap);
     std::vector<EvaluatedFrame> evaluated;  // the clip's frames with a person, scored below
+    std::vector<cv::Mat> followed_frames, references;
+    std::vector<int> followed_index;  // into the clip
     for (int i = 0;; ++i) {
       auto image = clip.at(i);
       if (!image) {
@@ -145,42 +163,48 @@ int run_detect_eval(const DetectEvalArguments& a) {
       const cv::Mat& frame = **image;
       const bool has_truth = i < static_cast<int>(boxes.size()) && !boxes[i].is_null();
       // The tracked search also follows the person through frames where nobody is in view.
-      if (i % a.stride != 0 || (!has_truth && !person)) continue;
-      cv::Mat reference;
-      if (person && a.search.acquisition.motion_weight != 0) {
-        auto found = clip.reference(i);
-        if (!found) {
-          std::cerr << "digfleet detect-eval: " << found.error().message << '\n';
-          return 1;
+      if (i % a.stride != 0 || (!has_truth && !a.track)) continue;
+      if (a.track) {
+        followed_frames.push_back(frame.clone());
+        followed_index.push_back(i);
+        cv::Mat reference;
+        if (motion) {
+          auto found = clip.reference(i);
+          if (!found) {
+            std::cerr << "digfleet detect-eval: " << found.error().message << '\n';
+            return 1;
+          }
+          reference = found->clone();
         }
-        reference = *found;
+        references.push_back(reference);
+        continue;
       }
       const auto started = std::chrono::steady_clock::now();
-      Result<std::vector<perception::Detection>> detections = std::vector<perception::Detection>{};
-      if (person) {
-        const auto followed = person->next(frame, reference);
-        if (!followed) {
-          detections = followed.error();
-        } else if (*followed) {
-          detections->push_back({**followed, 1.0});
-        }
-      } else {
-        detections = (*detector)->detect(frame);
-      }
-      const double searched_ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
-              .count();
+      auto detections = (*detector)->detect(frame);
+      detect_ms += ms_since(started);
       if (!detections) {
         std::cerr << "digfleet detect-eval: " << detections.error().message << '\n';
         return 1;
       }
-      detect_ms += searched_ms;
       ++searched_frames;
-      if (!has_truth) continue;
-      const cv::Rect2d truth(boxes[i][0].get<double>(), boxes[i][1].get<double>(),
-                             boxes[i][2].get<double>(), boxes[i][3].get<double>());
-      const bool clipped = entry.contains("box_clipped") && entry["box_clipped"][i].get<bool>();
-      evaluated.push_back({i, truth, clipped, std::move(*detections)});
+      evaluated.push_back({i, truth_box(boxes[i]), clipped_at(entry, i), std::move(*detections)});
+    }
+    if (a.track) {
+      const auto started = std::chrono::steady_clock::now();
+      auto followed = perception::follow_person(**detector, a.search, followed_frames, references);
+      detect_ms += ms_since(started);
+      if (!followed) {
+        std::cerr << "digfleet detect-eval: " << followed.error().message << '\n';
+        return 1;
+      }
+      searched_frames += static_cast<long>(followed_frames.size());
+      for (std::size_t k = 0; k < followed_index.size(); ++k) {
+        const int i = followed_index[k];
+        if (i >= static_cast<int>(boxes.size()) || boxes[i].is_null()) continue;
+        std::vector<perception::Detection> found;
+        if (followed->boxes[k]) found.push_back({*followed->boxes[k], 1.0});
+        evaluated.push_back({i, truth_box(boxes[i]), clipped_at(entry, i), std::move(found)});
+      }
     }
     if (a.steady) make_steady(evaluated);
     for (const EvaluatedFrame& f : evaluated) {
@@ -252,6 +276,7 @@ int run_detect_eval(const DetectEvalArguments& a) {
       {"mode", a.track ? std::string(a.search.reacquire ? "tracked, re-acquiring" : "tracked") +
                              (a.steady ? ", steady" : "")
                        : std::string("every detection")},
+      {"candidate_tracks", a.track ? a.search.acquisition.candidate_tracks : 0},
       {"clips", clips},
       {"frames", frames},
       {"recall_by_distance", recall},
@@ -311,6 +336,17 @@ Action add_detect_eval_command(CLI::App& app) {
                   "alone; less blends in the box predicted from the earlier frames)")
       ->capture_default_str()
       ->check(CLI::Range(0.05, 1.0));
+  cmd->add_option("--candidate-tracks", args->search.acquisition.candidate_tracks,
+                  "--track: detections of the first whole-frame search each followed through the "
+                  "clip before the track with the best score is kept (1: the best detection)")
+      ->check(CLI::Range(1, 16));
+  cmd->add_option("--track-motion-weight", args->search.acquisition.track_motion_weight,
+                  "--track: weight of a candidate track's mean box motion in its score "
+                  "(min(1, motion / --motion-full))")
+      ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--track-drift-weight", args->search.acquisition.track_drift_weight,
+                  "--track: penalty per box height a candidate track's centre moved")
+      ->check(CLI::Range(0.0, 10.0));
   cmd->add_flag("--reacquire", args->search.reacquire,
                 "--track: a whole-frame search after region misses restarts the track on its best "
                 "detection when none associates with the track");

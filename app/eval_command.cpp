@@ -48,6 +48,7 @@ struct EvalArguments {
   int max_clips = 0;
   bool truth_boxes = false;      // the manifest's boxes instead of the detector (an oracle)
   bool per_frame_boxes = false;  // crops at each frame's tracked box, not steadied over the window
+  int candidate_tracks = perception::AcquisitionConfig{}.candidate_tracks;
   bool quiet = false;
 };
 
@@ -221,6 +222,7 @@ int run_eval(EvalArguments& a) {
   }
   perception::FrontEndConfig front_end = perception::front_end_for(model.config());
   front_end.steady_boxes = !a.per_frame_boxes;
+  front_end.search.acquisition.candidate_tracks = a.candidate_tracks;
 
   const int workers = std::max(1, std::min<int>(a.threads, static_cast<int>(entries.size())));
   perception::set_inference_threads(workers > 1 ? 1 : 2);
@@ -357,6 +359,7 @@ int run_eval(EvalArguments& a) {
               {"data", a.data},
               {"detector", a.truth_boxes ? std::string("truth (oracle boxes)") : a.detector.name},
               {"boxes", a.per_frame_boxes ? "per-frame" : "steady"},
+              {"candidate_tracks", a.truth_boxes ? 0 : a.candidate_tracks},
               {"views", a.views.views},
               {"view_frames", a.views.view_frames},
               {"mirror", a.inference.mirror},
@@ -495,6 +498,12 @@ Action add_eval_command(CLI::App& app) {
   cmd->add_option("--max-clips", args->max_clips, "Evaluate only the first N clips (0: all)");
   cmd->add_flag("--per-frame-boxes", args->per_frame_boxes,
                 "Crop at each frame's box as detected or given (the boxes are steadied otherwise)");
+  cmd->add_option(
+         "--candidate-tracks", args->candidate_tracks,
+         "Detections of a window's first whole-frame search each followed through its "
+         "frames before the track with the best mean score is kept (1: the best detection)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
   cmd->add_flag("--truth-boxes", args->truth_boxes,
                 "Crop at the manifest's person boxes instead of detecting (an oracle bound)");
   cmd->add_flag("--quiet", args->quiet, "No progress output");

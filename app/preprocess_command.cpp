@@ -101,6 +101,12 @@ Action add_preprocess_command(CLI::App& app) {
   cmd->add_option("--size", args->options.front_end.tensor.crop.size_px, "S: crop size in pixels")
       ->capture_default_str()
       ->check(CLI::Range(16, 512));
+  cmd->add_option(
+         "--candidate-tracks", args->options.front_end.search.acquisition.candidate_tracks,
+         "Detections of a window's first whole-frame search each followed through its "
+         "frames before the track with the best mean score is kept (1: the best detection)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
   cmd->add_flag("--per-frame-boxes", args->per_frame_boxes,
                 "Crop at each frame's box as detected or given (the boxes are steadied otherwise)");
   cmd->add_option("--window-start", args->options.window_start,

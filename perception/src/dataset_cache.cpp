@@ -143,6 +143,12 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
       j["acquisition_full_motion_grey"] = search.acquisition.full_motion_grey;
     }
     if (search.reacquire) j["reacquire"] = true;
+    // Only caches made with candidate tracks carry these keys.
+    if (search.acquisition.candidate_tracks != 1) {
+      j["candidate_tracks"] = search.acquisition.candidate_tracks;
+      j["track_motion_weight"] = search.acquisition.track_motion_weight;
+      j["track_drift_weight"] = search.acquisition.track_drift_weight;
+    }
     // Only caches that name the detector's model and settings carry this key.
     if (!options.detector_setup.empty()) j["detector_setup"] = options.detector_setup;
   }

@@ -49,31 +49,55 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
   if (!representative) return representative.error();
   if (timings) timings->selection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();
-  PersonSearch person(detector, config.search, memory ? memory->last_seen : std::nullopt);
   std::vector<std::optional<cv::Rect2d>> boxes(window.size());
   if (memory)
     memory->detections.erase(memory->detections.begin(),
                              memory->detections.lower_bound(memory->first_frame));
-  for (int index : *representative) {
-    const cv::Mat& frame = window[static_cast<std::size_t>(index)];
-    auto& box = boxes[static_cast<std::size_t>(index)];
-    const long frame_number = memory ? memory->first_frame + index : 0;
-    if (memory) {
-      if (const auto known = memory->detections.find(frame_number);
-          known != memory->detections.end()) {
-        box = person.follow(known->second, /*remembered=*/true);
-        continue;
-      }
+  const bool acquire =
+      !(memory && memory->last_seen) && config.search.acquisition.candidate_tracks > 1;
+  if (acquire) {
+    // Nobody followed yet: candidate tracks over the representative frames (follow_person).
+    const bool motion = config.search.acquisition.motion_weight != 0 ||
+                        config.search.acquisition.track_motion_weight != 0;
+    std::vector<cv::Mat> frames, references;
+    for (int index : *representative) {
+      frames.push_back(window[static_cast<std::size_t>(index)]);
+      references.push_back(motion ? motion_reference(window, index, config.tensor.flow_gap_frames)
+                                  : cv::Mat());
     }
-    const cv::Mat reference = config.search.acquisition.motion_weight == 0
-                                  ? cv::Mat()
-                                  : motion_reference(window, index, config.tensor.flow_gap_frames);
-    auto detections = person.search(frame, reference);
-    if (!detections) return detections.error();
-    if (memory && !detections->empty()) memory->detections[frame_number] = *detections;
-    box = person.follow(*detections);
+    auto followed = follow_person(detector, config.search, frames, references);
+    if (!followed) return followed.error();
+    for (std::size_t i = 0; i < representative->size(); ++i) {
+      const int index = (*representative)[i];
+      boxes[static_cast<std::size_t>(index)] = followed->boxes[i];
+      if (memory && !followed->detections[i].empty())
+        memory->detections[memory->first_frame + index] = followed->detections[i];
+    }
+    if (memory && followed->last_seen) memory->last_seen = followed->last_seen;
+  } else {
+    PersonSearch person(detector, config.search, memory ? memory->last_seen : std::nullopt);
+    for (int index : *representative) {
+      const cv::Mat& frame = window[static_cast<std::size_t>(index)];
+      auto& box = boxes[static_cast<std::size_t>(index)];
+      const long frame_number = memory ? memory->first_frame + index : 0;
+      if (memory) {
+        if (const auto known = memory->detections.find(frame_number);
+            known != memory->detections.end()) {
+          box = person.follow(known->second, /*remembered=*/true);
+          continue;
+        }
+      }
+      const cv::Mat reference =
+          config.search.acquisition.motion_weight == 0
+              ? cv::Mat()
+              : motion_reference(window, index, config.tensor.flow_gap_frames);
+      auto detections = person.search(frame, reference);
+      if (!detections) return detections.error();
+      if (memory && !detections->empty()) memory->detections[frame_number] = *detections;
+      box = person.follow(*detections);
+    }
+    if (memory && person.last_seen()) memory->last_seen = person.last_seen();
   }
-  if (memory && person.last_seen()) memory->last_seen = person.last_seen();
   if (config.steady_boxes) boxes = steady_boxes(boxes);
   if (timings) timings->detection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();

@@ -1,6 +1,7 @@
 #include "digfleet/perception/person_search.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "digfleet/perception/motion_cue.hpp"
 
@@ -53,6 +54,128 @@ Result<std::optional<cv::Rect2d>> PersonSearch::next(const cv::Mat& bgr, const c
   auto detections = search(bgr, reference);
   if (!detections) return detections.error();
   return follow(*detections);
+}
+
+double candidate_track_score(const CandidateTrack& track, const AcquisitionConfig& config) {
+  const double full = std::max(1e-9, config.full_motion_grey);
+  return track.mean_score + config.track_motion_weight * std::min(1.0, track.mean_motion / full) -
+         config.track_drift_weight * track.drift_heights;
+}
+
+namespace {
+
+const cv::Mat& reference_at(const std::vector<cv::Mat>& references, std::size_t i) {
+  static const cv::Mat none;
+  return i < references.size() ? references[i] : none;
+}
+
+// The detector's score for a followed box: the best detection of the frame's search that the box
+// overlaps (the tracker blends each match into the box), 0 where none does (a bridged miss).
+double followed_score(const std::vector<Detection>& detections, const cv::Rect2d& box) {
+  double score = 0;
+  for (const Detection& d : detections) {
+    if (iou(d.box, box) >= 0.3) score = std::max(score, d.score);
+  }
+  return score;
+}
+
+// What a followed sequence did from frame `first` on.
+CandidateTrack summarize(const FollowedPerson& followed, std::size_t first,
+                         const std::vector<cv::Mat>& frames,
+                         const std::vector<cv::Mat>& references) {
+  CandidateTrack track;
+  double score = 0, motion = 0;
+  int frames_counted = 0, motion_frames = 0;
+  std::optional<cv::Rect2d> first_box, last_box;
+  std::vector<double> heights;
+  for (std::size_t i = first; i < frames.size(); ++i) {
+    ++frames_counted;
+    const auto& box = followed.boxes[i];
+    if (!box) continue;
+    score += followed_score(followed.detections[i], *box);
+    if (!first_box) first_box = box;
+    last_box = box;
+    heights.push_back(box->height);
+    const cv::Mat& reference = reference_at(references, i);
+    if (!reference.empty()) {
+      motion += box_motion(frames[i], reference, {{*box, 1.0}}).front();
+      ++motion_frames;
+    }
+  }
+  track.mean_score = frames_counted > 0 ? score / frames_counted : 0;
+  track.mean_motion = motion_frames > 0 ? motion / motion_frames : 0;
+  if (first_box && last_box && !heights.empty()) {
+    std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+    const double height = std::max(1.0, heights[heights.size() / 2]);
+    const double dx = (last_box->x + last_box->width / 2) - (first_box->x + first_box->width / 2);
+    const double dy = (last_box->y + last_box->height / 2) - (first_box->y + first_box->height / 2);
+    track.drift_heights = std::hypot(dx, dy) / height;
+  }
+  return track;
+}
+
+// Frames from `start` on, searched and followed by `person`.
+Status follow_from(PersonSearch& person, std::size_t start, const std::vector<cv::Mat>& frames,
+                   const std::vector<cv::Mat>& references, FollowedPerson& out) {
+  for (std::size_t i = start; i < frames.size(); ++i) {
+    auto detections = person.search(frames[i], reference_at(references, i));
+    if (!detections) return detections.error();
+    out.boxes[i] = person.follow(*detections);
+    out.detections[i] = std::move(*detections);
+  }
+  out.last_seen = person.last_seen();
+  return Status::success();
+}
+
+}  // namespace
+
+Result<FollowedPerson> follow_person(PersonDetector& detector, const PersonSearchConfig& config,
+                                     const std::vector<cv::Mat>& frames,
+                                     const std::vector<cv::Mat>& references,
+                                     std::optional<cv::Rect2d> last_seen) {
+  FollowedPerson out;
+  out.detections.resize(frames.size());
+  out.boxes.resize(frames.size());
+  PersonSearch person(detector, config, last_seen);
+  const int candidates = config.acquisition.candidate_tracks;
+  if (last_seen || candidates <= 1) {
+    if (Status s = follow_from(person, 0, frames, references, out); !s) return s.error();
+    return out;
+  }
+  // Nobody tracked: whole-frame searches until someone is found, then one track per candidate.
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    auto detections = person.search(frames[i], reference_at(references, i));
+    if (!detections) return detections.error();
+    if (detections->size() <= 1) {
+      // Nobody, or one person to start on: the plain search goes on from here.
+      out.boxes[i] = person.follow(*detections);
+      out.detections[i] = std::move(*detections);
+      if (!out.boxes[i]) continue;
+      if (Status s = follow_from(person, i + 1, frames, references, out); !s) return s.error();
+      return out;
+    }
+    std::optional<FollowedPerson> best;
+    double best_score = 0;
+    const std::size_t tried = std::min<std::size_t>(detections->size(), candidates);
+    for (std::size_t c = 0; c < tried; ++c) {
+      FollowedPerson track = out;
+      track.tracks_tried = static_cast<int>(tried);
+      PersonSearch candidate(detector, config);
+      // The frame's detections with this candidate first: the tracker starts on the first.
+      std::vector<Detection> ordered = *detections;
+      std::rotate(ordered.begin(), ordered.begin() + static_cast<long>(c),
+                  ordered.begin() + static_cast<long>(c) + 1);
+      track.boxes[i] = candidate.follow(ordered);
+      track.detections[i] = std::move(ordered);
+      if (Status s = follow_from(candidate, i + 1, frames, references, track); !s) return s.error();
+      const double score =
+          candidate_track_score(summarize(track, i, frames, references), config.acquisition);
+      if (!best || score > best_score) best = std::move(track), best_score = score;
+    }
+    return std::move(*best);
+  }
+  out.last_seen = person.last_seen();
+  return out;
 }
 
 }  // namespace digfleet::perception

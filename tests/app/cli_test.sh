@@ -81,6 +81,10 @@ expect preprocess_cnn_scales 0 'preprocess: 2 clips \(2 written' -- "$digfleet" 
 grep -q '"detector_setup":"model fnv1a [0-9]*, min score 0.2, scales 2 1"' "$work/win/cache-cnn/cache.json" || { echo "FAIL preprocess --cnn-scales not in cache.json"; failures=$((failures + 1)); }
 expect preprocess_cnn_same_setup 0 'preprocess: 2 clips \(0 written, 2 reused' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --cnn-scales 2,1 --cnn-min-score 0.2 --threads 1 --max-clips 2
 expect preprocess_cnn_other_scales 0 'cached clips came from another manifest, front end or detector: redone' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --threads 1 --max-clips 2
+expect preprocess_cnn_one_track 0 'cached clips came from another manifest, front end or detector: redone' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --candidate-tracks 1 --threads 1 --max-clips 2
+grep -q '"candidate_tracks"' "$work/win/cache-cnn/cache.json" && { echo "FAIL preprocess --candidate-tracks 1 recorded candidate tracks"; failures=$((failures + 1)); }
+expect preprocess_candidate_tracks_zero 105 '--candidate-tracks: Value 0 not in range' -- "$digfleet" preprocess --data "$work/win" --boxes cnn --candidate-tracks 0
+expect eval_candidate_tracks_above_sixteen 105 '--candidate-tracks: Value 17 not in range' -- "$digfleet" eval --data "$work/win" --candidate-tracks 17
 expect preprocess_scale_above_four 105 '--cnn-scales: Value 5 not in range' -- "$digfleet" preprocess --data "$work/win" --boxes cnn --cnn-scales 1,5
 expect detect_eval_track 0 '"mode": "tracked"' -- "$digfleet" detect-eval --data "$work/win" --track --stride 6 --json "$work/track.json"
 python3 - "$work/track.json" <<'PY' || { echo "FAIL detect-eval --track JSON"; failures=$((failures + 1)); }
@@ -92,6 +96,22 @@ for b in r["recall_by_distance"]:
     assert b["boxes"] == 0 or b["recall"] == b["recall_top1"], b  # one box a frame
 assert r["false_positives_per_frame"] <= 1, r
 PY
+expect detect_eval_boxes 0 '"mode": "tracked"' -- "$digfleet" detect-eval --data "$work/win" --track --stride 6 --boxes "$work/boxes.jsonl" --misses "$work/misses.jsonl" --json "$work/track-boxes.json"
+python3 - "$work/track-boxes.json" "$work/boxes.jsonl" "$work/misses.jsonl" <<'PY' || { echo "FAIL detect-eval --boxes lines"; failures=$((failures + 1)); }
+import json, sys
+r = json.load(open(sys.argv[1]))
+boxes = [json.loads(l) for l in open(sys.argv[2])]
+misses = [json.loads(l) for l in open(sys.argv[3])]
+assert len(boxes) == r["frames"], (len(boxes), r["frames"])  # one line per evaluated box
+# --misses holds the missed lines of --boxes, without the detection list.
+assert misses == [{k: v for k, v in m.items() if k != "all"} for m in boxes if m["best_iou"] < 0.5]
+for m in boxes:
+    assert len(m["all"]) == m["detections"] <= 1, m  # tracked: the followed box alone
+    for d in m["all"]:
+        assert len(d) == 5 and 0 <= d[4] <= 1, d
+PY
+expect detect_eval_one_candidate 0 '"candidate_tracks": 1' -- "$digfleet" detect-eval --data "$work/win" --track --candidate-tracks 1 --track-motion-weight 0.2 --track-drift-weight 0.1 --max-clips 1
+expect detect_eval_candidate_tracks_zero 105 '--candidate-tracks: Value 0 not in range' -- "$digfleet" detect-eval --data "$work/win" --track --candidate-tracks 0
 expect detect_eval_track_motion 0 '"mode": "tracked"' -- "$digfleet" detect-eval --data "$work/win" --track --motion-weight 0.3 --motion-full 4 --max-clips 1
 expect detect_eval_track_reacquire 0 '"mode": "tracked, re-acquiring"' -- "$digfleet" detect-eval --data "$work/win" --track --reacquire --max-clips 1
 expect detect_eval_track_region_scales 0 '"mode": "tracked"' -- "$digfleet" detect-eval --data "$work/win" --track --cnn-region-scales 2,1,0.5,0.25 --track-smoothing 1 --max-clips 1

@@ -9,6 +9,7 @@
 #include "centre_detector.hpp"
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/synth/clip.hpp"
+#include "placed_detector.hpp"
 
 namespace digfleet::perception {
 namespace {
@@ -290,6 +291,45 @@ TEST(FrontEnd, TheLastSeenBoxSparesTheNextWindowItsWholeFrameSearch) {
   EXPECT_TRUE(blind_memory.detections.empty());  // searches that found nobody are not kept
 }
 
+TEST(FrontEnd, AWindowWithNobodyTrackedKeepsTheCandidateTrackWithTheBestMeanScore) {
+  // A bystander outscores the person in the window's first four frames, and scores far less in
+  // the twelve after them.
+  const cv::Rect2d bystander(40, 200, 20, 60), person(400, 150, 40, 120);
+  std::vector<double> bystander_scores(16, 0.2);
+  std::fill_n(bystander_scores.begin(), 4, 0.8);
+  const auto people = std::vector<testing_support::PlacedDetector::Person>{
+      {std::vector<cv::Rect2d>(16, bystander), bystander_scores},
+      {std::vector<cv::Rect2d>(16, person), std::vector<double>(16, 0.7)}};
+  auto window = testing_support::numbered_frames(16);
+  cv::RNG rng(3);
+  for (cv::Mat& frame : window) {
+    cv::Mat texture(frame.size(), frame.type());
+    rng.fill(texture, cv::RNG::UNIFORM, 0, 255);
+    texture.at<cv::Vec3b>(0, 0) = frame.at<cv::Vec3b>(0, 0);  // the frame's number
+    frame = texture;
+  }
+  testing_support::PlacedDetector detector;
+  detector.people = people;
+  WindowMemory memory;
+  auto tensor =
+      window_to_tensor(window, detector, AppearanceMotionEmbedder(), {}, nullptr, &memory);
+  ASSERT_TRUE(tensor.ok()) << tensor.error().message;
+  EXPECT_EQ(memory.last_seen, person);
+  EXPECT_EQ(detector.whole_frame_searches, 1);
+  EXPECT_EQ(detector.region_searches, 14);  // 7 frames for each of the two candidates
+
+  // One candidate: the track starts on whoever scores best in the first representative frame.
+  testing_support::PlacedDetector one_track_detector;
+  one_track_detector.people = people;
+  FrontEndConfig one_track;
+  one_track.search.acquisition.candidate_tracks = 1;
+  WindowMemory one_track_memory;
+  ASSERT_TRUE(window_to_tensor(window, one_track_detector, AppearanceMotionEmbedder(), one_track,
+                               nullptr, &one_track_memory)
+                  .ok());
+  EXPECT_EQ(one_track_memory.last_seen, bystander);
+}
+
 TEST(FrontEnd, ATrackedPersonIsSearchedInARegionThreeTimesAsWideAndNearlyTwiceAsTall) {
   EXPECT_EQ(tracked_search_region({100, 50, 40, 100}), cv::Rect2d(60, 10, 120, 180));
   // Small people get at least 96 px each way, centred on them.
@@ -502,6 +542,14 @@ TEST(DatasetCache, CachesASubWindowOfEachClipAndRejectsOneBeyondTheClip) {
   CacheOptions reacquiring = detected;
   reacquiring.front_end.search.reacquire = true;
   EXPECT_NE(cache_fingerprint("m", reacquiring).find(R"("reacquire":true)"), std::string::npos);
+  CacheOptions one_track = detected;
+  one_track.front_end.search.acquisition.candidate_tracks = 1;
+  EXPECT_EQ(cache_fingerprint("m", one_track).find("candidate_tracks"), std::string::npos)
+      << "caches made with one track keep the record they had before candidate tracks";
+  CacheOptions three_tracks = detected;
+  three_tracks.front_end.search.acquisition.candidate_tracks = 3;
+  EXPECT_NE(cache_fingerprint("m", three_tracks).find(R"("candidate_tracks":3)"),
+            std::string::npos);
   options.out = dir.path() / "beyond";
   options.window_start = 10;
   const auto beyond = build_cache(options);

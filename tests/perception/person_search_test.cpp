@@ -5,11 +5,14 @@
 #include <string>
 
 #include "centre_detector.hpp"
+#include "placed_detector.hpp"
 
 namespace digfleet::perception {
 namespace {
 
 using testing_support::CountingCentreDetector;
+using testing_support::numbered_frames;
+using testing_support::PlacedDetector;
 
 const cv::Mat kFrame(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
 
@@ -162,6 +165,131 @@ TEST(PersonSearch, AWholeFrameSearchAfterRegionMissesKeepsATrackItConfirms) {
   ASSERT_TRUE(kept.ok());
   ASSERT_TRUE(kept->has_value());
   EXPECT_EQ(**kept, cv::Rect2d(21, 40, 30, 90));  // half-way from A (still) to its new box
+}
+
+TEST(AcquisitionConfig, TriesThreeCandidateTracksScoredByTheirMeanDetectorScore) {
+  const AcquisitionConfig config;
+  EXPECT_EQ(config.candidate_tracks, 3);
+  EXPECT_EQ(config.track_motion_weight, 0.0);
+  EXPECT_EQ(config.track_drift_weight, 0.0);
+}
+
+TEST(CandidateTrackScore, AddsTheWeightedMotionAndSubtractsTheWeightedDrift) {
+  AcquisitionConfig config;
+  config.full_motion_grey = 4;
+  config.track_motion_weight = 0.2;
+  config.track_drift_weight = 0.25;
+  // 0.5 + 0.2 * (2 / 4) - 0.25 * 0.4
+  EXPECT_DOUBLE_EQ(candidate_track_score({0.5, 2.0, 0.4}, config), 0.5 + 0.1 - 0.1);
+  // Motion counts in full from full_motion_grey on.
+  EXPECT_DOUBLE_EQ(candidate_track_score({0.5, 12.0, 0.0}, config), 0.7);
+  // Without weights the score is the track's mean detector score.
+  EXPECT_DOUBLE_EQ(candidate_track_score({0.375, 12.0, 3.0}, {}), 0.375);
+}
+
+// A bystander at the left who outscores the gesturing person in the first frame, and then
+// scores lower than the person in the four frames after it.
+std::vector<PlacedDetector::Person> bystander_and_person() {
+  const cv::Rect2d bystander(40, 200, 20, 60), person(400, 150, 40, 120);
+  return {{std::vector<cv::Rect2d>(5, bystander), {0.8, 0.4, 0.4, 0.4, 0.4}},
+          {std::vector<cv::Rect2d>(5, person), {0.7, 0.7, 0.7, 0.7, 0.7}}};
+}
+
+TEST(FollowPerson, WithOneCandidateFollowsTheFramesAsPersonSearchDoes) {
+  PlacedDetector detector;
+  detector.people = bystander_and_person();
+  const auto frames = numbered_frames(5);
+  PersonSearchConfig config;
+  config.acquisition.candidate_tracks = 1;
+  auto followed = follow_person(detector, config, frames);
+  ASSERT_TRUE(followed.ok()) << followed.error().message;
+  PlacedDetector again;
+  again.people = bystander_and_person();
+  PersonSearch person(again, config);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    auto box = person.next(frames[k]);
+    ASSERT_TRUE(box.ok());
+    EXPECT_EQ(followed->boxes[k], *box) << "frame " << k;
+  }
+  EXPECT_EQ(followed->boxes[0], cv::Rect2d(40, 200, 20, 60));  // the bystander, best at first
+  EXPECT_EQ(followed->tracks_tried, 1);
+  EXPECT_EQ(followed->last_seen, person.last_seen());
+  EXPECT_EQ(detector.whole_frame_searches, again.whole_frame_searches);
+  EXPECT_EQ(detector.region_searches, again.region_searches);
+}
+
+TEST(FollowPerson, KeepsTheCandidateTrackWithTheBestMeanScore) {
+  PlacedDetector detector;
+  detector.people = bystander_and_person();
+  PersonSearchConfig config;
+  config.acquisition.candidate_tracks = 3;  // only two people to try
+  auto followed = follow_person(detector, config, numbered_frames(5));
+  ASSERT_TRUE(followed.ok()) << followed.error().message;
+  EXPECT_EQ(followed->tracks_tried, 2);
+  // The person's track scores 0.7 a frame, the bystander's (0.8 + 4 * 0.4) / 5 = 0.48.
+  for (const auto& box : followed->boxes) EXPECT_EQ(box, cv::Rect2d(400, 150, 40, 120));
+  EXPECT_EQ(followed->last_seen, cv::Rect2d(400, 150, 40, 120));
+  EXPECT_EQ(followed->detections[0].front().box, cv::Rect2d(400, 150, 40, 120));
+  EXPECT_EQ(detector.whole_frame_searches, 1);  // one, shared by both candidates
+  EXPECT_EQ(detector.region_searches, 8);       // four frames for each
+}
+
+TEST(FollowPerson, AKnownBoxIsFollowedWithoutCandidates) {
+  PlacedDetector detector;
+  detector.people = bystander_and_person();
+  PersonSearchConfig config;
+  config.acquisition.candidate_tracks = 3;
+  auto followed =
+      follow_person(detector, config, numbered_frames(5), {}, cv::Rect2d(40, 200, 20, 60));
+  ASSERT_TRUE(followed.ok());
+  EXPECT_EQ(followed->tracks_tried, 1);
+  EXPECT_EQ(detector.whole_frame_searches, 0);
+  EXPECT_EQ(followed->boxes[4], cv::Rect2d(40, 200, 20, 60));
+}
+
+TEST(FollowPerson, TheDriftWeightPrefersWhoStandsToWhoWalksAcross) {
+  PlacedDetector detector;
+  std::vector<cv::Rect2d> walking;
+  for (int k = 0; k < 5; ++k) walking.push_back({100.0 + 8 * k, 200, 20, 60});  // 8 px a frame
+  const cv::Rect2d standing(450, 150, 40, 120);
+  detector.people = {{walking, std::vector<double>(5, 0.6)},
+                     {std::vector<cv::Rect2d>(5, standing), {0.5, 0.55, 0.55, 0.55, 0.55}}};
+  PersonSearchConfig config;
+  config.acquisition.candidate_tracks = 2;
+  auto by_score = follow_person(detector, config, numbered_frames(5));
+  ASSERT_TRUE(by_score.ok());
+  EXPECT_NE(by_score->boxes[0], standing);      // the walker scores more
+  config.acquisition.track_drift_weight = 0.5;  // about half a height: 0.25 off the walker
+  auto by_drift = follow_person(detector, config, numbered_frames(5));
+  ASSERT_TRUE(by_drift.ok());
+  EXPECT_EQ(by_drift->boxes[0], standing);
+  EXPECT_EQ(by_drift->boxes[4], standing);
+}
+
+TEST(FollowPerson, ForksAtTheFirstFrameThatFindsAnyone) {
+  PlacedDetector detector;
+  detector.people = bystander_and_person();
+  for (auto& p : detector.people) p.scores[0] = p.scores[1] = 0;  // nobody in frames 0 and 1
+  PersonSearchConfig config;
+  config.acquisition.candidate_tracks = 2;
+  auto followed = follow_person(detector, config, numbered_frames(5));
+  ASSERT_TRUE(followed.ok());
+  EXPECT_FALSE(followed->boxes[0].has_value());
+  EXPECT_FALSE(followed->boxes[1].has_value());
+  EXPECT_EQ(followed->boxes[2], cv::Rect2d(400, 150, 40, 120));  // 0.7 against 0.4 from here
+  EXPECT_EQ(followed->tracks_tried, 2);
+  EXPECT_EQ(detector.whole_frame_searches, 3);
+}
+
+TEST(FollowPerson, FindsNobodyInFramesWithNobody) {
+  PlacedDetector detector;
+  PersonSearchConfig config;
+  config.acquisition.candidate_tracks = 3;
+  auto followed = follow_person(detector, config, numbered_frames(3));
+  ASSERT_TRUE(followed.ok());
+  for (const auto& box : followed->boxes) EXPECT_FALSE(box.has_value());
+  EXPECT_FALSE(followed->last_seen.has_value());
+  EXPECT_EQ(detector.whole_frame_searches, 3);
 }
 
 }  // namespace

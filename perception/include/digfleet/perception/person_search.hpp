@@ -20,6 +20,17 @@ namespace digfleet::perception {
 struct AcquisitionConfig {
   double motion_weight = 0.0;
   double full_motion_grey = 8.0;  // grey levels (0..255) of mean change that count in full
+  // Tracks tried when nobody is tracked yet (follow_person): the best `candidate_tracks`
+  // detections of the first whole-frame search that finds anyone are each followed through the
+  // rest of the frames, and the track kept is the one with the best candidate_track_score. A
+  // bystander standing or walking nearby can outscore the person gesturing in one frame (6 % of
+  // the test clips were followed on someone else from start to end). 1: the best detection at
+  // once. Three tracks, scored by the mean detector score alone, lost 8 of the 500 validation
+  // clips against 21 with one; five lost 9, and the motion and drift terms lost more
+  // (docs/results.md).
+  int candidate_tracks = 3;
+  double track_motion_weight = 0.0;  // of the track's mean box motion, min(1, m / full_motion_grey)
+  double track_drift_weight = 0.0;   // per box height the track's centre moved, first to last
 };
 
 struct PersonSearchConfig {
@@ -69,6 +80,37 @@ class PersonSearch {
   int region_misses_ = 0;        // in a row, around last_
   bool searched_again_ = false;  // the last search() was whole-frame after region misses
 };
+
+// What one candidate track did over the frames it was followed through.
+struct CandidateTrack {
+  double mean_score = 0;     // the detector's score for the followed box, 0 where it was missed
+  double mean_motion = 0;    // box_motion() of the followed box, grey levels, over frames with one
+  double drift_heights = 0;  // the centre's move from the first box to the last, in box heights
+};
+
+// score + track_motion_weight * min(1, motion / full_motion_grey) - track_drift_weight * drift.
+// (pure)
+double candidate_track_score(const CandidateTrack& track, const AcquisitionConfig& config);
+
+// A sequence of frames followed as PersonSearch does, frame by frame.
+struct FollowedPerson {
+  std::vector<std::vector<Detection>> detections;  // each frame's search, best first
+  std::vector<std::optional<cv::Rect2d>> boxes;    // each frame's tracked box
+  std::optional<cv::Rect2d> last_seen;
+  int tracks_tried = 1;  // candidate tracks followed (1: none forked)
+};
+
+// The person followed through `frames`, in order. With `last_seen` the search starts around it
+// and goes on as PersonSearch::next does. Without it, and with
+// config.acquisition.candidate_tracks > 1, the first frame whose whole-frame search finds
+// anyone forks one track per candidate (best first), each followed to the last frame, and the
+// track with the highest candidate_track_score is returned (the first of equal ones).
+// `references`: the frame each frame is compared with for motion (empty Mats, or an empty
+// vector, where there is none).
+Result<FollowedPerson> follow_person(PersonDetector& detector, const PersonSearchConfig& config,
+                                     const std::vector<cv::Mat>& frames,
+                                     const std::vector<cv::Mat>& references = {},
+                                     std::optional<cv::Rect2d> last_seen = std::nullopt);
 
 // Where a frame is searched for a person tracked at `last`: a region around its centre 3x its
 // width and 1.8x its height (the extended arm and a step's motion), at least 96 px each way, in
