@@ -1,6 +1,7 @@
 // Front-end cost per clip tensor for an 84-frame 640x480 window on one core, split by stage:
 // frame selection (embedding + K-means), person detection on the 8 representative frames (+ the
-// tracker), and crops + DIS flow + depth. The *Tracked runs are windows of a stream whose person
+// tracker; a cold window starts candidate tracks, BM_FrontEndCnn/N), and crops + DIS flow + depth.
+// The *Tracked runs are windows of a stream whose person
 // was seen in the window before (the streaming front end carries the box), which spares the
 // whole-frame search of the first frame. Run: build/bench/bench_perception
 
@@ -44,8 +45,11 @@ void use_one_core() {
   perception::set_inference_threads(1);
 }
 
-void run(benchmark::State& state, perception::PersonDetector& detector, bool tracked = false) {
+void run(benchmark::State& state, perception::PersonDetector& detector, bool tracked = false,
+         int candidate_tracks = perception::AcquisitionConfig{}.candidate_tracks) {
   use_one_core();
+  perception::FrontEndConfig config;
+  config.search.acquisition.candidate_tracks = candidate_tracks;
   perception::AppearanceMotionEmbedder embedder;
   // A tracked run carries the person's box from window to window, and numbers each window's
   // frames anew so that no frame's detections are remembered: every window is searched in full.
@@ -53,13 +57,13 @@ void run(benchmark::State& state, perception::PersonDetector& detector, bool tra
   perception::WindowMemory* carried = tracked ? &memory : nullptr;
   const long window_frames = static_cast<long>(window().size());
   if (tracked)
-    (void)perception::window_to_tensor(window(), detector, embedder, {}, nullptr, carried);
+    (void)perception::window_to_tensor(window(), detector, embedder, config, nullptr, carried);
   perception::FrontEndTimings sum;
   int n = 0;
   for (auto _ : state) {
     memory.first_frame += window_frames;
     perception::FrontEndTimings t;
-    auto tensor = perception::window_to_tensor(window(), detector, embedder, {}, &t, carried);
+    auto tensor = perception::window_to_tensor(window(), detector, embedder, config, &t, carried);
     benchmark::DoNotOptimize(tensor.ok());
     sum.selection_ms += t.selection_ms, sum.detection_ms += t.detection_ms,
         sum.tensor_ms += t.tensor_ms;
@@ -109,12 +113,18 @@ std::unique_ptr<perception::PersonDetector> shipped_cnn_detector(benchmark::Stat
   return std::move(*detector);
 }
 
+// A cold window (nobody tracked yet), by the candidate tracks it starts (the argument).
 void BM_FrontEndCnn(benchmark::State& state) {
   auto detector = shipped_cnn_detector(state);
   if (!detector) return;
-  run(state, *detector);
+  run(state, *detector, false, static_cast<int>(state.range(0)));
 }
-BENCHMARK(BM_FrontEndCnn)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+BENCHMARK(BM_FrontEndCnn)
+    ->Arg(1)
+    ->Arg(3)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5)
+    ->UseRealTime();
 
 void BM_FrontEndCnnTracked(benchmark::State& state) {
   auto detector = shipped_cnn_detector(state);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "digfleet/perception/motion_cue.hpp"
 
@@ -154,24 +155,48 @@ Result<FollowedPerson> follow_person(PersonDetector& detector, const PersonSearc
       if (Status s = follow_from(person, i + 1, frames, references, out); !s) return s.error();
       return out;
     }
-    std::optional<FollowedPerson> best;
-    double best_score = 0;
-    const std::size_t tried = std::min<std::size_t>(detections->size(), candidates);
-    for (std::size_t c = 0; c < tried; ++c) {
+    // Candidates are probed with region searches alone: a candidate that is no person is missed
+    // around itself, and the whole-frame searches its misses would start cost 20 region
+    // searches each. The track kept is followed again as configured when its probe had such
+    // misses (otherwise the probe is what the configured search would have done).
+    PersonSearchConfig probe = config;
+    probe.region_misses_before_whole_frame = std::numeric_limits<int>::max();
+    const int misses_before_whole = std::max(1, config.region_misses_before_whole_frame);
+    // A track copied from the frames before the fork, started by `candidate` on detection c.
+    const auto start_on = [&](std::size_t c, PersonSearch& candidate) {
       FollowedPerson track = out;
-      track.tracks_tried = static_cast<int>(tried);
-      PersonSearch candidate(detector, config);
       // The frame's detections with this candidate first: the tracker starts on the first.
       std::vector<Detection> ordered = *detections;
       std::rotate(ordered.begin(), ordered.begin() + static_cast<long>(c),
                   ordered.begin() + static_cast<long>(c) + 1);
       track.boxes[i] = candidate.follow(ordered);
       track.detections[i] = std::move(ordered);
+      return track;
+    };
+    std::optional<FollowedPerson> best;
+    std::size_t best_candidate = 0;
+    double best_score = 0;
+    const std::size_t tried = std::min<std::size_t>(detections->size(), candidates);
+    for (std::size_t c = 0; c < tried; ++c) {
+      PersonSearch candidate(detector, probe);
+      FollowedPerson track = start_on(c, candidate);
       if (Status s = follow_from(candidate, i + 1, frames, references, track); !s) return s.error();
       const double score =
           candidate_track_score(summarize(track, i, frames, references), config.acquisition);
-      if (!best || score > best_score) best = std::move(track), best_score = score;
+      if (!best || score > best_score)
+        best = std::move(track), best_candidate = c, best_score = score;
     }
+    int misses = 0, longest_misses = 0;
+    for (std::size_t k = i + 1; k < frames.size(); ++k) {
+      misses = best->detections[k].empty() ? misses + 1 : 0;
+      longest_misses = std::max(longest_misses, misses);
+    }
+    if (longest_misses >= misses_before_whole) {
+      PersonSearch candidate(detector, config);
+      best = start_on(best_candidate, candidate);
+      if (Status s = follow_from(candidate, i + 1, frames, references, *best); !s) return s.error();
+    }
+    best->tracks_tried = static_cast<int>(tried);
     return std::move(*best);
   }
   out.last_seen = person.last_seen();

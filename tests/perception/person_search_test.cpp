@@ -266,6 +266,47 @@ TEST(FollowPerson, TheDriftWeightPrefersWhoStandsToWhoWalksAcross) {
   EXPECT_EQ(by_drift->boxes[4], standing);
 }
 
+TEST(FollowPerson, ACandidateWhoIsNotFoundAgainCostsNoWholeFrameSearch) {
+  PlacedDetector detector;
+  detector.people = bystander_and_person();
+  std::fill(detector.people[0].scores.begin() + 1, detector.people[0].scores.end(), 0.0);
+  PersonSearchConfig config;
+  config.acquisition.candidate_tracks = 2;
+  auto followed = follow_person(detector, config, numbered_frames(5));
+  ASSERT_TRUE(followed.ok());
+  EXPECT_EQ(followed->boxes[4], cv::Rect2d(400, 150, 40, 120));
+  EXPECT_EQ(detector.whole_frame_searches, 1);  // the bystander's misses searched no frame whole
+  EXPECT_EQ(detector.region_searches, 8);
+}
+
+TEST(FollowPerson, TheTrackKeptIsFollowedAgainAsConfiguredWhenItWasMissedThatOften) {
+  // The person is missed in frames 2 and 3 (two region misses in a row: the configured search
+  // then searches the frame whole); the bystander is gone after frame 0.
+  const auto people = [] {
+    auto p = bystander_and_person();
+    std::fill(p[0].scores.begin() + 1, p[0].scores.end(), 0.0);
+    p[1].scores[2] = p[1].scores[3] = 0;
+    return p;
+  }();
+  PlacedDetector detector;
+  detector.people = people;
+  PersonSearchConfig config;
+  config.acquisition.candidate_tracks = 2;
+  auto followed = follow_person(detector, config, numbered_frames(5));
+  ASSERT_TRUE(followed.ok());
+  // As one track started on the person and searched as configured would have gone.
+  PlacedDetector alone;
+  alone.people = {people[1]};
+  config.acquisition.candidate_tracks = 1;
+  auto expected = follow_person(alone, config, numbered_frames(5));
+  ASSERT_TRUE(expected.ok());
+  for (std::size_t k = 1; k < 5; ++k) {
+    EXPECT_EQ(followed->boxes[k], expected->boxes[k]) << "frame " << k;
+    EXPECT_EQ(followed->detections[k].size(), expected->detections[k].size()) << "frame " << k;
+  }
+  EXPECT_EQ(detector.whole_frame_searches, 2);  // the first frame's, and frame 3's
+}
+
 TEST(FollowPerson, ForksAtTheFirstFrameThatFindsAnyone) {
   PlacedDetector detector;
   detector.people = bystander_and_person();

@@ -104,7 +104,9 @@ struct FollowedPerson {
 // and goes on as PersonSearch::next does. Without it, and with
 // config.acquisition.candidate_tracks > 1, the first frame whose whole-frame search finds
 // anyone forks one track per candidate (best first), each followed to the last frame, and the
-// track with the highest candidate_track_score is returned (the first of equal ones).
+// track with the highest candidate_track_score is returned (the first of equal ones). The
+// candidates are followed with region searches alone (no whole-frame search after misses); the
+// track kept is followed again as configured when it was missed that often.
 // `references`: the frame each frame is compared with for motion (empty Mats, or an empty
 // vector, where there is none).
 Result<FollowedPerson> follow_person(PersonDetector& detector, const PersonSearchConfig& config,
