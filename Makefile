@@ -64,15 +64,19 @@ NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --c
 # its own four configurations) writes its caches and models under data/ with the tag in their
 # names and leaves the shipped models alone; DIGNET_TIME_WEIGHT must match the configurations'
 # model.selection_time_weight, and DIGNET_DETECTOR picks the detector whose boxes stages 3 and 4
-# learn.
+# learn. DIGNET_CANDIDATE_TRACKS is how those boxes' tracks start (preprocess --candidate-tracks):
+# 1, the best detection, as for the shipped stages 3 and 4; the pipeline itself starts 3 since
+# 2026-12-21, and `make dignet DIGNET_TAG=-x DIGNET_CANDIDATE_TRACKS=3` trains at its boxes.
 DIGNET_TAG ?=
 DIGNET_CONFIGS ?= models
 DIGNET_TIME_WEIGHT ?= 16
 DIGNET_DETECTOR ?= models/cnn-detector-scenes.pt
+DIGNET_CANDIDATE_TRACKS ?= 1
 DIGNET_OUT := $(if $(DIGNET_TAG),data/dignet$(DIGNET_TAG),models/dignet)
 DIGNET_DATA := $(if $(DIGNET_TAG),data/dignet$(DIGNET_TAG),data/dignet)
 CACHE_OPTIONS := --time-weight $(DIGNET_TIME_WEIGHT) --threads $(JOBS) --quiet
-CNN_BOXES := --boxes cnn --cnn-model $(DIGNET_DETECTOR) $(CACHE_OPTIONS)
+CNN_BOXES := --boxes cnn --cnn-model $(DIGNET_DETECTOR) --candidate-tracks $(DIGNET_CANDIDATE_TRACKS) \
+  $(CACHE_OPTIONS)
 # The curriculum's datasets (each clip a function of the seed and its index, so they are made once).
 data/near-train/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/near-train --clips 2600 --seed 61 --split train $(NEAR_CLIPS)
