@@ -145,8 +145,7 @@ int run_detect_eval(const DetectEvalArguments& a) {
                               3.141592653589793 / 180.0);
     // Tracked: the person followed through the clip's evaluated frames in order, as the front
     // end follows a window's representative frames (follow_person).
-    const bool motion = a.track && (a.search.acquisition.motion_weight != 0 ||
-                                    a.search.acquisition.track_motion_weight != 0);
+    const bool motion = a.track && perception::uses_motion(a.search.acquisition);
     // The motion cue compares a frame with the one the flow pairs it with, a few frames on.
     const int gap = perception::ClipTensorConfig{}.flow_gap_frames;
     perception::FrameLookahead clip(**source, gap);

@@ -53,51 +53,34 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
   if (memory)
     memory->detections.erase(memory->detections.begin(),
                              memory->detections.lower_bound(memory->first_frame));
-  const bool acquire =
-      !(memory && memory->last_seen) && config.search.acquisition.candidate_tracks > 1;
-  if (acquire) {
-    // Nobody followed yet: candidate tracks over the representative frames (follow_person).
-    const bool motion = config.search.acquisition.motion_weight != 0 ||
-                        config.search.acquisition.track_motion_weight != 0;
-    std::vector<cv::Mat> frames, references;
-    for (int index : *representative) {
-      frames.push_back(window[static_cast<std::size_t>(index)]);
-      references.push_back(motion ? motion_reference(window, index, config.tensor.flow_gap_frames)
-                                  : cv::Mat());
+  // The person followed over the representative frames: from the last window's box, or from
+  // candidate tracks when nobody is followed yet (follow_person); frames an earlier window
+  // searched are followed at what it found.
+  const bool motion = uses_motion(config.search.acquisition);
+  std::vector<cv::Mat> frames, references;
+  std::vector<std::optional<std::vector<Detection>>> remembered;
+  for (int index : *representative) {
+    frames.push_back(window[static_cast<std::size_t>(index)]);
+    references.push_back(motion ? motion_reference(window, index, config.tensor.flow_gap_frames)
+                                : cv::Mat());
+    std::optional<std::vector<Detection>> known;
+    if (memory) {
+      if (const auto found = memory->detections.find(memory->first_frame + index);
+          found != memory->detections.end())
+        known = found->second;
     }
-    auto followed = follow_person(detector, config.search, frames, references);
-    if (!followed) return followed.error();
-    for (std::size_t i = 0; i < representative->size(); ++i) {
-      const int index = (*representative)[i];
-      boxes[static_cast<std::size_t>(index)] = followed->boxes[i];
-      if (memory && !followed->detections[i].empty())
-        memory->detections[memory->first_frame + index] = followed->detections[i];
-    }
-    if (memory && followed->last_seen) memory->last_seen = followed->last_seen;
-  } else {
-    PersonSearch person(detector, config.search, memory ? memory->last_seen : std::nullopt);
-    for (int index : *representative) {
-      const cv::Mat& frame = window[static_cast<std::size_t>(index)];
-      auto& box = boxes[static_cast<std::size_t>(index)];
-      const long frame_number = memory ? memory->first_frame + index : 0;
-      if (memory) {
-        if (const auto known = memory->detections.find(frame_number);
-            known != memory->detections.end()) {
-          box = person.follow(known->second, /*remembered=*/true);
-          continue;
-        }
-      }
-      const cv::Mat reference =
-          config.search.acquisition.motion_weight == 0
-              ? cv::Mat()
-              : motion_reference(window, index, config.tensor.flow_gap_frames);
-      auto detections = person.search(frame, reference);
-      if (!detections) return detections.error();
-      if (memory && !detections->empty()) memory->detections[frame_number] = *detections;
-      box = person.follow(*detections);
-    }
-    if (memory && person.last_seen()) memory->last_seen = person.last_seen();
+    remembered.push_back(std::move(known));
   }
+  auto followed = follow_person(detector, config.search, frames, references,
+                                memory ? memory->last_seen : std::nullopt, remembered);
+  if (!followed) return followed.error();
+  for (std::size_t i = 0; i < representative->size(); ++i) {
+    const int index = (*representative)[i];
+    boxes[static_cast<std::size_t>(index)] = followed->boxes[i];
+    if (memory && !followed->detections[i].empty())
+      memory->detections[memory->first_frame + index] = followed->detections[i];
+  }
+  if (memory && followed->last_seen) memory->last_seen = followed->last_seen;
   if (config.steady_boxes) boxes = steady_boxes(boxes);
   if (timings) timings->detection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();

@@ -57,6 +57,10 @@ Result<std::optional<cv::Rect2d>> PersonSearch::next(const cv::Mat& bgr, const c
   return follow(*detections);
 }
 
+bool uses_motion(const AcquisitionConfig& config) {
+  return config.motion_weight != 0 || config.track_motion_weight != 0;
+}
+
 double candidate_track_score(const CandidateTrack& track, const AcquisitionConfig& config) {
   const double full = std::max(1e-9, config.full_motion_grey);
   return track.mean_score + config.track_motion_weight * std::min(1.0, track.mean_motion / full) -
@@ -86,11 +90,10 @@ CandidateTrack summarize(const FollowedPerson& followed, std::size_t first,
                          const std::vector<cv::Mat>& references) {
   CandidateTrack track;
   double score = 0, motion = 0;
-  int frames_counted = 0, motion_frames = 0;
+  int motion_frames = 0;
   std::optional<cv::Rect2d> first_box, last_box;
   std::vector<double> heights;
   for (std::size_t i = first; i < frames.size(); ++i) {
-    ++frames_counted;
     const auto& box = followed.boxes[i];
     if (!box) continue;
     score += followed_score(followed.detections[i], *box);
@@ -103,9 +106,10 @@ CandidateTrack summarize(const FollowedPerson& followed, std::size_t first,
       ++motion_frames;
     }
   }
-  track.mean_score = frames_counted > 0 ? score / frames_counted : 0;
+  const std::size_t counted = frames.size() - first;
+  track.mean_score = counted > 0 ? score / static_cast<double>(counted) : 0;
   track.mean_motion = motion_frames > 0 ? motion / motion_frames : 0;
-  if (first_box && last_box && !heights.empty()) {
+  if (first_box) {
     std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
     const double height = std::max(1.0, heights[heights.size() / 2]);
     const double dx = (last_box->x + last_box->width / 2) - (first_box->x + first_box->width / 2);
@@ -115,10 +119,19 @@ CandidateTrack summarize(const FollowedPerson& followed, std::size_t first,
   return track;
 }
 
-// Frames from `start` on, searched and followed by `person`.
+using RememberedDetections = std::vector<std::optional<std::vector<Detection>>>;
+
+// Frames from `start` on, searched and followed by `person` (or followed at the detections
+// remembered for them).
 Status follow_from(PersonSearch& person, std::size_t start, const std::vector<cv::Mat>& frames,
-                   const std::vector<cv::Mat>& references, FollowedPerson& out) {
+                   const std::vector<cv::Mat>& references, FollowedPerson& out,
+                   const RememberedDetections& remembered = {}) {
   for (std::size_t i = start; i < frames.size(); ++i) {
+    if (i < remembered.size() && remembered[i]) {
+      out.boxes[i] = person.follow(*remembered[i], /*remembered=*/true);
+      out.detections[i] = *remembered[i];
+      continue;
+    }
     auto detections = person.search(frames[i], reference_at(references, i));
     if (!detections) return detections.error();
     out.boxes[i] = person.follow(*detections);
@@ -133,14 +146,16 @@ Status follow_from(PersonSearch& person, std::size_t start, const std::vector<cv
 Result<FollowedPerson> follow_person(PersonDetector& detector, const PersonSearchConfig& config,
                                      const std::vector<cv::Mat>& frames,
                                      const std::vector<cv::Mat>& references,
-                                     std::optional<cv::Rect2d> last_seen) {
+                                     std::optional<cv::Rect2d> last_seen,
+                                     const RememberedDetections& remembered) {
   FollowedPerson out;
   out.detections.resize(frames.size());
   out.boxes.resize(frames.size());
   PersonSearch person(detector, config, last_seen);
   const int candidates = config.acquisition.candidate_tracks;
   if (last_seen || candidates <= 1) {
-    if (Status s = follow_from(person, 0, frames, references, out); !s) return s.error();
+    if (Status s = follow_from(person, 0, frames, references, out, remembered); !s)
+      return s.error();
     return out;
   }
   // Nobody tracked: whole-frame searches until someone is found, then one track per candidate.

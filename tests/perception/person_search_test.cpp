@@ -247,6 +247,21 @@ TEST(FollowPerson, AKnownBoxIsFollowedWithoutCandidates) {
   EXPECT_EQ(followed->boxes[4], cv::Rect2d(40, 200, 20, 60));
 }
 
+TEST(FollowPerson, FramesWithRememberedDetectionsAreFollowedWithoutASearch) {
+  PlacedDetector detector;
+  detector.people = bystander_and_person();
+  const cv::Rect2d person(400, 150, 40, 120);
+  std::vector<std::optional<std::vector<Detection>>> remembered(5);
+  remembered[1] = remembered[2] = std::vector<Detection>{{person, 0.7}};
+  auto followed = follow_person(detector, {}, numbered_frames(5), {}, person, remembered);
+  ASSERT_TRUE(followed.ok());
+  EXPECT_EQ(detector.whole_frame_searches, 0);
+  EXPECT_EQ(detector.region_searches, 3);  // frames 0, 3 and 4
+  ASSERT_EQ(followed->detections[1].size(), 1U);
+  EXPECT_EQ(followed->detections[1].front().box, person);
+  for (const auto& box : followed->boxes) EXPECT_EQ(box, person);
+}
+
 TEST(FollowPerson, TheDriftWeightPrefersWhoStandsToWhoWalksAcross) {
   PlacedDetector detector;
   std::vector<cv::Rect2d> walking;

@@ -33,6 +33,10 @@ struct AcquisitionConfig {
   double track_drift_weight = 0.0;   // per box height the track's centre moved, first to last
 };
 
+// Whether the acquisition weighs motion anywhere (at a whole-frame search or over a candidate
+// track), so that each frame needs the frame it is compared with. (pure)
+bool uses_motion(const AcquisitionConfig& config);
+
 struct PersonSearchConfig {
   TrackerConfig tracker;
   // A tracked person missed by this many region searches in a row is looked for in the whole
@@ -108,11 +112,13 @@ struct FollowedPerson {
 // candidates are followed with region searches alone (no whole-frame search after misses); the
 // track kept is followed again as configured when it was missed that often.
 // `references`: the frame each frame is compared with for motion (empty Mats, or an empty
-// vector, where there is none).
-Result<FollowedPerson> follow_person(PersonDetector& detector, const PersonSearchConfig& config,
-                                     const std::vector<cv::Mat>& frames,
-                                     const std::vector<cv::Mat>& references = {},
-                                     std::optional<cv::Rect2d> last_seen = std::nullopt);
+// vector, where there is none). `remembered`: detections found for a frame before (a stream's
+// earlier windows), followed as found instead of searching the frame again (PersonSearch::follow
+// with `remembered`); candidate tracks search every frame.
+Result<FollowedPerson> follow_person(
+    PersonDetector& detector, const PersonSearchConfig& config, const std::vector<cv::Mat>& frames,
+    const std::vector<cv::Mat>& references = {}, std::optional<cv::Rect2d> last_seen = std::nullopt,
+    const std::vector<std::optional<std::vector<Detection>>>& remembered = {});
 
 // Where a frame is searched for a person tracked at `last`: a region around its centre 3x its
 // width and 1.8x its height (the extended arm and a step's motion), at least 96 px each way, in
