@@ -66,7 +66,9 @@ NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --c
 # model.selection_time_weight, and DIGNET_DETECTOR picks the detector whose boxes stages 3 and 4
 # learn. DIGNET_CANDIDATE_TRACKS is how those boxes' tracks start (preprocess --candidate-tracks):
 # 1, the best detection, as for the shipped stages 3 and 4; the pipeline itself starts 3 since
-# 2026-12-21, and `make dignet DIGNET_TAG=-x DIGNET_CANDIDATE_TRACKS=3` trains at its boxes.
+# 2026-12-21, and `make dignet DIGNET_TAG=-x DIGNET_CANDIDATE_TRACKS=3` trains at its boxes (run on
+# 2026-12-21: 55.0 % on the test split against the shipped 55.5 %, 30.5 against 28.0 % at 30-50 m,
+# so the shipped model was kept; docs/results.md).
 DIGNET_TAG ?=
 DIGNET_CONFIGS ?= models
 DIGNET_TIME_WEIGHT ?= 16
