@@ -1,6 +1,7 @@
 #include "digfleet/core/fnv1a.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <string>
@@ -20,7 +21,8 @@ TEST(Fnv1a, ContinuesAcrossPiecesAsOverTheWhole) {
 }
 
 TEST(Fnv1a, HashesAFileAsItsBytesAndAMissingFileAsNothing) {
-  const auto path = std::filesystem::temp_directory_path() / "digfleet_fnv1a_test.bin";
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("digfleet_fnv1a_test_" + std::to_string(::getpid()) + ".bin");
   std::string bytes(200000, '\0');  // longer than one read buffer, with zero bytes in it
   for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>(i * 7 % 251);
   std::ofstream(path, std::ios::binary) << bytes;

@@ -2,6 +2,7 @@
 // Shared helpers for the perception tests: temporary folders and small generated clips.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -16,9 +17,10 @@ class TempDir {
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     // Parameterized names hold '/' ("Suite/Test/Param"): one folder, not nested ones that would
-    // outlive the test.
-    std::string name =
-        std::string("digfleet-perception-") + info->test_suite_name() + "-" + info->name();
+    // outlive the test. The process id keeps two suites run at once (`make test` beside
+    // `make asan`) out of each other's folders.
+    std::string name = std::string("digfleet-perception-") + info->test_suite_name() + "-" +
+                       info->name() + "-" + std::to_string(::getpid());
     std::replace(name.begin(), name.end(), '/', '_');
     path_ = std::filesystem::temp_directory_path() / name;
     std::filesystem::remove_all(path_);

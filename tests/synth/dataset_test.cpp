@@ -1,6 +1,7 @@
 #include "digfleet/synth/dataset.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <fstream>
@@ -16,10 +17,12 @@ namespace fs = std::filesystem;
 class TempDir {
  public:
   TempDir() {
-    // Parameterized names hold '/': one folder, not nested ones that would outlive the test.
-    std::string name =
-        "digfleet-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-        "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    // Parameterized names hold '/': one folder, not nested ones that would outlive the test. The
+    // process id keeps two suites run at once out of each other's folders.
+    std::string name = "digfleet-test-" +
+                       std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
+                       ::testing::UnitTest::GetInstance()->current_test_info()->name() + "-" +
+                       std::to_string(::getpid());
     std::replace(name.begin(), name.end(), '/', '_');
     path_ = fs::temp_directory_path() / name;
     fs::remove_all(path_);
