@@ -2,35 +2,20 @@
 // Shared helpers for the perception tests: temporary folders and small generated clips.
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <string>
 
+#include "../support/temp_dir.hpp"
 #include "digfleet/synth/dataset.hpp"
 
 namespace digfleet::perception::testing_support {
 
-class TempDir {
+// A temporary folder for one test (tests/support/temp_dir.hpp).
+class TempDir : public digfleet::testing_support::TempDir {
  public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    // Parameterized names hold '/' ("Suite/Test/Param"): one folder, not nested ones that would
-    // outlive the test. The process id keeps two suites run at once (`make test` beside
-    // `make asan`) out of each other's folders.
-    std::string name = std::string("digfleet-perception-") + info->test_suite_name() + "-" +
-                       info->name() + "-" + std::to_string(::getpid());
-    std::replace(name.begin(), name.end(), '/', '_');
-    path_ = std::filesystem::temp_directory_path() / name;
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
+  TempDir() : digfleet::testing_support::TempDir("digfleet-perception-") {}
 };
 
 // Writes `clips` generated clips (160x120 unless told) and returns the dataset folder.
