@@ -3,35 +3,23 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/temp_dir.hpp"
+
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <string>
 
 namespace digfleet::scenarios::testing {
 
-class TempDir {
+// A temporary folder for one test (tests/support/temp_dir.hpp) that files are written into.
+class TempDir : public digfleet::testing_support::TempDir {
  public:
-  TempDir() {
-    path_ = std::filesystem::temp_directory_path() /
-            ("digfleet-scenarios-" + std::to_string(std::random_device{}()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
+  TempDir() : digfleet::testing_support::TempDir("digfleet-scenarios-") {}
   std::filesystem::path write(const std::string& name, const std::string& text) const {
-    const auto file = path_ / name;
+    const auto file = path() / name;
     std::ofstream(file) << text;
     return file;
   }
-
- private:
-  std::filesystem::path path_;
 };
 
 }  // namespace digfleet::scenarios::testing
