@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes detector-eval dignet dignet-eval experiments
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short detector-eval dignet dignet-eval experiments
 
 all: build
 
@@ -241,6 +241,25 @@ cnn-detector-scenes: build $(addsuffix /manifest.jsonl,$(DET_SCENES)) data/det-t
 	  --cnn-model models/cnn-detector-scenes.pt --json models/cnn-detector-scenes-eval-$$split.json || exit 1; \
 	  $(BUILD)/app/digfleet detect-eval --data data/det-$$split --detector cnn --cnn-model models/cnn-detector-scenes.pt \
 	  --track --json models/cnn-detector-scenes-eval-tracked-$$split.json || exit 1; done
+
+# An experiment, not shipped (docs/results.md, "Twice the scenes again, in short clips"): 4,480
+# more training scenes as 21-frame clips (seed 1212; 3 times faster to render than 84-frame
+# ones) and the scenes detector's stage on them, 2 frames a clip (8,960 frames), 2,000 steps at
+# 5e-4 on one thread: from models/cnn-detector.pt (a third stage, run a) and from
+# models/cnn-detector-scenes.pt (a fourth, run b), side by side (about 31 minutes); then both are
+# measured on both detection splits, by any detection and by the tracked box, into data/.
+data/det-short/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/det-short --clips 4480 --seed 1212 --split train --frames 21 $(DET_CLIPS)
+cnn-detector-short: build data/det-short/manifest.jsonl data/det-test/manifest.jsonl data/det-val/manifest.jsonl
+	$(BUILD)/app/digfleet train-detector --backend cnn --init models/cnn-detector.pt --data data/det-short \
+	  --frames-per-clip 2 --steps 2000 --learning-rate 5e-4 --threads 1 --seed 1 --out data/cnn-detector-short-a.pt & first=$$!; \
+	$(BUILD)/app/digfleet train-detector --backend cnn --init models/cnn-detector-scenes.pt --data data/det-short \
+	  --frames-per-clip 2 --steps 2000 --learning-rate 5e-4 --threads 1 --seed 1 --out data/cnn-detector-short-b.pt; second=$$?; \
+	wait $$first && [ $$second -eq 0 ]
+	for split in test val; do for run in data/cnn-detector-short-a data/cnn-detector-short-b; do \
+	  $(BUILD)/app/digfleet detect-eval --data data/det-$$split --detector cnn --cnn-model $$run.pt \
+	  --json $$run-eval-$$split.json || exit 1; $(BUILD)/app/digfleet detect-eval --data data/det-$$split \
+	  --detector cnn --cnn-model $$run.pt --track --json $$run-eval-tracked-$$split.json || exit 1; done; done
 
 bench: build
 	$(BUILD)/bench/bench_synth
