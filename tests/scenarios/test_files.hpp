@@ -3,11 +3,11 @@
 
 #include <gtest/gtest.h>
 
-#include "../support/temp_dir.hpp"
-
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include "../support/temp_dir.hpp"
 
 namespace digfleet::scenarios::testing {
 
