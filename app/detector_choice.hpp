@@ -24,13 +24,14 @@ struct DetectorChoice {
   double cnn_min_score = 0.15;  // cnn: heat-map peak threshold
   std::vector<double> cnn_scales = perception::CnnDetectorOptions{}.scales;  // cnn: frame scales
   std::vector<double> cnn_region_scales;  // cnn: a tracked region's scales (empty: cnn_scales)
+  bool cnn_mirror = false;                // cnn: also search the mirror image, average the two
   std::string dnn_model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
   std::string dnn_config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
   std::string dnn_flags = "--dnn-model/--dnn-config";  // how errors name the dnn files' flags
 };
 
-// Adds the hyper-range detectors' flags: --range-model, --min-score, --cnn-model, --cnn-min-score
-// --cnn-scales and --cnn-region-scales.
+// Adds the hyper-range detectors' flags: --range-model, --min-score, --cnn-model, --cnn-min-score,
+// --cnn-scales, --cnn-region-scales and --cnn-mirror.
 inline void add_range_and_cnn_options(CLI::App* cmd, DetectorChoice& choice) {
   cmd->add_option("--range-model", choice.range_model, "range: model file")->capture_default_str();
   cmd->add_option("--min-score", choice.min_score, "range: detection threshold (0..1)")
@@ -48,6 +49,9 @@ inline void add_range_and_cnn_options(CLI::App* cmd, DetectorChoice& choice) {
                   "[0.001, 4] (default: those of --cnn-scales)")
       ->delimiter(',')
       ->check(CLI::Range(1e-3, 4.0));
+  cmd->add_flag("--cnn-mirror", choice.cnn_mirror,
+                "cnn: also search each image mirrored left to right and average the two outputs "
+                "(twice the search)");
 }
 
 // Adds --detector (under `flag`), the hyper-range detectors' flags, --dnn-model and --dnn-config.
@@ -80,6 +84,7 @@ inline std::string detector_setup(const DetectorChoice& choice) {
       setup << ", region scales";
       for (const double scale : choice.cnn_region_scales) setup << ' ' << scale;
     }
+    if (choice.cnn_mirror) setup << ", mirrored";
   } else if (choice.name == "dnn") {
     setup << "weights " << file(choice.dnn_model) << ", config " << file(choice.dnn_config);
   }
@@ -101,6 +106,7 @@ inline Result<std::shared_ptr<perception::PersonDetector>> make_detector(
     options.min_score = choice.cnn_min_score;
     options.scales = choice.cnn_scales;
     options.region_scales = choice.cnn_region_scales;
+    options.mirror = choice.cnn_mirror;
     auto made = perception::make_cnn_detector(choice.cnn_model, options);
     if (!made) return Error{"--cnn-model " + made.error().message};
     return std::shared_ptr<perception::PersonDetector>(std::move(made).value());

@@ -104,8 +104,11 @@ BENCHMARK(BM_FrameSelectionKMeans)
     ->UseRealTime();
 
 // The shipped cnn detector, or nothing after marking the benchmark skipped with the reason.
-std::unique_ptr<perception::PersonDetector> shipped_cnn_detector(benchmark::State& state) {
-  auto detector = perception::make_cnn_detector(DIGFLEET_SHIPPED_CNN_DETECTOR);
+std::unique_ptr<perception::PersonDetector> shipped_cnn_detector(benchmark::State& state,
+                                                                 bool mirror = false) {
+  perception::CnnDetectorOptions options;
+  options.mirror = mirror;
+  auto detector = perception::make_cnn_detector(DIGFLEET_SHIPPED_CNN_DETECTOR, options);
   if (!detector) {
     state.SkipWithError(detector.error().message.c_str());
     return nullptr;
@@ -135,9 +138,9 @@ BENCHMARK(BM_FrontEndCnnTracked)->Unit(benchmark::kMillisecond)->Iterations(5)->
 
 // One region search of the cnn detector around the person of the bench window's first frame, as
 // the front end cuts it for a tracked person (tracked_search_region). The counters give the
-// region's size.
+// region's size. The argument: 1 searches the mirror image too (--cnn-mirror).
 void BM_CnnRegionSearch(benchmark::State& state) {
-  auto detector = shipped_cnn_detector(state);
+  auto detector = shipped_cnn_detector(state, state.range(0) == 1);
   if (!detector) return;
   use_one_core();
   const cv::Mat& frame = window().front();
@@ -151,17 +154,28 @@ void BM_CnnRegionSearch(benchmark::State& state) {
   state.counters["region_width_px"] = region.width;
   state.counters["region_height_px"] = region.height;
 }
-BENCHMARK(BM_CnnRegionSearch)->Unit(benchmark::kMillisecond)->Iterations(50)->UseRealTime();
+BENCHMARK(BM_CnnRegionSearch)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(50)
+    ->UseRealTime();
 
-// One whole-frame search of the cnn detector (640x480 at scales 1, 0.5 and 0.25).
+// One whole-frame search of the cnn detector (640x480 at scales 1, 0.5 and 0.25); the argument
+// as above.
 void BM_CnnWholeFrame(benchmark::State& state) {
-  auto detector = shipped_cnn_detector(state);
+  auto detector = shipped_cnn_detector(state, state.range(0) == 1);
   if (!detector) return;
   use_one_core();
   const cv::Mat& frame = window().front();
   for (auto _ : state) benchmark::DoNotOptimize(detector->detect(frame).ok());
 }
-BENCHMARK(BM_CnnWholeFrame)->Unit(benchmark::kMillisecond)->Iterations(20)->UseRealTime();
+BENCHMARK(BM_CnnWholeFrame)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20)
+    ->UseRealTime();
 
 // Counts the searches it passes on to a detector.
 class CountingDetector final : public perception::PersonDetector {

@@ -55,6 +55,14 @@ class CnnDetector final : public PersonDetector {
       model_;  // shared by the detectors of one file: eval mode, no state changes in forward
   CnnDetectorOptions options_;
 
+  // The network's output (5, h, w) for one image, averaged with its mirror image's if asked.
+  torch::Tensor search(const cv::Mat& image) const {
+    const auto input = detector::frame_to_input(image);
+    if (!options_.mirror) return model_->net->forward(input)[0];
+    const auto both = model_->net->forward(torch::cat({input, input.flip({3})}));
+    return 0.5 * (both[0] + detector::unmirror_output(both[1]));
+  }
+
   Result<std::vector<Detection>> detect_at_scales(const cv::Mat& bgr,
                                                   const std::vector<double>& scales) const {
     if (bgr.empty() || bgr.type() != CV_8UC3) return Error{"cnn: expected a BGR frame"};
@@ -70,7 +78,7 @@ class CnnDetector final : public PersonDetector {
           cv::resize(bgr, scaled, {}, scale, scale, cv::INTER_AREA);
           image = &scaled;
         }
-        const auto output = model_->net->forward(detector::frame_to_input(*image))[0];
+        const auto output = search(*image);
         for (Detection d : detector::decode(output, image->cols, image->rows, options_)) {
           d.box = cv::Rect2d(d.box.x / scale, d.box.y / scale, d.box.width / scale,
                              d.box.height / scale) &

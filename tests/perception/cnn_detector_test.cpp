@@ -101,6 +101,26 @@ TEST(CnnDetectorDecode, InvertsTheTargetsOfTwoPeople) {
   }
 }
 
+// The targets of a mirrored frame (80 px across, 20 cells), mapped back, are the frame's own: the
+// heat everywhere, the offsets and sizes at the person's centre cell.
+TEST(CnnDetectorMirror, MapsTheMirroredFramesOutputBackOntoTheFramesCells) {
+  const cv::Rect2d box(21.5, 10.25, 14.5, 30.0);  // centre x 28.75 px: cell 7, offset 0.1875
+  const cv::Rect2d mirrored(80 - box.x - box.width, box.y, box.width, box.height);
+  const auto t = detector::encode_targets({box}, 16, 20);
+  const auto back =
+      detector::unmirror_output(output_from_targets(detector::encode_targets({mirrored}, 16, 20)));
+  const auto own = output_from_targets(t);
+  ASSERT_EQ(back.sizes(), own.sizes());
+  EXPECT_TRUE(torch::allclose(back[0], own[0], 0, 1e-5));
+  for (int c = 1; c < 5; ++c) {
+    EXPECT_NEAR(back[c][6][7].item<float>(), own[c][6][7].item<float>(), 1e-5) << c;
+  }
+  EXPECT_FLOAT_EQ(back[1][6][7].item<float>(), 0.1875f);
+  // A batch maps each image alike.
+  const auto batch = detector::unmirror_output(torch::stack({own, own}));
+  EXPECT_TRUE(torch::equal(batch[1], detector::unmirror_output(own)));
+}
+
 TEST(CnnDetectorDecode, ClipsBoxesToTheImageAndKeepsTheBestOfMax) {
   const auto t = detector::encode_targets(
       {cv::Rect2d(-10, 0, 30, 40), cv::Rect2d(60, 0, 10, 30), cv::Rect2d(100, 0, 10, 30)}, 20, 40);

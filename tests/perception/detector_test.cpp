@@ -291,7 +291,13 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(Backend{"range", [] { return or_throw(make_range_detector(kRangeModel)); }},
                       Backend{"cnn", [] { return or_throw(make_cnn_detector(kCnnModel)); }},
                       Backend{"cnn_scenes",
-                              [] { return or_throw(make_cnn_detector(kCnnScenesModel)); }}),
+                              [] { return or_throw(make_cnn_detector(kCnnScenesModel)); }},
+                      Backend{"cnn_scenes_mirrored",
+                              [] {
+                                CnnDetectorOptions mirrored;
+                                mirrored.mirror = true;
+                                return or_throw(make_cnn_detector(kCnnScenesModel, mirrored));
+                              }}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // People about 30 px tall, 28-31 m away: each shipped hyper-range model finds them.
@@ -319,6 +325,35 @@ INSTANTIATE_TEST_SUITE_P(
                       Backend{"cnn_scenes",
                               [] { return or_throw(make_cnn_detector(kCnnScenesModel)); }}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// A search that averages each image with its mirror image answers a mirrored frame with the
+// mirrored boxes and the same scores (640 px across: no padding, so the mirror is exact), and
+// answers differently from the plain search, so the option is in effect.
+TEST(CnnDetector, WithTheMirrorAMirroredFrameGetsTheMirroredBoxes) {
+  CnnDetectorOptions options;
+  options.mirror = true;
+  auto detector = or_throw(make_cnn_detector(kCnnScenesModel, options));
+  const auto frame = person_at(12.0, 2);
+  ASSERT_EQ(frame.image.cols % 32, 0);
+  cv::Mat mirrored;
+  cv::flip(frame.image, mirrored, 1);
+  const auto found = detector->detect(frame.image);
+  const auto found_mirrored = detector->detect(mirrored);
+  const auto plain = or_throw(make_cnn_detector(kCnnScenesModel))->detect(frame.image);
+  ASSERT_TRUE(found.ok() && found_mirrored.ok() && plain.ok());
+  ASSERT_FALSE(found->empty());
+  ASSERT_EQ(found->size(), found_mirrored->size());
+  for (std::size_t i = 0; i < found->size(); ++i) {
+    const auto& a = (*found)[i].box;
+    const auto& b = (*found_mirrored)[i].box;
+    EXPECT_NEAR(b.x, frame.image.cols - a.x - a.width, 1e-3);
+    EXPECT_NEAR(b.y, a.y, 1e-3);
+    EXPECT_NEAR(b.width, a.width, 1e-3);
+    EXPECT_NEAR(b.height, a.height, 1e-3);
+    EXPECT_NEAR((*found_mirrored)[i].score, (*found)[i].score, 1e-5);
+  }
+  EXPECT_NE((*plain)[0].box, (*found)[0].box);
+}
 
 // A region around a tracked person is searched at one scale picked from region_scales when they
 // are given, from the whole frame's scales when not: each answer is the network's at that scale

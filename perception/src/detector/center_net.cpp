@@ -197,6 +197,14 @@ std::vector<Detection> decode(const torch::Tensor& output, int width, int height
   return found;
 }
 
+torch::Tensor unmirror_output(const torch::Tensor& mirrored) {
+  auto output = mirrored.flip({-1});
+  auto offset_x = output.select(-3, 1);
+  return torch::cat({output.narrow(-3, 0, 1), (1 - offset_x).unsqueeze(-3),
+                     output.narrow(-3, 2, kOutputChannels - 2)},
+                    -3);
+}
+
 Status save_model(CenterNet& net, const CnnDetectorConfig& config,
                   const std::filesystem::path& file) {
   try {

@@ -73,6 +73,11 @@ torch::Tensor center_loss(const torch::Tensor& output, const torch::Tensor& heat
 std::vector<Detection> decode(const torch::Tensor& output, int width, int height,
                               const CnnDetectorOptions& options);
 
+// The output for an input mirrored left to right, mapped back onto the input's cells: flipped
+// across, and the x offset measured from the other side of its cell (1 - x). Heat and log sizes
+// are unchanged by a mirror. (B, 5, h, w) or (5, h, w), h and w of the padded input. (pure)
+torch::Tensor unmirror_output(const torch::Tensor& mirrored);
+
 // Model files: a torch archive tagged with the format and the configuration.
 Status save_model(CenterNet& net, const CnnDetectorConfig& config,
                   const std::filesystem::path& file);
