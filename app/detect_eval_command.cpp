@@ -272,6 +272,7 @@ int run_detect_eval(const DetectEvalArguments& a) {
   }
   const json result = {
       {"detector", (*detector)->name()},
+      {"detector_setup", detector_setup(a.detector)},
       {"mode", a.track ? std::string(a.search.reacquire ? "tracked, re-acquiring" : "tracked") +
                              (a.steady ? ", steady" : "")
                        : std::string("every detection")},

@@ -358,6 +358,7 @@ int run_eval(EvalArguments& a) {
   json out = {{"model", a.model},
               {"data", a.data},
               {"detector", a.truth_boxes ? std::string("truth (oracle boxes)") : a.detector.name},
+              {"detector_setup", a.truth_boxes ? std::string() : detector_setup(a.detector)},
               {"boxes", a.per_frame_boxes ? "per-frame" : "steady"},
               {"candidate_tracks", a.truth_boxes ? 0 : a.candidate_tracks},
               {"views", a.views.views},

@@ -117,6 +117,7 @@ expect detect_eval_track_reacquire 0 '"mode": "tracked, re-acquiring"' -- "$digf
 expect detect_eval_track_region_scales 0 '"mode": "tracked"' -- "$digfleet" detect-eval --data "$work/win" --track --cnn-region-scales 2,1,0.5,0.25 --track-smoothing 1 --max-clips 1
 expect detect_eval_region_scale_zero 105 '--cnn-region-scales: Value 0 not in range' -- "$digfleet" detect-eval --data "$work/win" --track --cnn-region-scales 2,0
 expect detect_eval_track_smoothing_zero 105 '--track-smoothing: Value 0 not in range' -- "$digfleet" detect-eval --data "$work/win" --track --track-smoothing 0
+expect detect_eval_mirror 0 '"detector_setup": "model fnv1a [0-9]+, min score 0.15, scales 1 0.5 0.25, mirrored"' -- "$digfleet" detect-eval --data "$work/win" --cnn-mirror --stride 6 --max-clips 1
 expect detect_eval_track_steady 0 '"mode": "tracked, steady"' -- "$digfleet" detect-eval --data "$work/win" --track --steady --max-clips 1
 expect detect_eval_steady_untracked 1 'digfleet detect-eval: --steady makes the followed boxes steady; give --track' -- "$digfleet" detect-eval --data "$work/win" --steady
 expect detect_eval_negative_motion_weight 105 '--motion-weight: Value -1 not in range' -- "$digfleet" detect-eval --data "$work/win" --track --motion-weight -1
