@@ -204,7 +204,7 @@ class CountingDetector final : public perception::PersonDetector {
 // thumbnails. The window's frame features come from thumbnails kept along the stream, and a
 // representative frame that an earlier window searched is not searched again (WindowMemory).
 void BM_StreamingFrontEndCnn(benchmark::State& state) {
-  auto detector = shipped_cnn_detector(state);
+  auto detector = shipped_cnn_detector(state, state.range(1) == 1);
   if (!detector) return;
   use_one_core();
   auto counting = std::make_shared<CountingDetector>(std::move(detector));
@@ -235,12 +235,14 @@ void BM_StreamingFrontEndCnn(benchmark::State& state) {
                computed = static_cast<double>(crops.computed - computed_before);
   state.counters["crops_reused"] = reused / (reused + computed);
 }
-// The argument: the crop reuse tolerance in hundredths of a crop pixel (0: exact tensors).
+// The arguments: the crop reuse tolerance in hundredths of a crop pixel (0: exact tensors), and
+// 1 to search the mirror images too (--cnn-mirror).
 BENCHMARK(BM_StreamingFrontEndCnn)
-    ->Arg(0)
-    ->Arg(25)
-    ->Arg(50)
-    ->Arg(100)
+    ->Args({0, 0})
+    ->Args({25, 0})
+    ->Args({50, 0})
+    ->Args({100, 0})
+    ->Args({50, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20)
     ->UseRealTime();
