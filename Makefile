@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short detector-eval dignet dignet-eval experiments
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval dignet dignet-eval experiments
 
 all: build
 
@@ -260,6 +260,29 @@ cnn-detector-short: build data/det-short/manifest.jsonl data/det-test/manifest.j
 	  $(BUILD)/app/digfleet detect-eval --data data/det-$$split --detector cnn --cnn-model $$run.pt \
 	  --json $$run-eval-$$split.json || exit 1; $(BUILD)/app/digfleet detect-eval --data data/det-$$split \
 	  --detector cnn --cnn-model $$run.pt --track --json $$run-eval-tracked-$$split.json || exit 1; done; done
+
+# An option measured, not the default (docs/results.md, "The detector and its mirror image,
+# averaged"): the default detector with and without --cnn-mirror, on both detection splits (any
+# detection and tracked) and through the shipped DiG-Net on five video splits (test, validation,
+# a third test split, two 30-50 m splits; five views, no GSS), into data/mirror/. About 2 hours
+# on two cores, most of it the mirrored runs.
+MIRROR_SPLITS := test:1003:2 val:1002:2 test-c:1006:2 test-far:1004:30 test-far-b:1007:30
+cnn-mirror-eval: build data/det-test/manifest.jsonl data/det-val/manifest.jsonl
+	mkdir -p data/mirror
+	for split in test val; do for mirror in "" --cnn-mirror; do tag=$${mirror:+mirror}; tag=$${tag:-plain}; \
+	  $(BUILD)/app/digfleet detect-eval --data data/det-$$split --detector cnn $$mirror \
+	  --json data/mirror/any-$$tag-$$split.json || exit 1; $(BUILD)/app/digfleet detect-eval \
+	  --data data/det-$$split --detector cnn $$mirror --track --json data/mirror/tracked-$$tag-$$split.json \
+	  || exit 1; done; done
+	for entry in $(MIRROR_SPLITS); do split=$${entry%%:*}; rest=$${entry#*:}; seed=$${rest%%:*}; \
+	  near=$${rest#*:}; kind=$$( [ $$split = val ] && echo val || echo test ); \
+	  [ -f data/$$split/manifest.jsonl ] || $(BUILD)/app/digfleet synth --out data/$$split --clips \
+	  $$( [ $$near = 30 ] && echo 200 || { [ $$split = val ] && echo 500 || echo 458; } ) --seed $$seed \
+	  --split $$kind --min-distance $$near --max-distance $$( [ $$near = 30 ] && echo 50 || echo 30 ) \
+	  --threads $(JOBS) --force --quiet || exit 1; \
+	  for mirror in "" --cnn-mirror; do tag=$${mirror:+mirror}; tag=$${tag:-plain}; \
+	  $(BUILD)/app/digfleet eval --data data/$$split $$mirror --gss-window 0 \
+	  --json data/mirror/eval-$$tag-$$split.json || exit 1; done; done
 
 bench: build
 	$(BUILD)/bench/bench_synth
