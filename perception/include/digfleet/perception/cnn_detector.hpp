@@ -35,8 +35,9 @@ struct CnnDetectorOptions {
   // without searching the whole frame at it, where it would find person-shaped structure too.
   std::vector<double> region_scales;
   double min_score = 0.15;  // heat-map peak threshold (0..1)
-  // Also search each image mirrored left to right and average the two outputs (heat, offsets and
-  // sizes) before decoding: twice the search, boxes less dependent on one pose's side.
+  // Also search each image mirrored left to right, in the same batch, and average the two
+  // outputs (heat, offsets and log sizes) before decoding: two estimates of each peak and box for
+  // twice the search (docs/results.md, "The detector and its mirror image, averaged").
   bool mirror = false;
   int max_detections = 8;
   double nms_iou = 0.4;
