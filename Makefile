@@ -266,23 +266,25 @@ cnn-detector-short: build data/det-short/manifest.jsonl data/det-test/manifest.j
 # detection and tracked) and through the shipped DiG-Net on five video splits (test, validation,
 # a third test split, two 30-50 m splits; five views, no GSS), into data/mirror/. About 2 hours
 # on two cores, most of it the mirrored runs.
-MIRROR_SPLITS := test:1003:2 val:1002:2 test-c:1006:2 test-far:1004:30 test-far-b:1007:30
-cnn-mirror-eval: build data/det-test/manifest.jsonl data/det-val/manifest.jsonl
+MIRROR_TEST_CLIPS := --split test --threads $(JOBS) --force --quiet
+data/test/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/test --clips 458 --seed 1003 $(MIRROR_TEST_CLIPS)
+data/test-c/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/test-c --clips 458 --seed 1006 $(MIRROR_TEST_CLIPS)
+data/test-far/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/test-far --clips 200 --seed 1004 --min-distance 30 --max-distance 50 $(MIRROR_TEST_CLIPS)
+data/test-far-b/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/test-far-b --clips 200 --seed 1007 --min-distance 30 --max-distance 50 $(MIRROR_TEST_CLIPS)
+MIRROR_SPLITS := test val test-c test-far test-far-b
+cnn-mirror-eval: build data/det-test/manifest.jsonl data/det-val/manifest.jsonl $(foreach split,$(MIRROR_SPLITS),data/$(split)/manifest.jsonl)
 	mkdir -p data/mirror
-	for split in test val; do for mirror in "" --cnn-mirror; do tag=$${mirror:+mirror}; tag=$${tag:-plain}; \
-	  $(BUILD)/app/digfleet detect-eval --data data/det-$$split --detector cnn $$mirror \
-	  --json data/mirror/any-$$tag-$$split.json || exit 1; $(BUILD)/app/digfleet detect-eval \
+	for mirror in "" --cnn-mirror; do tag=$${mirror:+mirror}; tag=$${tag:-plain}; \
+	  for split in test val; do $(BUILD)/app/digfleet detect-eval --data data/det-$$split --detector cnn \
+	  $$mirror --json data/mirror/any-$$tag-$$split.json || exit 1; $(BUILD)/app/digfleet detect-eval \
 	  --data data/det-$$split --detector cnn $$mirror --track --json data/mirror/tracked-$$tag-$$split.json \
-	  || exit 1; done; done
-	for entry in $(MIRROR_SPLITS); do split=$${entry%%:*}; rest=$${entry#*:}; seed=$${rest%%:*}; \
-	  near=$${rest#*:}; kind=$$( [ $$split = val ] && echo val || echo test ); \
-	  [ -f data/$$split/manifest.jsonl ] || $(BUILD)/app/digfleet synth --out data/$$split --clips \
-	  $$( [ $$near = 30 ] && echo 200 || { [ $$split = val ] && echo 500 || echo 458; } ) --seed $$seed \
-	  --split $$kind --min-distance $$near --max-distance $$( [ $$near = 30 ] && echo 50 || echo 30 ) \
-	  --threads $(JOBS) --force --quiet || exit 1; \
-	  for mirror in "" --cnn-mirror; do tag=$${mirror:+mirror}; tag=$${tag:-plain}; \
-	  $(BUILD)/app/digfleet eval --data data/$$split $$mirror --gss-window 0 \
-	  --json data/mirror/eval-$$tag-$$split.json || exit 1; done; done
+	  || exit 1; done; \
+	  for split in $(MIRROR_SPLITS); do $(BUILD)/app/digfleet eval --data data/$$split $$mirror \
+	  --gss-window 0 --json data/mirror/eval-$$tag-$$split.json || exit 1; done; done
 
 bench: build
 	$(BUILD)/bench/bench_synth
