@@ -73,7 +73,7 @@ add_subdirectory(app)
 if(DIGFLEET_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
-  include(GoogleTest)
+  include(${CMAKE_SOURCE_DIR}/cmake/DigfleetTestSuites.cmake)
   add_subdirectory(tests)
 endif()
 

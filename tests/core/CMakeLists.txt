@@ -1,3 +1,3 @@
 add_executable(test_core map_test.cpp fnv1a_test.cpp)
 target_link_libraries(test_core PRIVATE digfleet_core GTest::gtest_main)
-gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
+digfleet_add_test_suites(test_core)

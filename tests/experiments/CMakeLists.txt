@@ -3,4 +3,4 @@ target_link_libraries(test_experiments PRIVATE digfleet_experiments digfleet_syn
                                                nlohmann_json::nlohmann_json)
 target_include_directories(test_experiments PRIVATE ${CMAKE_SOURCE_DIR}/perception/experiments/src
                                                     ${CMAKE_SOURCE_DIR}/tests/perception)
-gtest_discover_tests(test_experiments DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+digfleet_add_test_suites(test_experiments PROPERTIES TIMEOUT 900)

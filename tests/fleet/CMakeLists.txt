@@ -15,4 +15,4 @@ add_dependencies(test_fleet fleet_node)
 target_compile_definitions(test_fleet PRIVATE
   DIGFLEET_FLEET_NODE="$<TARGET_FILE:fleet_node>"
   DIGFLEET_PKI_SCRIPT="${CMAKE_SOURCE_DIR}/fleet/security/make-test-pki.sh")
-gtest_discover_tests(test_fleet DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+digfleet_add_test_suites(test_fleet PROPERTIES TIMEOUT 300)

@@ -1,7 +1,7 @@
 add_executable(test_interpreter segmenter_test.cpp grammar_test.cpp matcher_test.cpp vocabulary_test.cpp)
 target_link_libraries(test_interpreter PRIVATE digfleet_interpreter digfleet_synth GTest::gtest_main)
 target_compile_definitions(test_interpreter PRIVATE DIGFLEET_GRAMMAR_DIR="${CMAKE_SOURCE_DIR}/interpreter/grammars")
-gtest_discover_tests(test_interpreter DISCOVERY_TIMEOUT 60)
+digfleet_add_test_suites(test_interpreter)
 
 # The fuzz target runs under a portable driver in every build (bounded: a fixed number of
 # mutated inputs), and under libFuzzer with -DDIGFLEET_FUZZ=ON and clang (make fuzz).

@@ -5,7 +5,7 @@ target_link_libraries(test_perception PRIVATE digfleet_perception digfleet_synth
                                               opencv_imgproc nlohmann_json::nlohmann_json)
 target_compile_definitions(test_perception PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_SHARED_DIR}"
                                                   DIGFLEET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-gtest_discover_tests(test_perception DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+digfleet_add_test_suites(test_perception PROPERTIES TIMEOUT 900)
 
 # The model's tests reach its internals (torch modules, loss, optimizer) through the library's
 # private headers; they are the only test sources that include torch.
@@ -20,4 +20,4 @@ digfleet_unity_build(test_model)
 if(DIGFLEET_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(test_model PRIVATE -Wno-maybe-uninitialized)
 endif()
-gtest_discover_tests(test_model DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+digfleet_add_test_suites(test_model PROPERTIES TIMEOUT 900)

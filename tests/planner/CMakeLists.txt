@@ -7,4 +7,4 @@ add_executable(test_planner
 )
 target_link_libraries(test_planner PRIVATE digfleet_planner GTest::gtest GTest::gmock)
 target_sources(test_planner PRIVATE test_main.cpp)
-gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 60)
+digfleet_add_test_suites(test_planner)

@@ -15,10 +15,8 @@ if(DIGFLEET_SANITIZE)
   # OpenCV's camera probing (cv::VideoCapture on an index) leaks inside libusb and a backend
   # plugin it unloads, not in this code: the live-camera test runs without LeakSanitizer there;
   # every other test keeps it.
-  gtest_discover_tests(test_scenarios TEST_FILTER "-LiveCamera.*" DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 300)
-  gtest_discover_tests(test_scenarios TEST_FILTER "LiveCamera.*" DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  digfleet_add_test_suites(test_scenarios EXCLUDE LiveCamera PROPERTIES TIMEOUT 300)
+  digfleet_add_test_suites(test_scenarios ONLY LiveCamera PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 else()
-  gtest_discover_tests(test_scenarios DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  digfleet_add_test_suites(test_scenarios PROPERTIES TIMEOUT 300)
 endif()

@@ -8,4 +8,4 @@ add_executable(test_sim2d
 target_link_libraries(test_sim2d PRIVATE digfleet_sim2d GTest::gtest_main opencv_imgcodecs opencv_videoio)
 target_compile_definitions(test_sim2d PRIVATE
   DIGFLEET_SIM2D_MAPS_DIR="${CMAKE_SOURCE_DIR}/sim2d/maps")
-gtest_discover_tests(test_sim2d DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+digfleet_add_test_suites(test_sim2d PROPERTIES TIMEOUT 300)

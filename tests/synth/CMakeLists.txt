@@ -10,4 +10,4 @@ add_executable(test_synth
 target_link_libraries(test_synth PRIVATE digfleet_synth GTest::gtest_main opencv_videoio opencv_imgproc opencv_imgcodecs
                                          nlohmann_json::nlohmann_json)
 target_compile_definitions(test_synth PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_SHARED_DIR}")
-gtest_discover_tests(test_synth DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+digfleet_add_test_suites(test_synth PROPERTIES TIMEOUT 300)
