@@ -1,7 +1,7 @@
 name: hospital-call-and-return
 description: >
   A patient in a wheelchair at the far end of a hospital corridor calls the robot from 20 m
-  (beckoning, confirmed with thumbs-up), lets it come within a metre, then sends it back 4 m
+  (beckoning, confirmed with thumbs-up), lets it come to 3 m (where its camera sees the whole person), then sends it back 4 m
   (go-back, go-up twice, thumbs-up). The performer is drawn standing: the renderer has no seated
   pose.
 seed: 1
@@ -23,5 +23,5 @@ script:
 expect:
   commands: [{action: approach, robot: r1}, {action: back_away, robot: r1}]
   robots:
-    - {name: r1, near: [16.5, 5.0], within_m: 1.5, status: reached}
+    - {name: r1, near: [14.5, 5.0], within_m: 1.5, status: reached}
   max_time_s: 75

@@ -30,4 +30,4 @@ script:
 expect:
   tokens: [beckoning, thumbs-up]
   commands: [{action: approach, robot: r1}]
-  robots: [{name: r1, near: [13.0, 5.7], within_m: 1.0, status: reached}]
+  robots: [{name: r1, near: [11.0, 5.7], within_m: 1.0, status: reached}]

@@ -23,6 +23,6 @@ script:
 expect:
   commands: [{action: approach, robot: r3}]
   robots:
-    - {name: r3, near: [10.83, 13.45], within_m: 1.0, status: reached}
+    - {name: r3, near: [12.50, 12.34], within_m: 1.0, status: reached}
     - {name: r1, near: [4.0, 10.0], within_m: 0.1, status: idle}
     - {name: r2, near: [10.0, 4.0], within_m: 0.1, status: idle}

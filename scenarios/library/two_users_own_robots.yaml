@@ -21,5 +21,5 @@ script:
 expect:
   commands: [{action: approach, robot: r1}, {action: approach, robot: r2}]
   robots:
-    - {name: r1, near: [8.0, 5.0], within_m: 1.0, status: reached}
-    - {name: r2, near: [23.0, 5.0], within_m: 1.0, status: reached}
+    - {name: r1, near: [6.0, 5.0], within_m: 1.0, status: reached}
+    - {name: r2, near: [25.0, 5.0], within_m: 1.0, status: reached}

@@ -30,12 +30,11 @@ std::vector<RuleCase> rule_table() {
   const Pose2D user{0.0, 0.0, 0.0};
   const Pose2D robot{3.0, 0.0, kPi};
   std::vector<RuleCase> t;
-  t.push_back({"approach_stops_one_metre_away_facing_user",
-               req(Action::kApproach, user, robot),
-               {1.0, 0.0, kPi}});
-  GoalRequest up = req(Action::kApproach, user, {0.0, 4.0, 0.0});
+  GoalRequest far = req(Action::kApproach, user, {5.0, 0.0, kPi});
+  t.push_back({"approach_stops_three_metres_away_facing_user", far, {3.0, 0.0, kPi}});
+  GoalRequest up = req(Action::kApproach, user, {0.0, 8.0, 0.0});
   up.distance_scale = 2.0;  // go-up doubles the stand-off
-  t.push_back({"approach_with_go_up_doubles_stand_off", up, {0.0, 2.0, -0.5 * kPi}});
+  t.push_back({"approach_with_go_up_doubles_stand_off", up, {0.0, 6.0, -0.5 * kPi}});
   t.push_back({"back_away_moves_away_along_user_line",
                req(Action::kBackAway, user, robot),
                {4.0, 0.0, kPi}});
@@ -63,7 +62,7 @@ std::vector<RuleCase> rule_table() {
   t.push_back({"stop_holds_current_pose", req(Action::kStop, user, robot), robot});
   t.push_back({"approach_from_the_users_position_uses_user_heading",
                req(Action::kApproach, {1.0, 1.0, kPi}, {1.0, 1.0, 0.0}),
-               {0.0, 1.0, 0.0}});
+               {-2.0, 1.0, 0.0}});
   return t;
 }
 

@@ -105,7 +105,7 @@ TEST(Runner, StopInTheMiddleOfAMotionHaltsTheRobotAndNothingLaterRuns) {
   EXPECT_EQ(r.commands[1].action, "stop");
   ASSERT_EQ(r.robots.size(), 1u);
   EXPECT_EQ(r.robots[0].status, "stopped");
-  // Halted well short of the picker at x = 27 (the approach goal is x = 26).
+  // Halted well short of the picker at x = 27 (the approach goal is x = 24).
   EXPECT_LT(r.robots[0].pose.x, 20.0);
   EXPECT_GT(r.robots[0].pose.x, 2.5);
   // The thumbs-up after the stop was recognized but started nothing.

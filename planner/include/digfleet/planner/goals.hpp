@@ -52,7 +52,9 @@ struct GoalRequest {
 };
 
 struct GoalConfig {
-  double approach_distance = 1.0;              // m, stand-off from the user for approach
+  // m, stand-off from the user for approach: 3 m keeps the whole person, a raised hand included,
+  // in a 640 x 480, 60 degree camera 1 m above the floor (the assistive grammar's come_here).
+  double approach_distance = 3.0;
   double back_away_distance = 1.0;             // m, for back_away
   double lateral_distance = 1.0;               // m, for move_lateral
   double follow_distance = 1.5;                // m, behind the user for follow
