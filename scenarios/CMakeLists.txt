@@ -8,6 +8,7 @@ add_library(digfleet_scenarios
   src/scenario_loader.cpp
   src/script.cpp
   src/fusion.cpp
+  src/moving_camera.cpp
   src/metrics.cpp
   src/direct_fleet.cpp
   src/dds_fleet.cpp

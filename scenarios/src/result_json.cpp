@@ -87,6 +87,7 @@ std::string result_to_json(const RunResult& r, bool include_wall_time) {
   }
   j["robots"] = robots;
   j["windows"] = r.windows;
+  j["moving_windows"] = r.moving_windows;
   j["frames_rendered"] = r.frames_rendered;
   j["world_hash"] = std::to_string(r.world_hash);
   json timeline = json::array();

@@ -39,7 +39,8 @@ struct RobotRuntime {
   std::unique_ptr<WindowRecognizer> recognizer;
   int next_frame = 0;
   double last_seen_s = -1e9;
-  cv::Mat last_image;  // for the replay inset
+  MotionHistory motion{84};  // the frames its recognizer has, moving or not
+  cv::Mat last_image;        // for the replay inset
 };
 
 struct PersonRuntime {
@@ -109,6 +110,9 @@ class Run {
         interpreter::load_compiled_grammar(s_.grammar_file);
     if (!grammar) return Error{"grammar: " + grammar.error().message};
     grammar_ = grammar.value();
+    for (const std::optional<int> g : {grammar_->grammar().stop, grammar_->grammar().cancel}) {
+      if (g) halting_.push_back(*g);
+    }
     Result<ResolvedScript> script = resolve_script(s_, *grammar_, seed_);
     if (!script) return script.error();
     script_ = std::move(script.value());
@@ -122,6 +126,7 @@ class Run {
         return Error{file + ":" + std::to_string(r.line) + ": robots: " + id.error().message};
       RobotRuntime rt;
       rt.id = id.value();
+      rt.motion = MotionHistory(s_.recognizer.window_frames);
       rt.name = r.name;
       if (r.has_camera) {
         sim2d::RobotCameraConfig c = r.camera;
@@ -243,7 +248,10 @@ class Run {
       }
       if (live && visible.empty() && !seen.value().empty()) visible.push_back(seen.value().front());
       if (visible.empty()) {
-        if (t - r.last_seen_s > kForgetS) r.recognizer.reset();
+        if (t - r.last_seen_s > kForgetS) {
+          r.recognizer.reset();
+          r.motion.clear();
+        }
         continue;
       }
       sim2d::CameraFrame frame;
@@ -270,6 +278,9 @@ class Run {
         if (!made) return made.error();
         r.recognizer = std::move(made.value());
       }
+      Result<sim2d::RobotState> odometry = world_->robot(r.id);
+      if (!odometry) return odometry.error();
+      r.motion.push(camera_moving(odometry->speed, odometry->turn_rate, s_.moving_camera));
       const std::optional<perception::WindowScores> w = r.recognizer->push(frame, *world_);
       if (!w) continue;
       ++result_.windows;
@@ -286,6 +297,12 @@ class Run {
       for (std::size_t c = 0; c < rw.probabilities.size(); ++c)
         rw.probabilities[c] = w->probabilities[c];
       rw.confidence = w->confidence;
+      const double moving = r.motion.moving_fraction();
+      if (moving > s_.moving_camera.max_moving_fraction) {
+        rw.probabilities = gate_moving_window(rw.probabilities, moving, halting_, s_.moving_camera);
+        rw.confidence = *std::max_element(rw.probabilities.begin(), rw.probabilities.end());
+        ++result_.moving_windows;
+      }
       rw.distance_m = w->person_found && w->distance_m > 0 ? w->distance_m : who->distance_m;
       for (PersonRuntime& p : people_) {
         if (p.id == who->person) {
@@ -465,6 +482,7 @@ class Run {
   RunOptions options_;
   std::uint64_t seed_;
   std::shared_ptr<const interpreter::CompiledGrammar> grammar_;
+  std::vector<int> halting_;  // the grammar's stop and cancel gestures (moving_camera.hpp)
   ResolvedScript script_;
   std::optional<sim2d::World> world_;
   std::unique_ptr<FleetDriver> fleet_;

@@ -60,11 +60,11 @@ class Loader {
     Scenario s;
     s.file = source_;
     expect_map(root, "scenario",
-               {"name",       "description", "seed",        "duration_s", "end_after_script_s",
-                "map",        "grammar",     "model",       "detector",   "environment",
-                "lighting",   "clutter",     "degradation", "sensor",     "camera_shake",
-                "recognizer", "fusion",      "segmenter",   "robots",     "people",
-                "script",     "expect",      "fleet"});
+               {"name",       "description", "seed",          "duration_s", "end_after_script_s",
+                "map",        "grammar",     "model",         "detector",   "environment",
+                "lighting",   "clutter",     "degradation",   "sensor",     "camera_shake",
+                "recognizer", "fusion",      "moving_camera", "segmenter",  "robots",
+                "people",     "script",      "expect",        "fleet"});
     s.name = text(required(root, "name", "scenario"), "name");
     if (s.name.empty()) fail(root["name"], "name", "must not be empty");
     s.description = text(root["description"], "description");
@@ -103,6 +103,22 @@ class Loader {
             positive(f["reference_distance_m"], "fusion.reference_distance_m");
       }
       if (f["max_age_s"]) s.fusion.max_age_s = non_negative(f["max_age_s"], "fusion.max_age_s");
+    }
+    if (const YAML::Node m = root["moving_camera"]) {
+      expect_map(m, "moving_camera",
+                 {"max_moving_fraction", "moving_speed_mps", "moving_turn_rate_rps"});
+      MovingCameraSettings& g = s.moving_camera;
+      if (m["max_moving_fraction"]) {
+        g.max_moving_fraction =
+            non_negative(m["max_moving_fraction"], "moving_camera.max_moving_fraction");
+      }
+      if (m["moving_speed_mps"]) {
+        g.moving_speed_mps = non_negative(m["moving_speed_mps"], "moving_camera.moving_speed_mps");
+      }
+      if (m["moving_turn_rate_rps"]) {
+        g.moving_turn_rate_rps =
+            non_negative(m["moving_turn_rate_rps"], "moving_camera.moving_turn_rate_rps");
+      }
     }
     if (const YAML::Node g = root["segmenter"]) load_segmenter(g, s.segmenter);
     load_robots(required(root, "robots", "scenario"), s);

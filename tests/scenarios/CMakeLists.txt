@@ -2,6 +2,7 @@ add_executable(test_scenarios
   loader_test.cpp
   script_test.cpp
   fusion_test.cpp
+  moving_camera_test.cpp
   metrics_test.cpp
   runner_test.cpp
   dds_fleet_test.cpp

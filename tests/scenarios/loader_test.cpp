@@ -54,6 +54,7 @@ TEST(ScenarioLoader, MinimalScenarioLoadsWithDefaultsAndRelativeModelPath) {
   EXPECT_EQ(s->script[1].gesture, 9);  // thumbs-up
   EXPECT_DOUBLE_EQ(s->script[1].pause_s, 1.5);
   EXPECT_EQ(s->recognizer.stride, 4);
+  EXPECT_DOUBLE_EQ(s->moving_camera.max_moving_fraction, 0.1);
   EXPECT_EQ(s->map.walls.size(), 1u);
   EXPECT_EQ(s->fleet, FleetKind::kDds);
 }
@@ -125,6 +126,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"ZeroAverageWindows", "name: minimal\n",
                 "name: minimal\nrecognizer: {average_windows: 0}\n",
                 "2:31: recognizer.average_windows: expected an integer in [1, 100], got 0"},
+        BadCase{"UnknownMovingCameraKey", "name: minimal\n",
+                "name: minimal\nmoving_camera: {speed: 0.1}\n",
+                "2:17: moving_camera: unknown field 'speed'"},
+        BadCase{"NegativeMovingFraction", "name: minimal\n",
+                "name: minimal\nmoving_camera: {max_moving_fraction: -0.5}\n",
+                "2:38: moving_camera.max_moving_fraction: must not be negative, is -0.5"},
         BadCase{"MissingRobots", "robots:\n  - {name: r1, pose: [2, 5, 0]}\n", "",
                 "1:1: scenario: missing field 'robots'"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });

@@ -113,6 +113,30 @@ TEST(Runner, StopInTheMiddleOfAMotionHaltsTheRobotAndNothingLaterRuns) {
   EXPECT_EQ(r.goals_reached, 0);
 }
 
+TEST(Runner, AMovingCameraCanHaltItsRobotButNotStartAMotion) {
+  // The patient signs go-back, go-up, go-up, thumbs-up from 14 s on, while r1 drives towards
+  // them (the approach is confirmed at about 8 s and takes 15 s): those windows come from a
+  // moving camera, and no back_away may start from them.
+  TempDir dir;
+  Scenario s = library("hospital_call_and_return", dir);
+  s.script[2].at_s = 14.0;
+  s.expect.commands = std::vector<ExpectedCommand>{{"approach", "r1"}};
+  s.expect.robots.clear();
+  const RunResult gated = run_with_oracle(s);
+  EXPECT_GT(gated.moving_windows, 0);
+  ASSERT_EQ(gated.commands.size(), 1u) << failures(gated);
+  EXPECT_EQ(gated.commands[0].action, "approach");
+  // beckoning, thumbs-up, and the last thumbs-up alone, signed after r1 stopped: it confirms
+  // nothing, since the go-back and go-ups before it came from the moving camera.
+  EXPECT_EQ(gated.summary.recognized_tokens, (std::vector<int>{6, 9, 9}));
+  // With the gate off the same windows make the command.
+  s.moving_camera.max_moving_fraction = 1.0;
+  const RunResult open = run_with_oracle(s);
+  EXPECT_EQ(open.moving_windows, 0);
+  ASSERT_EQ(open.commands.size(), 2u) << failures(open);
+  EXPECT_EQ(open.commands[1].action, "back_away");
+}
+
 TEST(Runner, AGestureUnderWayKeepsThePendingSequenceAlive) {
   // Thumbs-up begins 4 s after beckoning ends, inside the grammar's 6 s timeout, but its token
   // comes at its end, more than 6 s after beckoning's: the sequence must still complete.

@@ -92,6 +92,7 @@ struct RunResult {
   std::vector<FinalRobot> robots;
   int goals_reached = 0;
   int windows = 0;          // recognition windows computed (all robots)
+  int moving_windows = 0;   // of them, gated as recorded by a moving camera (moving_camera.hpp)
   int frames_rendered = 0;  // camera frames rendered (all robots)
   std::uint64_t world_hash = 0;
   std::vector<TimelineEntry> timeline;

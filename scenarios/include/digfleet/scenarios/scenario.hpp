@@ -19,6 +19,7 @@
 //   clutter: none                 # none | mild | moderate | severe (also degradation, sensor)
 //   recognizer: {stride: 4, window_frames: 84, threads: 1, average_windows: 8}
 //   fusion: {reference_distance_m: 15, max_age_s: 0.3}
+//   moving_camera: {max_moving_fraction: 0.1, moving_speed_mps: 0.05, moving_turn_rate_rps: 0.1}
 //   segmenter: {stop_enter_threshold: 0.5, stop_enter_windows: 1}   # any SegmenterConfig field
 //                                 # but window_period_s (segmenter.hpp; the defaults there)
 //   fleet: dds                    # dds (coordinator + agents over DDS, default) | direct
@@ -57,6 +58,7 @@
 #include "digfleet/core/map.hpp"
 #include "digfleet/core/result.hpp"
 #include "digfleet/interpreter/segmenter.hpp"
+#include "digfleet/scenarios/moving_camera.hpp"
 #include "digfleet/sim2d/camera.hpp"
 #include "digfleet/sim2d/world.hpp"
 
@@ -159,6 +161,7 @@ struct Scenario {
   synth::Conditions conditions;
   RecognizerSettings recognizer;
   FusionSettings fusion;
+  MovingCameraSettings moving_camera;      // moving_camera.hpp
   interpreter::SegmenterConfig segmenter;  // window_period_s is set from the stride and fps
   FleetKind fleet = FleetKind::kDds;
   std::vector<RobotSpec> robots;
