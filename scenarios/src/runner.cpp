@@ -39,8 +39,9 @@ struct RobotRuntime {
   std::unique_ptr<WindowRecognizer> recognizer;
   int next_frame = 0;
   double last_seen_s = -1e9;
-  MotionHistory motion{84};  // the frames its recognizer has, moving or not
-  cv::Mat last_image;        // for the replay inset
+  // The frames its recognizer has, moving or not; sized to the scenario's window in setup().
+  MotionHistory motion{RecognizerSettings{}.window_frames};
+  cv::Mat last_image;  // for the replay inset
 };
 
 struct PersonRuntime {
