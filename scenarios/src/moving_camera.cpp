@@ -30,10 +30,11 @@ double MotionHistory::moving_fraction() const {
   return flags_.empty() ? 0.0 : static_cast<double>(moving_) / static_cast<double>(flags_.size());
 }
 
-GestureProbabilities gate_moving_window(const GestureProbabilities& probabilities,
-                                        double moving_fraction, const std::vector<int>& halting,
-                                        const MovingCameraSettings& settings) {
-  if (moving_fraction <= settings.max_moving_fraction) return probabilities;
+std::optional<GestureProbabilities> gate_moving_window(const GestureProbabilities& probabilities,
+                                                       double moving_fraction,
+                                                       const std::vector<int>& halting,
+                                                       const MovingCameraSettings& settings) {
+  if (moving_fraction <= settings.max_moving_fraction) return std::nullopt;
   GestureProbabilities gated{};
   for (int c = 0; c < interpreter::kGestureCount; ++c) {
     const bool kept = c == interpreter::kNullGesture ||

@@ -298,9 +298,9 @@ class Run {
       for (std::size_t c = 0; c < rw.probabilities.size(); ++c)
         rw.probabilities[c] = w->probabilities[c];
       rw.confidence = w->confidence;
-      const double moving = r.motion.moving_fraction();
-      if (moving > s_.moving_camera.max_moving_fraction) {
-        rw.probabilities = gate_moving_window(rw.probabilities, moving, halting_, s_.moving_camera);
+      if (const std::optional<GestureProbabilities> gated = gate_moving_window(
+              rw.probabilities, r.motion.moving_fraction(), halting_, s_.moving_camera)) {
+        rw.probabilities = *gated;
         rw.confidence = *std::max_element(rw.probabilities.begin(), rw.probabilities.end());
         ++result_.moving_windows;
       }

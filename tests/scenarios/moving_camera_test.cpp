@@ -48,8 +48,9 @@ TEST(MotionHistory, CountsTheMovingShareOfItsLastWindowFramesOnly) {
 TEST(GateMovingWindow, LeavesAWindowOfAStillCameraAlone) {
   const GestureProbabilities p = window_of({{kBeckoning, 0.7}, {static_cast<int>(kNull), 0.3}});
   const MovingCameraSettings s;  // at most 0.1 of the frames moving
-  EXPECT_EQ(gate_moving_window(p, 0.0, {kStop, kThumbsDown}, s), p);
-  EXPECT_EQ(gate_moving_window(p, 0.1, {kStop, kThumbsDown}, s), p);
+  EXPECT_FALSE(gate_moving_window(p, 0.0, {kStop, kThumbsDown}, s).has_value());
+  EXPECT_FALSE(gate_moving_window(p, 0.1, {kStop, kThumbsDown}, s).has_value());
+  EXPECT_TRUE(gate_moving_window(p, 0.11, {kStop, kThumbsDown}, s).has_value());
 }
 
 TEST(GateMovingWindow, AMovingCameraKeepsOnlyTheHaltingGesturesAndGivesTheRestToNull) {
@@ -58,7 +59,7 @@ TEST(GateMovingWindow, AMovingCameraKeepsOnlyTheHaltingGesturesAndGivesTheRestTo
                                             {kThumbsDown, 0.1},
                                             {0, 0.05},
                                             {static_cast<int>(kNull), 0.15}});
-  const GestureProbabilities g = gate_moving_window(p, 0.5, {kStop, kThumbsDown}, {});
+  const GestureProbabilities g = gate_moving_window(p, 0.5, {kStop, kThumbsDown}, {}).value();
   EXPECT_DOUBLE_EQ(g[kStop], 0.3);
   EXPECT_DOUBLE_EQ(g[kThumbsDown], 0.1);
   EXPECT_DOUBLE_EQ(g[kBeckoning], 0.0);
@@ -72,7 +73,7 @@ TEST(GateMovingWindow, AFractionOfOneOrMoreTurnsTheGateOff) {
   MovingCameraSettings off;
   off.max_moving_fraction = 1.0;
   const GestureProbabilities p = window_of({{kBeckoning, 1.0}});
-  EXPECT_EQ(gate_moving_window(p, 1.0, {kStop}, off), p);
+  EXPECT_FALSE(gate_moving_window(p, 1.0, {kStop}, off).has_value());
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <deque>
+#include <optional>
 #include <vector>
 
 #include "digfleet/interpreter/vocabulary.hpp"
@@ -43,10 +44,11 @@ class MotionHistory {
 
 using GestureProbabilities = std::array<double, interpreter::kGestureCount>;
 
-// The window's probabilities, unchanged when at most settings.max_moving_fraction of its frames
-// moved; otherwise every gesture outside `halting` moves its probability to null.
-GestureProbabilities gate_moving_window(const GestureProbabilities& probabilities,
-                                        double moving_fraction, const std::vector<int>& halting,
-                                        const MovingCameraSettings& settings);
+// Nothing when at most settings.max_moving_fraction of the window's frames moved; otherwise the
+// gated probabilities: every gesture outside `halting` moves its probability to null.
+std::optional<GestureProbabilities> gate_moving_window(const GestureProbabilities& probabilities,
+                                                       double moving_fraction,
+                                                       const std::vector<int>& halting,
+                                                       const MovingCameraSettings& settings);
 
 }  // namespace digfleet::scenarios
