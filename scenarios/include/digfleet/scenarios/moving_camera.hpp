@@ -17,8 +17,8 @@ namespace digfleet::scenarios {
 
 struct MovingCameraSettings {
   // Of the window's frames; a window with more moving frames than this is gated. 1 turns the
-  // gate off. 0.1 of 84 frames at 15 fps: the windows ending less than 5 s after the robot
-  // stopped.
+  // gate off. 0.1 of 84 frames: the windows ending less than 76 frames after the robot stopped
+  // (3.6 s at the scenarios' 21 fps).
   double max_moving_fraction = 0.1;
   double moving_speed_mps = 0.05;     // m/s: a frame is moving above this speed ...
   double moving_turn_rate_rps = 0.1;  // rad/s: ... or this turn rate
