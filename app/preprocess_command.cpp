@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "detector_choice.hpp"
 #include "digfleet/perception/dataset_cache.hpp"
+#include "flow_option.hpp"
 #include "progress.hpp"
 
 namespace digfleet::app {
@@ -121,6 +122,7 @@ Action add_preprocess_command(CLI::App& app) {
                   "Only the manifest's first N clips (0: all)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  add_flow_preset_option(cmd, args->options.front_end.tensor.flow_preset);
   cmd->add_flag("--quiet", args->quiet, "No progress output");
   return [args] { return run_preprocess(*args); };
 }

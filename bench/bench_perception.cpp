@@ -210,6 +210,7 @@ void BM_StreamingFrontEndCnn(benchmark::State& state) {
   auto counting = std::make_shared<CountingDetector>(std::move(detector));
   perception::StreamingConfig config;
   config.crop_reuse_tolerance_px = static_cast<double>(state.range(0)) / 100.0;
+  config.front_end.tensor.flow_preset = static_cast<perception::FlowPreset>(state.range(2));
   perception::StreamingFrontEnd stream(counting, config);
   const auto& frames = window();
   std::size_t next = 0;
@@ -235,14 +236,20 @@ void BM_StreamingFrontEndCnn(benchmark::State& state) {
                computed = static_cast<double>(crops.computed - computed_before);
   state.counters["crops_reused"] = reused / (reused + computed);
 }
-// The arguments: the crop reuse tolerance in hundredths of a crop pixel (0: exact tensors), and
-// 1 to search the mirror images too (--cnn-mirror).
+// The arguments: the crop reuse tolerance in hundredths of a crop pixel (0: exact tensors), 1 to
+// search the mirror images too (--cnn-mirror), and the flow's DIS preset (2 medium, the default;
+// 1 fast; 0 ultrafast).
+constexpr long kMedium = static_cast<long>(perception::FlowPreset::kMedium),
+               kFast = static_cast<long>(perception::FlowPreset::kFast),
+               kUltrafast = static_cast<long>(perception::FlowPreset::kUltrafast);
 BENCHMARK(BM_StreamingFrontEndCnn)
-    ->Args({0, 0})
-    ->Args({25, 0})
-    ->Args({50, 0})
-    ->Args({100, 0})
-    ->Args({50, 1})
+    ->Args({0, 0, kMedium})
+    ->Args({25, 0, kMedium})
+    ->Args({50, 0, kMedium})
+    ->Args({100, 0, kMedium})
+    ->Args({50, 1, kMedium})
+    ->Args({50, 0, kFast})
+    ->Args({50, 0, kUltrafast})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20)
     ->UseRealTime();

@@ -37,6 +37,41 @@ cv::Mat crop_square(const cv::Mat& image, const cv::Rect2d& square, int size_px)
   return out;
 }
 
+std::optional<FlowPreset> parse_flow_preset(std::string_view name) {
+  if (name == "ultrafast") return FlowPreset::kUltrafast;
+  if (name == "fast") return FlowPreset::kFast;
+  if (name == "medium") return FlowPreset::kMedium;
+  return std::nullopt;
+}
+
+const char* flow_preset_name(FlowPreset preset) {
+  switch (preset) {
+    case FlowPreset::kUltrafast:
+      return "ultrafast";
+    case FlowPreset::kFast:
+      return "fast";
+    case FlowPreset::kMedium:
+      break;
+  }
+  return "medium";
+}
+
+namespace {
+
+int dis_preset(FlowPreset preset) {
+  switch (preset) {
+    case FlowPreset::kUltrafast:
+      return cv::DISOpticalFlow::PRESET_ULTRAFAST;
+    case FlowPreset::kFast:
+      return cv::DISOpticalFlow::PRESET_FAST;
+    case FlowPreset::kMedium:
+      break;
+  }
+  return cv::DISOpticalFlow::PRESET_MEDIUM;
+}
+
+}  // namespace
+
 double estimate_distance_m(const cv::Rect2d& box, const DepthConfig& config) {
   return config.focal_px * config.person_height_m / std::max(box.height, 1.0);
 }
@@ -120,7 +155,7 @@ Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
                    cv::COLOR_BGR2GRAY);
       cv::cvtColor(crop_square(window[static_cast<std::size_t>(j)], square, flow_side), grey_b,
                    cv::COLOR_BGR2GRAY);
-      if (!flow_engine) flow_engine = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
+      if (!flow_engine) flow_engine = cv::DISOpticalFlow::create(dis_preset(config.flow_preset));
       flow_engine->calc(grey_a, grey_b, fine_flow);
       if (flow_side == S) {
         flow = fine_flow;

@@ -133,6 +133,9 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
             {"flow_gap_frames", f.tensor.flow_gap_frames},
             {"flow_supersample", f.tensor.flow_supersample},
             {"steady_boxes", f.steady_boxes}};
+  // Only caches made with another flow than DIS's medium preset carry this key.
+  if (f.tensor.flow_preset != FlowPreset::kMedium)
+    j["flow_preset"] = flow_preset_name(f.tensor.flow_preset);
   if (options.boxes == BoxSource::kDetector) {
     // The detector's boxes depend on when the whole frame is searched.
     const PersonSearchConfig& search = f.search;

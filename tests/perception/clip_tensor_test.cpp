@@ -159,6 +159,43 @@ TEST(ClipTensor, FlowIsInCropPixelsPerFrameForAnyGapAndSupersampling) {
   }
 }
 
+// The cheaper DIS presets measure the same slide, and each gives its own field (the preset reaches
+// the flow engine).
+TEST(ClipTensor, EveryFlowPresetReadsTheSlideInCropPixelsPerFrame) {
+  const auto window = sliding_texture_window();
+  const auto boxes = boxes_of_a_128_px_square();
+  std::vector<std::vector<float>> flows;
+  for (const FlowPreset preset : {FlowPreset::kUltrafast, FlowPreset::kFast, FlowPreset::kMedium}) {
+    ClipTensorConfig config;
+    config.flow_preset = preset;
+    auto tensor = build_clip_tensor(window, {0, 5, 11}, boxes, config);
+    ASSERT_TRUE(tensor.ok()) << tensor.error().message;
+    std::vector<float> flow;
+    for (int t = 0; t < 3; ++t) {
+      double u = 0, v = 0;
+      for (int y = 16; y < 48; ++y)
+        for (int x = 16; x < 48; ++x) {
+          u += tensor->at(t, 3, y, x), v += tensor->at(t, 4, y, x);
+          flow.push_back(tensor->at(t, 3, y, x));
+        }
+      EXPECT_NEAR(u / (32 * 32), 1.0, 0.1) << flow_preset_name(preset) << " t " << t;
+      EXPECT_NEAR(v / (32 * 32), 0.0, 0.1) << flow_preset_name(preset) << " t " << t;
+    }
+    flows.push_back(std::move(flow));
+  }
+  EXPECT_NE(flows[0], flows[1]);
+  EXPECT_NE(flows[1], flows[2]);
+}
+
+TEST(FlowPreset, NamesReadBackAndAnUnknownNameIsNothing) {
+  for (const FlowPreset preset : {FlowPreset::kUltrafast, FlowPreset::kFast, FlowPreset::kMedium})
+    EXPECT_EQ(parse_flow_preset(flow_preset_name(preset)), preset);
+  EXPECT_STREQ(flow_preset_name(FlowPreset::kFast), "fast");
+  EXPECT_EQ(parse_flow_preset("slow"), std::nullopt);
+  EXPECT_EQ(parse_flow_preset("Medium"), std::nullopt);
+  EXPECT_EQ(ClipTensorConfig{}.flow_preset, FlowPreset::kMedium);
+}
+
 TEST(ClipTensor, ASquareServesAnotherWithinTheToleranceInCropPixels) {
   // 128 frame px resized to 64: half a crop pixel is one frame pixel.
   const cv::Rect2d made(10, 20, 128, 128);
@@ -550,6 +587,11 @@ TEST(DatasetCache, CachesASubWindowOfEachClipAndRejectsOneBeyondTheClip) {
   three_tracks.front_end.search.acquisition.candidate_tracks = 3;
   EXPECT_NE(cache_fingerprint("m", three_tracks).find(R"("candidate_tracks":3)"),
             std::string::npos);
+  EXPECT_EQ(cache_fingerprint("m", CacheOptions{}).find("flow_preset"), std::string::npos)
+      << "caches of the medium preset keep the record they had before the presets";
+  CacheOptions fast_flow;
+  fast_flow.front_end.tensor.flow_preset = FlowPreset::kFast;
+  EXPECT_NE(cache_fingerprint("m", fast_flow).find(R"("flow_preset":"fast")"), std::string::npos);
   options.out = dir.path() / "beyond";
   options.window_start = 10;
   const auto beyond = build_cache(options);

@@ -6,6 +6,7 @@
 #include <map>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "digfleet/core/result.hpp"
@@ -34,6 +35,15 @@ struct DepthConfig {
 // Distance from the box height by the pinhole model, d = f H / h (metres). Pure.
 double estimate_distance_m(const cv::Rect2d& box, const DepthConfig& config);
 
+// OpenCV's DIS presets. On a 128 x 128 crop (S = 64 supersampled twice), one core: about 2.7 ms
+// a field at medium (finest level at half the crop's resolution, 25 descent iterations), 0.6 ms
+// at fast and 0.25 ms at ultrafast (finest level at a quarter, fewer iterations; ultrafast
+// without the variational refinement).
+enum class FlowPreset { kUltrafast, kFast, kMedium };
+// "ultrafast", "fast" or "medium"; nothing for any other name. Pure.
+std::optional<FlowPreset> parse_flow_preset(std::string_view name);
+const char* flow_preset_name(FlowPreset preset);
+
 struct ClipTensorConfig {
   CropConfig crop;
   DepthConfig depth;
@@ -45,6 +55,8 @@ struct ClipTensorConfig {
   // Flow is computed on crops this many times S and area-averaged down to S x S: DIS needs
   // texture its 8-pixel patches can hold.
   int flow_supersample = 2;
+  // DIS's preset: how hard it works for each flow field (docs/results.md, "A cheaper flow").
+  FlowPreset flow_preset = FlowPreset::kMedium;
 };
 
 // T x 6 x S x S floats: R, G, B (standardized over the clip), flow u, v (crop pixels per frame),
