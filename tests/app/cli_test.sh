@@ -85,6 +85,10 @@ expect preprocess_cnn_one_track 0 'cached clips came from another manifest, fron
 grep -q '"candidate_tracks"' "$work/win/cache-cnn/cache.json" && { echo "FAIL preprocess --candidate-tracks 1 recorded candidate tracks"; failures=$((failures + 1)); }
 expect preprocess_candidate_tracks_zero 105 '--candidate-tracks: Value 0 not in range' -- "$digfleet" preprocess --data "$work/win" --boxes cnn --candidate-tracks 0
 expect eval_candidate_tracks_above_sixteen 105 '--candidate-tracks: Value 17 not in range' -- "$digfleet" eval --data "$work/win" --candidate-tracks 17
+expect preprocess_fast_flow 0 'cached clips came from another manifest, front end or detector: redone' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-view" --window-start 21 --window-frames 63 --flow-preset fast --threads 1
+grep -q '"flow_preset":"fast"' "$work/win/cache-view/cache.json" || { echo "FAIL preprocess --flow-preset fast not in cache.json"; failures=$((failures + 1)); }
+expect eval_unknown_flow_preset 105 '--flow-preset: slow not in \{ultrafast,fast,medium\}' -- "$digfleet" eval --data "$work/win" --flow-preset slow
+expect recognize_unknown_flow_preset 105 '--flow-preset: slow not in' -- "$digfleet" recognize --video "$work/none.avi" --flow-preset slow
 expect preprocess_scale_above_four 105 '--cnn-scales: Value 5 not in range' -- "$digfleet" preprocess --data "$work/win" --boxes cnn --cnn-scales 1,5
 expect detect_eval_track 0 '"mode": "tracked"' -- "$digfleet" detect-eval --data "$work/win" --track --stride 6 --json "$work/track.json"
 python3 - "$work/track.json" <<'PY' || { echo "FAIL detect-eval --track JSON"; failures=$((failures + 1)); }
