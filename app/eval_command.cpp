@@ -50,7 +50,7 @@ struct EvalArguments {
   bool truth_boxes = false;      // the manifest's boxes instead of the detector (an oracle)
   bool per_frame_boxes = false;  // crops at each frame's tracked box, not steadied over the window
   int candidate_tracks = perception::AcquisitionConfig{}.candidate_tracks;
-  perception::FlowPreset flow_preset = perception::ClipTensorConfig{}.flow_preset;
+  std::optional<perception::FlowPreset> flow_preset;  // nothing: the model's
   bool quiet = false;
 };
 
@@ -225,7 +225,7 @@ int run_eval(EvalArguments& a) {
   perception::FrontEndConfig front_end = perception::front_end_for(model.config());
   front_end.steady_boxes = !a.per_frame_boxes;
   front_end.search.acquisition.candidate_tracks = a.candidate_tracks;
-  front_end.tensor.flow_preset = a.flow_preset;
+  if (a.flow_preset) front_end.tensor.flow_preset = *a.flow_preset;
 
   const int workers = std::max(1, std::min<int>(a.threads, static_cast<int>(entries.size())));
   perception::set_inference_threads(workers > 1 ? 1 : 2);
@@ -367,7 +367,7 @@ int run_eval(EvalArguments& a) {
               {"views", a.views.views},
               {"view_frames", a.views.view_frames},
               {"mirror", a.inference.mirror},
-              {"flow_preset", perception::flow_preset_name(a.flow_preset)},
+              {"flow_preset", perception::flow_preset_name(front_end.tensor.flow_preset)},
               {"accuracy", perception::success_rate(truth, predicted)},
               {"dwa", perception::distance_weighted_accuracy(truth, predicted, distances)},
               {"dwa_normalization", "sum(I w) / sum(w), w = 1 + 1.6 (d - 2) / 28"},

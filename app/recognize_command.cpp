@@ -157,7 +157,7 @@ Action add_recognize_command(CLI::App& app) {
   cmd->add_option("--threads", args->recognizer.threads, "libtorch threads")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  add_flow_preset_option(cmd, args->recognizer.streaming.front_end.tensor.flow_preset);
+  add_flow_preset_option(cmd, args->recognizer.flow_preset);
   cmd->add_option("--max-seconds", args->max_seconds, "Stop after this many seconds of stream");
   cmd->add_flag("--quiet", args->quiet, "Only errors (and the JSON)");
   return [args] { return run_recognize(*args); };

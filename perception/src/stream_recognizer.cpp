@@ -9,6 +9,7 @@ FrontEndConfig front_end_for(const ModelConfig& model, FrontEndConfig front_end)
   front_end.selection.frames = model.frames;
   front_end.selection.time_weight = model.selection_time_weight;
   front_end.tensor.crop.size_px = model.size;
+  front_end.tensor.flow_preset = model.flow_preset;
   return front_end;
 }
 
@@ -17,6 +18,7 @@ StreamRecognizer::StreamRecognizer(std::shared_ptr<const GestureModel> model,
                                    RecognizerConfig config)
     : model_(std::move(model)), config_(config) {
   config_.streaming.front_end = front_end_for(model_->config(), config_.streaming.front_end);
+  if (config_.flow_preset) config_.streaming.front_end.tensor.flow_preset = *config_.flow_preset;
   front_end_ = std::make_unique<StreamingFrontEnd>(std::move(detector), config_.streaming);
 }
 

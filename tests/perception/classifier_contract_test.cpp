@@ -289,6 +289,21 @@ TEST(ModelConfigSelectionTimeWeight, IsWrittenOnlyWhenNotTheDefaultAndReadBack) 
   EXPECT_EQ(bad.error().message, "m.json: model.selection_time_weight must be in [0, 100]");
 }
 
+TEST(ModelConfigFlowPreset, IsWrittenOnlyWhenNotMediumAndReadBack) {
+  ModelConfig c;
+  EXPECT_EQ(model_config_to_json(c).find("flow_preset"), std::string::npos);
+  c.flow_preset = FlowPreset::kUltrafast;
+  const std::string text = model_config_to_json(c);
+  EXPECT_NE(text.find(R"("flow_preset":"ultrafast")"), std::string::npos) << text;
+  const auto back = model_config_from_json(text, "m.json");
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->flow_preset, FlowPreset::kUltrafast);
+  const auto bad = model_config_from_json(R"({"flow_preset": "slow"})", "m.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message,
+            "m.json: model.flow_preset 'slow' is not one of ultrafast, fast, medium");
+}
+
 TEST(ModelConfigFlowGain, MustBePositive) {
   const auto c = model_config_from_json(R"({"flow_gain": 0})", "m.json");
   ASSERT_FALSE(c.ok());

@@ -557,6 +557,38 @@ TEST(Training, RefusesCachesSelectedWithAnotherTimeWeightThanTheModels) {
                 "says 4 (model.selection_time_weight)");
 }
 
+// Flow computed with one preset and a model told another: the trainer refuses, naming both; told
+// the cache's preset, it trains and the model written records it.
+TEST(Training, RefusesCachesWhoseFlowPresetIsNotTheModelsAndRecordsTheOneItLearnt) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 14);
+  ASSERT_FALSE(data.empty());
+  const auto record = data / "cache" / "cache.json";
+  std::string text;
+  {
+    std::ifstream in(record);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_EQ(text.find("flow_preset"), std::string::npos) << text;
+  ASSERT_EQ(text.back(), '}');
+  text.insert(text.size() - 1, R"(,"flow_preset":"fast")");
+  std::ofstream(record) << text;
+
+  TrainConfig config = tiny_train_config(1);
+  const auto refused = train_model(config, tiny_train_run(dir, data));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message,
+            "--data: " + record.string() +
+                ": the cache's flow was computed with DIS's fast preset, the model's "
+                "configuration says medium (model.flow_preset)");
+  config.model.flow_preset = FlowPreset::kFast;
+  const TrainRun run = tiny_train_run(dir, data);
+  ASSERT_TRUE(train_model(config, run).ok());
+  const auto written = GestureModel::load(run.out);
+  ASSERT_TRUE(written.ok()) << written.error().message;
+  EXPECT_EQ(written->config().flow_preset, FlowPreset::kFast);
+}
+
 // Frame selection is not architecture: a model fine-tuned from --init on caches selected with
 // another time weight learns those frames, and the model written says which weight it needs.
 TEST(Training, FineTuningMovesAModelToTheConfigurationsSelectionTimeWeight) {

@@ -43,6 +43,13 @@ TEST(FrontEndFor, TakesTheModelsFramesSelectionAndCropSizeAndKeepsTheRest) {
   EXPECT_EQ(front_end_for(ModelConfig{}).selection.time_weight, FrameSelectionConfig{}.time_weight);
 }
 
+TEST(FrontEndFor, ComputesFlowWithThePresetTheModelLearnt) {
+  ModelConfig model;
+  model.flow_preset = FlowPreset::kFast;
+  EXPECT_EQ(front_end_for(model).tensor.flow_preset, FlowPreset::kFast);
+  EXPECT_EQ(front_end_for(ModelConfig{}).tensor.flow_preset, FlowPreset::kMedium);
+}
+
 struct Stream {
   std::shared_ptr<CountingCentreDetector> detector;
   StreamRecognizer recognizer;

@@ -109,6 +109,7 @@ std::string model_config_to_json(const ModelConfig& c) {
   // before it keep their bytes.
   if (c.selection_time_weight != ModelConfig{}.selection_time_weight)
     j["selection_time_weight"] = c.selection_time_weight;
+  if (c.flow_preset != FlowPreset::kMedium) j["flow_preset"] = flow_preset_name(c.flow_preset);
   return j.dump();
 }
 
@@ -171,7 +172,14 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
         c.flow_gain = value.get<double>();
       else if (key == "selection_time_weight")
         c.selection_time_weight = value.get<double>();
-      else
+      else if (key == "flow_preset") {
+        const auto preset = parse_flow_preset(value.get<std::string>());
+        if (!preset) {
+          return Error{source + ": model.flow_preset '" + value.get<std::string>() +
+                       "' is not one of ultrafast, fast, medium"};
+        }
+        c.flow_preset = *preset;
+      } else
         return Error{source + ": model: unknown key '" + key + "'"};
     }
   } catch (const nlohmann::json::exception& e) {

@@ -97,15 +97,18 @@ struct ClipSet {
 };
 
 // Whether an --init model's weights fit the configuration's network: everything but the frame
-// selection, which changes what the network sees and not its shape, must agree.
+// selection and the flow's preset, which change what the network sees and not its shape, must
+// agree.
 bool same_architecture(ModelConfig a, ModelConfig b) {
   a.selection_time_weight = b.selection_time_weight;
+  a.flow_preset = b.flow_preset;
   return model_config_to_json(a) == model_config_to_json(b);
 }
 
-// A model learns the frames its caches' selection picked, and a front end feeds it frames picked
-// with the model's selection_time_weight: the two must agree. Caches without a record (made by
-// hand, or before the record) are taken as they are.
+// A model learns the frames its caches' selection picked and the flow their preset computed, and
+// a front end feeds it frames picked with the model's selection_time_weight and flow computed
+// with its flow_preset: the two must agree. Caches without a record (made by hand, or before the
+// record) are taken as they are.
 Status check_cache_selection(const fs::path& folder, const ModelConfig& config) {
   std::ifstream record(folder / "cache.json");
   if (!record) return Status::success();
@@ -118,6 +121,13 @@ Status check_cache_selection(const fs::path& folder, const ModelConfig& config) 
               << "weight " << made_with << ", the model's configuration says "
               << config.selection_time_weight << " (model.selection_time_weight)";
       return Error{message.str()};
+    }
+    const std::string flow = fingerprint.value("flow_preset", "medium");
+    if (flow != flow_preset_name(config.flow_preset)) {
+      return Error{(folder / "cache.json").string() +
+                   ": the cache's flow was computed with DIS's " + flow +
+                   " preset, the model's configuration says " +
+                   flow_preset_name(config.flow_preset) + " (model.flow_preset)"};
     }
   } catch (const json::exception& e) {
     return Error{(folder / "cache.json").string() + ": " + e.what()};
@@ -396,9 +406,10 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
         return Error{"--init " + run.init.string() +
                      ": its architecture differs from the configuration's model"};
       }
-      // The frames a model sees are the configuration's: fine-tuning may move a model to
-      // another selection time weight, and the model written records the new one.
+      // The frames and flow a model sees are the configuration's: fine-tuning may move a model
+      // to another selection time weight or flow preset, and the model written records it.
       initial->impl().config.selection_time_weight = config.model.selection_time_weight;
+      initial->impl().config.flow_preset = config.model.flow_preset;
       created = std::move(initial);
     }
     GestureModel& gesture_model = *created;

@@ -63,6 +63,9 @@ struct ModelConfig {
   // time_weight): the weight of a frame's position in time beside its appearance. A front end
   // that feeds the model selects a window's frames with it.
   double selection_time_weight = 1.0;
+  // The DIS preset of the flow channels the model's training caches were made with
+  // (ClipTensorConfig::flow_preset); a front end that feeds the model computes flow with it.
+  FlowPreset flow_preset = FlowPreset::kMedium;
 };
 
 struct Prediction {

@@ -26,10 +26,13 @@ struct RecognizerConfig {
   // 1.5 s at 21 fps) raised the token accuracy of generated 3-5 gesture commands at 2-30 m from
   // 0.13 to 0.68 (docs/results.md); 5 and 12 did less well.
   int average_windows = 8;
+  // The flow's DIS preset; nothing: the one the model learnt (model.flow_preset).
+  std::optional<FlowPreset> flow_preset;
 };
 
 // The front end's settings a model was trained on, from its configuration: r (model.frames), the
-// frame selection's time weight (model.selection_time_weight) and the crop size S (model.size).
+// frame selection's time weight (model.selection_time_weight), the crop size S (model.size) and
+// the flow's preset (model.flow_preset).
 // Every front end that feeds a model goes through this, so none of them selects or crops its
 // windows otherwise. (pure)
 FrontEndConfig front_end_for(const ModelConfig& model, FrontEndConfig front_end = {});
