@@ -3,6 +3,7 @@
 // tensors' flow channels.
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <optional>
 #include <string>
 
