@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval dignet dignet-eval experiments
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval dignet dignet-eval dignet-ultrafast experiments
 
 all: build
 
@@ -133,6 +133,25 @@ dignet-more-clips: build data/train-b/manifest.jsonl
 
 # The shipped model's test metrics through the full pipeline (cnn detector, video files):
 # 458 clips at 2-30 m and 200 at 30-50 m, performer- and scene-disjoint from training.
+# An experiment (docs/results.md, "A cheaper flow"): the shipped model fine-tuned for 3 epochs on
+# flow from DIS's ultrafast preset (the first 1,000 training clips at the cnn detector's boxes, as
+# the whole clip and three 63-frame sub-windows), to data/dignet-ultrafast.pt, then evaluated on
+# the test split and the third test split (data/test-c: 458 clips, seed 1006).
+ULTRAFAST_BOXES := $(CNN_BOXES) --flow-preset ultrafast
+data/train-1000/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/train-1000 --clips 1000 --seed 1001 --split train --threads $(JOBS) --force --quiet
+dignet-ultrafast: build data/train-1000/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl \
+  data/test-c/manifest.jsonl
+	$(BUILD)/app/digfleet preprocess --data data/train-1000 --out data/train-1000/cache-cnn-uf $(ULTRAFAST_BOXES)
+	for start in 0 10 21; do $(BUILD)/app/digfleet preprocess --data data/train-1000 \
+	  --out data/train-1000/cache-cnn-uf-v$$start --window-start $$start --window-frames 63 $(ULTRAFAST_BOXES) || exit 1; done
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn-uf $(ULTRAFAST_BOXES)
+	$(BUILD)/app/digfleet train --data data/train-1000/cache-cnn-uf $(foreach v,0 10 21,data/train-1000/cache-cnn-uf-v$(v)) \
+	  --val data/val/cache-cnn-uf --init models/dignet.pt --out data/dignet-ultrafast.pt \
+	  --config models/dignet-ultrafast-tune.json
+	for split in test test-c; do $(BUILD)/app/digfleet eval --data data/$$split --model data/dignet-ultrafast.pt \
+	  --json data/dignet-ultrafast-$$split.json || exit 1; done
+
 dignet-eval: build
 	$(BUILD)/app/digfleet synth --out data/test --clips 458 --seed 1003 --split test --threads $(JOBS) --force --quiet
 	$(BUILD)/app/digfleet synth --out data/test-far --clips 200 --seed 1004 --split test --min-distance 30 \
