@@ -6,6 +6,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "digfleet/perception/clip_tensor.hpp"
 
@@ -14,6 +15,9 @@ namespace digfleet::app {
 namespace detail {
 inline CLI::Option* add_flow_preset(CLI::App* cmd, std::function<void(perception::FlowPreset)> set,
                                     const std::string& help) {
+  std::vector<std::string> names;
+  for (const perception::FlowPreset preset : perception::kFlowPresets)
+    names.emplace_back(perception::flow_preset_name(preset));
   return cmd
       ->add_option_function<std::string>(
           "--flow-preset",
@@ -21,7 +25,7 @@ inline CLI::Option* add_flow_preset(CLI::App* cmd, std::function<void(perception
             set(*perception::parse_flow_preset(name));
           },
           help)
-      ->check(CLI::IsMember({"ultrafast", "fast", "medium"}));
+      ->check(CLI::IsMember(names));
 }
 }  // namespace detail
 

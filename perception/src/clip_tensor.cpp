@@ -37,13 +37,6 @@ cv::Mat crop_square(const cv::Mat& image, const cv::Rect2d& square, int size_px)
   return out;
 }
 
-std::optional<FlowPreset> parse_flow_preset(std::string_view name) {
-  if (name == "ultrafast") return FlowPreset::kUltrafast;
-  if (name == "fast") return FlowPreset::kFast;
-  if (name == "medium") return FlowPreset::kMedium;
-  return std::nullopt;
-}
-
 const char* flow_preset_name(FlowPreset preset) {
   switch (preset) {
     case FlowPreset::kUltrafast:
@@ -54,6 +47,19 @@ const char* flow_preset_name(FlowPreset preset) {
       break;
   }
   return "medium";
+}
+
+std::optional<FlowPreset> parse_flow_preset(std::string_view name) {
+  for (const FlowPreset preset : kFlowPresets)
+    if (name == flow_preset_name(preset)) return preset;
+  return std::nullopt;
+}
+
+std::string flow_preset_names() {
+  std::string names;
+  for (const FlowPreset preset : kFlowPresets)
+    names += std::string(names.empty() ? "" : ", ") + flow_preset_name(preset);
+  return names;
 }
 
 namespace {

@@ -165,7 +165,7 @@ TEST(ClipTensor, EveryFlowPresetReadsTheSlideInCropPixelsPerFrame) {
   const auto window = sliding_texture_window();
   const auto boxes = boxes_of_a_128_px_square();
   std::vector<std::vector<float>> flows;
-  for (const FlowPreset preset : {FlowPreset::kUltrafast, FlowPreset::kFast, FlowPreset::kMedium}) {
+  for (const FlowPreset preset : kFlowPresets) {
     ClipTensorConfig config;
     config.flow_preset = preset;
     auto tensor = build_clip_tensor(window, {0, 5, 11}, boxes, config);
@@ -188,11 +188,12 @@ TEST(ClipTensor, EveryFlowPresetReadsTheSlideInCropPixelsPerFrame) {
 }
 
 TEST(FlowPreset, NamesReadBackAndAnUnknownNameIsNothing) {
-  for (const FlowPreset preset : {FlowPreset::kUltrafast, FlowPreset::kFast, FlowPreset::kMedium})
+  for (const FlowPreset preset : kFlowPresets)
     EXPECT_EQ(parse_flow_preset(flow_preset_name(preset)), preset);
   EXPECT_STREQ(flow_preset_name(FlowPreset::kFast), "fast");
   EXPECT_EQ(parse_flow_preset("slow"), std::nullopt);
   EXPECT_EQ(parse_flow_preset("Medium"), std::nullopt);
+  EXPECT_EQ(flow_preset_names(), "ultrafast, fast, medium");
   EXPECT_EQ(ClipTensorConfig{}.flow_preset, FlowPreset::kMedium);
 }
 

@@ -70,6 +70,21 @@ std::shared_ptr<const GestureModel> tiny_model() {
   return std::make_shared<const GestureModel>(std::move(*model));
 }
 
+TEST(StreamRecognizer, ComputesFlowWithTheModelsPresetUnlessTheConfigurationNamesOne) {
+  auto config = testing_support::tiny_model_config();
+  config.flow_preset = FlowPreset::kFast;
+  auto created = GestureModel::create(config, 3);
+  ASSERT_TRUE(created.ok()) << created.error().message;
+  const auto model = std::make_shared<const GestureModel>(std::move(*created));
+  const auto detector = std::make_shared<CountingCentreDetector>();
+  EXPECT_EQ(StreamRecognizer(model, detector).front_end_config().tensor.flow_preset,
+            FlowPreset::kFast);
+  RecognizerConfig ultrafast;
+  ultrafast.flow_preset = FlowPreset::kUltrafast;
+  EXPECT_EQ(StreamRecognizer(model, detector, ultrafast).front_end_config().tensor.flow_preset,
+            FlowPreset::kUltrafast);
+}
+
 TEST(StreamRecognizer, AveragesTheLastWindowsThatFoundThePerson) {
   const auto model = tiny_model();
   Stream single = make_stream(model, 1), averaged = make_stream(model, 3);

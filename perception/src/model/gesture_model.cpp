@@ -176,7 +176,7 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
         const auto preset = parse_flow_preset(value.get<std::string>());
         if (!preset) {
           return Error{source + ": model.flow_preset '" + value.get<std::string>() +
-                       "' is not one of ultrafast, fast, medium"};
+                       "' is not one of " + flow_preset_names()};
         }
         c.flow_preset = *preset;
       } else

@@ -109,7 +109,7 @@ bool same_architecture(ModelConfig a, ModelConfig b) {
 // a front end feeds it frames picked with the model's selection_time_weight and flow computed
 // with its flow_preset: the two must agree. Caches without a record (made by hand, or before the
 // record) are taken as they are.
-Status check_cache_selection(const fs::path& folder, const ModelConfig& config) {
+Status check_cache_front_end(const fs::path& folder, const ModelConfig& config) {
   std::ifstream record(folder / "cache.json");
   if (!record) return Status::success();
   try {
@@ -140,7 +140,7 @@ Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelCon
   std::vector<fs::path> all_files;
   std::vector<int> all_labels;
   for (const fs::path& folder : folders) {
-    if (auto same = check_cache_selection(folder, config); !same) return same.error();
+    if (auto same = check_cache_front_end(folder, config); !same) return same.error();
     std::ifstream index(folder / "index.jsonl");
     if (!index) {
       return Error{folder.string() + ": no index.jsonl (make it with digfleet preprocess)"};

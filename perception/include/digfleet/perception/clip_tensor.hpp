@@ -3,9 +3,11 @@
 // the paper's extension of b/a pixels, resized to S x S; optical flow (DIS) to the next frame in
 // the same crop; and a depth channel from the pinhole distance estimate.
 
+#include <array>
 #include <map>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -40,9 +42,14 @@ double estimate_distance_m(const cv::Rect2d& box, const DepthConfig& config);
 // at fast and 0.25 ms at ultrafast (finest level at a quarter, fewer iterations; ultrafast
 // without the variational refinement).
 enum class FlowPreset { kUltrafast, kFast, kMedium };
-// "ultrafast", "fast" or "medium"; nothing for any other name. Pure.
-std::optional<FlowPreset> parse_flow_preset(std::string_view name);
+inline constexpr std::array<FlowPreset, 3> kFlowPresets = {FlowPreset::kUltrafast,
+                                                           FlowPreset::kFast, FlowPreset::kMedium};
+// "ultrafast", "fast" or "medium". Pure.
 const char* flow_preset_name(FlowPreset preset);
+// The preset of that name; nothing for any other name. Pure.
+std::optional<FlowPreset> parse_flow_preset(std::string_view name);
+// "ultrafast, fast, medium", for messages. Pure.
+std::string flow_preset_names();
 
 struct ClipTensorConfig {
   CropConfig crop;

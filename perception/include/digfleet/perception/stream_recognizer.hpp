@@ -59,6 +59,9 @@ class StreamRecognizer {
                                          RecognizerConfig config = {});
   // Adds a frame (BGR); returns scores when a window is due.
   std::optional<WindowScores> push(const cv::Mat& bgr, double time_s);
+  // The front end's settings: the configuration's, with the model's frames, crop size and flow
+  // preset (front_end_for), and the configuration's flow preset if it names one.
+  const FrontEndConfig& front_end_config() const { return config_.streaming.front_end; }
 
  private:
   std::shared_ptr<const GestureModel> model_;
