@@ -23,15 +23,18 @@ struct DetectorChoice {
   std::string cnn_model = DIGFLEET_DEFAULT_CNN_MODEL;
   double cnn_min_score = 0.15;  // cnn: heat-map peak threshold
   std::vector<double> cnn_scales = perception::CnnDetectorOptions{}.scales;  // cnn: frame scales
-  std::vector<double> cnn_region_scales;  // cnn: a tracked region's scales (empty: cnn_scales)
-  bool cnn_mirror = false;                // cnn: also search the mirror image, average the two
+  std::vector<double> cnn_region_scales =
+      perception::CnnDetectorOptions{}.region_scales;  // cnn: a tracked region's scales
+  bool cnn_mirror = false;   // cnn: also search the mirror image, average the two
+  double cnn_scale_fusion =  // cnn: IoU at which a person's boxes across scales are averaged
+      perception::CnnDetectorOptions{}.scale_fusion_iou;
   std::string dnn_model = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.weights";
   std::string dnn_config = DIGFLEET_DEFAULT_DETECTOR_DIR "/yolo-fastest-1.1_body.cfg";
   std::string dnn_flags = "--dnn-model/--dnn-config";  // how errors name the dnn files' flags
 };
 
 // Adds the hyper-range detectors' flags: --range-model, --min-score, --cnn-model, --cnn-min-score,
-// --cnn-scales, --cnn-region-scales and --cnn-mirror.
+// --cnn-scales, --cnn-region-scales, --cnn-mirror and --cnn-scale-fusion.
 inline void add_range_and_cnn_options(CLI::App* cmd, DetectorChoice& choice) {
   cmd->add_option("--range-model", choice.range_model, "range: model file")->capture_default_str();
   cmd->add_option("--min-score", choice.min_score, "range: detection threshold (0..1)")
@@ -46,12 +49,18 @@ inline void add_range_and_cnn_options(CLI::App* cmd, DetectorChoice& choice) {
       ->capture_default_str();
   cmd->add_option("--cnn-region-scales", choice.cnn_region_scales,
                   "cnn: scales at which a region around a tracked person is searched, each in "
-                  "[0.001, 4] (default: those of --cnn-scales)")
+                  "[0.001, 4]")
       ->delimiter(',')
-      ->check(CLI::Range(1e-3, 4.0));
+      ->check(CLI::Range(1e-3, 4.0))
+      ->capture_default_str();
   cmd->add_flag("--cnn-mirror", choice.cnn_mirror,
                 "cnn: also search each image mirrored left to right and average the two outputs "
                 "(twice the search)");
+  cmd->add_option("--cnn-scale-fusion", choice.cnn_scale_fusion,
+                  "cnn: average a person's boxes from the searched scales that overlap the best "
+                  "one at this IoU or more, weighted by score (0: the best box alone)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
 }
 
 // Adds --detector (under `flag`), the hyper-range detectors' flags, --dnn-model and --dnn-config.
@@ -85,6 +94,7 @@ inline std::string detector_setup(const DetectorChoice& choice) {
       for (const double scale : choice.cnn_region_scales) setup << ' ' << scale;
     }
     if (choice.cnn_mirror) setup << ", mirrored";
+    if (choice.cnn_scale_fusion > 0) setup << ", scale fusion " << choice.cnn_scale_fusion;
   } else if (choice.name == "dnn") {
     setup << "weights " << file(choice.dnn_model) << ", config " << file(choice.dnn_config);
   }
@@ -107,6 +117,7 @@ inline Result<std::shared_ptr<perception::PersonDetector>> make_detector(
     options.scales = choice.cnn_scales;
     options.region_scales = choice.cnn_region_scales;
     options.mirror = choice.cnn_mirror;
+    options.scale_fusion_iou = choice.cnn_scale_fusion;
     auto made = perception::make_cnn_detector(choice.cnn_model, options);
     if (!made) return Error{"--cnn-model " + made.error().message};
     return std::shared_ptr<perception::PersonDetector>(std::move(made).value());

@@ -103,11 +103,17 @@ BENCHMARK(BM_FrameSelectionKMeans)
     ->Iterations(200)
     ->UseRealTime();
 
-// The shipped cnn detector, or nothing after marking the benchmark skipped with the reason.
+// The shipped cnn detector, or nothing after marking the benchmark skipped with the reason. With
+// three_scales, a whole frame is searched as before 2026-12-22: at 1, 0.5 and 0.25, unfused.
 std::unique_ptr<perception::PersonDetector> shipped_cnn_detector(benchmark::State& state,
-                                                                 bool mirror = false) {
+                                                                 bool mirror = false,
+                                                                 bool three_scales = false) {
   perception::CnnDetectorOptions options;
   options.mirror = mirror;
+  if (three_scales) {
+    options.scales = {1.0, 0.5, 0.25};
+    options.scale_fusion_iou = 0;
+  }
   auto detector = perception::make_cnn_detector(DIGFLEET_SHIPPED_CNN_DETECTOR, options);
   if (!detector) {
     state.SkipWithError(detector.error().message.c_str());
@@ -204,7 +210,7 @@ class CountingDetector final : public perception::PersonDetector {
 // thumbnails. The window's frame features come from thumbnails kept along the stream, and a
 // representative frame that an earlier window searched is not searched again (WindowMemory).
 void BM_StreamingFrontEndCnn(benchmark::State& state) {
-  auto detector = shipped_cnn_detector(state, state.range(1) == 1);
+  auto detector = shipped_cnn_detector(state, state.range(1) == 1, state.range(3) == 3);
   if (!detector) return;
   use_one_core();
   auto counting = std::make_shared<CountingDetector>(std::move(detector));
@@ -237,19 +243,22 @@ void BM_StreamingFrontEndCnn(benchmark::State& state) {
   state.counters["crops_reused"] = reused / (reused + computed);
 }
 // The arguments: the crop reuse tolerance in hundredths of a crop pixel (0: exact tensors), 1 to
-// search the mirror images too (--cnn-mirror), and the flow's DIS preset (2 medium, the default;
-// 1 fast; 0 ultrafast).
+// search the mirror images too (--cnn-mirror), the flow's DIS preset (2 medium, the default;
+// 1 fast; 0 ultrafast), and the scales a whole frame is searched at (4: 2 to 0.25, fused, the
+// default; 3: 1 to 0.25, unfused).
 constexpr long kMedium = static_cast<long>(perception::FlowPreset::kMedium),
                kFast = static_cast<long>(perception::FlowPreset::kFast),
                kUltrafast = static_cast<long>(perception::FlowPreset::kUltrafast);
 BENCHMARK(BM_StreamingFrontEndCnn)
-    ->Args({0, 0, kMedium})
-    ->Args({25, 0, kMedium})
-    ->Args({50, 0, kMedium})
-    ->Args({100, 0, kMedium})
-    ->Args({50, 1, kMedium})
-    ->Args({50, 0, kFast})
-    ->Args({50, 0, kUltrafast})
+    ->Args({0, 0, kMedium, 4})
+    ->Args({25, 0, kMedium, 4})
+    ->Args({50, 0, kMedium, 4})
+    ->Args({100, 0, kMedium, 4})
+    ->Args({50, 1, kMedium, 4})
+    ->Args({50, 0, kFast, 4})
+    ->Args({50, 0, kUltrafast, 4})
+    ->Args({50, 0, kMedium, 3})
+    ->Args({50, 0, kUltrafast, 3})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20)
     ->UseRealTime();

@@ -86,7 +86,10 @@ class CnnDetector final : public PersonDetector {
           found.push_back(d);
         }
       }
-      found = non_maximum_suppression(std::move(found), options_.nms_iou);
+      found =
+          options_.scale_fusion_iou > 0
+              ? non_maximum_fusion(std::move(found), options_.nms_iou, options_.scale_fusion_iou)
+              : non_maximum_suppression(std::move(found), options_.nms_iou);
       if (static_cast<int>(found.size()) > options_.max_detections) {
         found.resize(static_cast<std::size_t>(options_.max_detections));
       }

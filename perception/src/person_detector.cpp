@@ -39,6 +39,51 @@ std::vector<Detection> non_maximum_suppression(std::vector<Detection> detections
   return kept;
 }
 
+std::vector<Detection> non_maximum_fusion(std::vector<Detection> detections, double iou_threshold,
+                                          double fuse_iou) {
+  sort_detections(detections);
+  struct Cluster {
+    Detection best;
+    int members = 0;
+    double weight = 0;
+    double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // score-weighted sums of the corners
+    void add(const cv::Rect2d& box, double w) {
+      ++members;
+      weight += w;
+      x0 += w * box.x, y0 += w * box.y;
+      x1 += w * box.br().x, y1 += w * box.br().y;
+    }
+  };
+  std::vector<Cluster> clusters;
+  for (const auto& d : detections) {
+    Cluster* owner = nullptr;
+    double owner_iou = 0;
+    for (auto& c : clusters) {
+      const double overlap = iou(d.box, c.best.box);
+      if (overlap > iou_threshold) {
+        owner = &c, owner_iou = overlap;
+        break;
+      }
+    }
+    if (owner == nullptr) {
+      clusters.push_back({d});
+      clusters.back().add(d.box, std::max(d.score, 1e-9));
+    } else if (owner_iou >= fuse_iou) {
+      owner->add(d.box, std::max(d.score, 1e-9));
+    }
+  }
+  std::vector<Detection> kept;
+  kept.reserve(clusters.size());
+  for (const auto& c : clusters) {
+    Detection fused = c.best;
+    if (c.members > 1)
+      fused.box = cv::Rect2d(cv::Point2d(c.x0 / c.weight, c.y0 / c.weight),
+                             cv::Point2d(c.x1 / c.weight, c.y1 / c.weight));
+    kept.push_back(fused);
+  }
+  return kept;
+}
+
 Result<std::vector<Detection>> PersonDetector::search_region(
     const cv::Mat& bgr, const cv::Rect2d& region,
     const std::function<Result<std::vector<Detection>>(const cv::Mat&)>& search) {

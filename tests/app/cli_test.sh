@@ -78,7 +78,7 @@ grep -q '"mirror": true' "$work/mirror.json" || { echo "FAIL eval --mirror not i
 expect preprocess_view 0 'preprocess: 2 clips \(2 written' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-view" --window-start 21 --window-frames 63 --threads 1
 expect preprocess_view_beyond 1 '84 frames, the window needs frames 40 to 103' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-beyond" --window-start 40 --window-frames 63 --threads 1
 expect preprocess_cnn_scales 0 'preprocess: 2 clips \(2 written' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --cnn-scales 2,1 --cnn-min-score 0.2 --threads 1 --max-clips 2
-grep -q '"detector_setup":"model fnv1a [0-9]*, min score 0.2, scales 2 1"' "$work/win/cache-cnn/cache.json" || { echo "FAIL preprocess --cnn-scales not in cache.json"; failures=$((failures + 1)); }
+grep -q '"detector_setup":"model fnv1a [0-9]*, min score 0.2, scales 2 1, region scales 1 0.5 0.25, scale fusion 0.55"' "$work/win/cache-cnn/cache.json" || { echo "FAIL preprocess --cnn-scales not in cache.json"; failures=$((failures + 1)); }
 expect preprocess_cnn_same_setup 0 'preprocess: 2 clips \(0 written, 2 reused' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --cnn-scales 2,1 --cnn-min-score 0.2 --threads 1 --max-clips 2
 expect preprocess_cnn_other_scales 0 'cached clips came from another manifest, front end or detector: redone' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --threads 1 --max-clips 2
 expect preprocess_cnn_one_track 0 'cached clips came from another manifest, front end or detector: redone' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --candidate-tracks 1 --threads 1 --max-clips 2
@@ -121,7 +121,9 @@ expect detect_eval_track_reacquire 0 '"mode": "tracked, re-acquiring"' -- "$digf
 expect detect_eval_track_region_scales 0 '"mode": "tracked"' -- "$digfleet" detect-eval --data "$work/win" --track --cnn-region-scales 2,1,0.5,0.25 --track-smoothing 1 --max-clips 1
 expect detect_eval_region_scale_zero 105 '--cnn-region-scales: Value 0 not in range' -- "$digfleet" detect-eval --data "$work/win" --track --cnn-region-scales 2,0
 expect detect_eval_track_smoothing_zero 105 '--track-smoothing: Value 0 not in range' -- "$digfleet" detect-eval --data "$work/win" --track --track-smoothing 0
-expect detect_eval_mirror 0 '"detector_setup": "model fnv1a [0-9]+, min score 0.15, scales 1 0.5 0.25, mirrored"' -- "$digfleet" detect-eval --data "$work/win" --cnn-mirror --stride 6 --max-clips 1
+expect detect_eval_mirror 0 '"detector_setup": "model fnv1a [0-9]+, min score 0.15, scales 2 1 0.5 0.25, region scales 1 0.5 0.25, mirrored, scale fusion 0.55"' -- "$digfleet" detect-eval --data "$work/win" --cnn-mirror --stride 6 --max-clips 1
+expect detect_eval_without_fusion 0 '"detector_setup": "model fnv1a [0-9]+, min score 0.15, scales 1 0.5 0.25, region scales 1 0.5 0.25"' -- "$digfleet" detect-eval --data "$work/win" --cnn-scales 1,0.5,0.25 --cnn-scale-fusion 0 --stride 6 --max-clips 1
+expect detect_eval_fusion_above_one 105 '--cnn-scale-fusion: Value 1.5 not in range' -- "$digfleet" detect-eval --data "$work/win" --cnn-scale-fusion 1.5
 expect detect_eval_track_steady 0 '"mode": "tracked, steady"' -- "$digfleet" detect-eval --data "$work/win" --track --steady --max-clips 1
 expect detect_eval_steady_untracked 1 'digfleet detect-eval: --steady makes the followed boxes steady; give --track' -- "$digfleet" detect-eval --data "$work/win" --steady
 expect detect_eval_negative_motion_weight 105 '--motion-weight: Value -1 not in range' -- "$digfleet" detect-eval --data "$work/win" --track --motion-weight -1

@@ -184,6 +184,37 @@ TEST(NonMaximumSuppression, KeepsTheBestOfOverlappingBoxes) {
   EXPECT_NEAR(iou({0, 0, 10, 10}, {5, 0, 10, 10}), 50.0 / 150.0, 1e-12);
 }
 
+TEST(NonMaximumFusion, KeepsWhatSuppressionKeepsWithScoreWeightedBoxes) {
+  // The best box (0.75) and one overlapping it at IoU 2/3 (0.25) fuse: each corner is
+  // 0.75 a + 0.25 b. The third overlaps the best at IoU 0.6, under the fusion's 0.65: suppressed,
+  // not fused. The fourth overlaps nothing and keeps its box.
+  const std::vector<Detection> detections = {{{2, 0, 10, 20}, 0.25},
+                                             {{0, 0, 10, 20}, 0.75},
+                                             {{0, 5, 10, 20}, 0.5},
+                                             {{50, 0, 10, 20}, 0.4}};
+  const auto fused = non_maximum_fusion(detections, 0.3, 0.65);
+  const auto plain = non_maximum_suppression(detections, 0.3);
+  ASSERT_EQ(fused.size(), 2u);
+  ASSERT_EQ(plain.size(), 2u);
+  EXPECT_EQ(fused[0].score, 0.75);
+  EXPECT_EQ(fused[0].box, cv::Rect2d(0.5, 0, 10, 20));
+  EXPECT_EQ(plain[0].box, cv::Rect2d(0, 0, 10, 20));
+  EXPECT_EQ(fused[1].score, 0.4);
+  EXPECT_EQ(fused[1].box, cv::Rect2d(50, 0, 10, 20));
+}
+
+TEST(NonMaximumFusion, WithNothingCloseEnoughIsSuppression) {
+  const std::vector<Detection> detections = {
+      {{0, 0, 10, 20}, 0.5}, {{1, 1, 10, 20}, 0.9}, {{50, 0, 10, 20}, 0.4}};
+  const auto fused = non_maximum_fusion(detections, 0.45, 1.0);
+  const auto plain = non_maximum_suppression(detections, 0.45);
+  ASSERT_EQ(fused.size(), plain.size());
+  for (std::size_t i = 0; i < fused.size(); ++i) {
+    EXPECT_EQ(fused[i].box, plain[i].box);
+    EXPECT_EQ(fused[i].score, plain[i].score);
+  }
+}
+
 TEST(Tracker, BridgesMissedFramesThenLosesTheTrack) {
   TrackerConfig config;
   config.max_missed_frames = 2;
@@ -355,9 +386,42 @@ TEST(CnnDetector, WithTheMirrorAMirroredFrameGetsTheMirroredBoxes) {
   EXPECT_NE((*plain)[0].box, (*found)[0].box);
 }
 
-// A region around a tracked person is searched at one scale picked from region_scales when they
-// are given, from the whole frame's scales when not: each answer is the network's at that scale
-// on the cut, moved back into the frame.
+// A whole frame searched at several scales gives, with scale fusion, what non_maximum_fusion makes
+// of each scale's own answers; without it, what non_maximum_suppression makes of them.
+TEST(CnnDetector, FusesAPersonsBoxesAcrossTheSearchedScales) {
+  const auto frame = person_at(12.0, 5);
+  const auto at_scales = [&](std::vector<double> scales, double fusion) {
+    CnnDetectorOptions options;
+    options.scales = std::move(scales);
+    options.scale_fusion_iou = fusion;
+    auto found = or_throw(make_cnn_detector(kCnnScenesModel, options))->detect(frame.image);
+    if (!found) throw std::runtime_error(found.error().message);
+    return *found;
+  };
+  std::vector<Detection> each = at_scales({1.0}, 0);
+  const auto half = at_scales({0.5}, 0);
+  each.insert(each.end(), half.begin(), half.end());
+  const CnnDetectorOptions defaults;
+  auto expected_fused = non_maximum_fusion(each, defaults.nms_iou, 0.55);
+  auto expected_plain = non_maximum_suppression(each, defaults.nms_iou);
+  for (auto* list : {&expected_fused, &expected_plain}) {
+    if (static_cast<int>(list->size()) > defaults.max_detections) list->resize(8);
+  }
+  const auto fused = at_scales({1.0, 0.5}, 0.55), plain = at_scales({1.0, 0.5}, 0);
+  ASSERT_FALSE(fused.empty());
+  ASSERT_EQ(fused.size(), expected_fused.size());
+  ASSERT_EQ(plain.size(), expected_plain.size());
+  for (std::size_t i = 0; i < fused.size(); ++i) {
+    EXPECT_EQ(fused[i].box, expected_fused[i].box) << i;
+    EXPECT_EQ(fused[i].score, plain[i].score) << i;
+    EXPECT_EQ(plain[i].box, expected_plain[i].box) << i;
+  }
+  EXPECT_NE(fused[0].box, plain[0].box);  // both scales saw the person: their boxes averaged
+}
+
+// A region around a tracked person is searched at one scale picked from region_scales (by
+// default 1, 0.5 and 0.25), or from the whole frame's scales when they are empty: each answer is
+// the network's at that scale on the cut, moved back into the frame.
 TEST(CnnDetector, SearchesATrackedRegionAtItsOwnScalesWhenGiven) {
   const auto frame = person_at(24.0, 3);
   const cv::Rect2d truth(frame.boxes[0].x, frame.boxes[0].y, frame.boxes[0].width,

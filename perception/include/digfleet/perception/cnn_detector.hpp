@@ -28,12 +28,14 @@ struct CnnDetectorConfig {
 
 struct CnnDetectorOptions {
   // The frame is searched at these scales: the network is trained on people up to 0.8 of its
-  // training crop (205 px), so a 2 m person (about 470 px tall) is found at a quarter scale.
-  std::vector<double> scales = {1.0, 0.5, 0.25};
+  // training crop (205 px), so a 2 m person (about 470 px tall) is found at a quarter scale, and
+  // twice the frame's size places a person beyond 15 m (under 60 px) better (docs/results.md,
+  // "Boxes fused across scales").
+  std::vector<double> scales = {2.0, 1.0, 0.5, 0.25};
   // The scales a region cut around a tracked person is searched at (region_scale picks one of
-  // them); empty: the whole frame's. A scale above 1 here enlarges a small tracked person
-  // without searching the whole frame at it, where it would find person-shaped structure too.
-  std::vector<double> region_scales;
+  // them); empty: the whole frame's. Not 2: a small tracked person's region enlarged twice shows
+  // the network an upscaled, blurred person it finds less well than at scale 1.
+  std::vector<double> region_scales = {1.0, 0.5, 0.25};
   double min_score = 0.15;  // heat-map peak threshold (0..1)
   // Also search each image mirrored left to right, in the same batch, and average the two
   // outputs (heat, offsets and log sizes) before decoding: two estimates of each peak and box for
@@ -41,6 +43,10 @@ struct CnnDetectorOptions {
   bool mirror = false;
   int max_detections = 8;
   double nms_iou = 0.4;
+  // The detections of one person at several scales: 0 keeps the best one's box (plain
+  // non-maximum suppression); above 0, the box is the score-weighted mean of those that overlap
+  // the best one at IoU of at least this (non_maximum_fusion).
+  double scale_fusion_iou = 0.55;
 };
 
 // A region searched with detect_in (cut around a tracked person, a little larger than the person)

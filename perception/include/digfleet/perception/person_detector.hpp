@@ -74,4 +74,11 @@ void sort_detections(std::vector<Detection>& detections);
 std::vector<Detection> non_maximum_suppression(std::vector<Detection> detections,
                                                double iou_threshold);
 
+// Non-maximum suppression that keeps the same detections, with the same scores, but gives each
+// kept one the score-weighted mean of its own box and of the boxes it suppresses that overlap it at
+// IoU of at least fuse_iou (corner by corner): several estimates of one person's extent, from the
+// scales a frame is searched at, averaged instead of the best one alone (pure).
+std::vector<Detection> non_maximum_fusion(std::vector<Detection> detections, double iou_threshold,
+                                          double fuse_iou);
+
 }  // namespace digfleet::perception
