@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval dignet dignet-eval dignet-ultrafast experiments
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-ultrafast experiments
 
 all: build
 
@@ -218,6 +218,13 @@ detector-eval: build data/det-test/manifest.jsonl data/det-val/manifest.jsonl
 	$(BUILD)/app/digfleet detect-eval --data data/det-val --detector cnn --cnn-model models/cnn-detector.pt --json models/cnn-detector-eval-val.json
 	$(BUILD)/app/digfleet detect-eval --data data/det-test --detector cnn --cnn-model models/cnn-detector.pt --track --json models/cnn-detector-eval-tracked.json
 	$(BUILD)/app/digfleet detect-eval --data data/det-val --detector cnn --cnn-model models/cnn-detector.pt --track --json models/cnn-detector-eval-tracked-val.json
+
+# Issue 3's recall targets, checked: the default detector and search on the 91 detection test
+# clips (seed 202), then scripts/check_recall.py, which fails when recall at IoU 0.5 is under 98 %
+# at 2-15 m or 95 % at 15-30 m. About 8 minutes on two cores; not part of `make test`.
+detector-targets: build data/det-test/manifest.jsonl
+	$(BUILD)/app/digfleet detect-eval --data data/det-test --json data/detector-targets.json
+	python3 scripts/check_recall.py data/detector-targets.json 2:15:0.98 15:30:0.95
 
 # An experiment, not shipped (docs/results.md, "The box over the peak's core"): a third stage of
 # the cnn detector from the shipped model, learning each box at every cell of its heat-map peak's

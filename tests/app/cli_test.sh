@@ -148,5 +148,15 @@ expect interpret_nan_time 2 "--times: 'nan' is not a finite number" -- "$digflee
 expect grammar_check_folder 1 'is a folder, not a grammar file' -- "$digfleet" grammar check "$grammars"
 expect interpret_timeout 0 '"kind": "timed-out"' -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,thumbs-up --times 0,9
 
+# scripts/check_recall.py, the check of `make detector-targets`: each band's figure, and an exit
+# status that says whether every target was met.
+check_recall="$(dirname "$0")/../../scripts/check_recall.py"
+printf '%s' '{"recall_by_distance":[{"min":2.0,"max":15.0,"boxes":364,"recall":0.9807692307692307},{"min":15.0,"max":30.0,"boxes":378,"recall":0.9497354497354498}]}' >"$work/recall.json"
+expect check_recall_met 0 '2-15 m: 98.08 % \(357 of 364 boxes\), target 98 %: met' -- python3 "$check_recall" "$work/recall.json" 2:15:0.98
+expect check_recall_missed 1 '15-30 m: 94.97 % \(359 of 378 boxes\), target 95 %: MISSED' -- python3 "$check_recall" "$work/recall.json" 2:15:0.98 15:30:0.95
+expect check_recall_no_band 1 'no band 30-50 m' -- python3 "$check_recall" "$work/recall.json" 30:50:0.5
+expect check_recall_bad_target 2 '2-15: a target is MIN:MAX:RECALL' -- python3 "$check_recall" "$work/recall.json" 2-15
+expect check_recall_unreadable 2 'nothing.json: cannot read recall_by_distance' -- python3 "$check_recall" "$work/nothing.json" 2:15:0.98
+
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]
