@@ -29,14 +29,8 @@ void sort_detections(std::vector<Detection>& detections) {
 
 std::vector<Detection> non_maximum_suppression(std::vector<Detection> detections,
                                                double iou_threshold) {
-  sort_detections(detections);
-  std::vector<Detection> kept;
-  for (const auto& d : detections) {
-    bool overlaps = false;
-    for (const auto& k : kept) overlaps = overlaps || iou(d.box, k.box) > iou_threshold;
-    if (!overlaps) kept.push_back(d);
-  }
-  return kept;
+  // No two boxes overlap at IoU 2: nothing is fused, and each kept box is its own.
+  return non_maximum_fusion(std::move(detections), iou_threshold, 2.0);
 }
 
 std::vector<Detection> non_maximum_fusion(std::vector<Detection> detections, double iou_threshold,
