@@ -405,7 +405,8 @@ TEST(CnnDetector, FusesAPersonsBoxesAcrossTheSearchedScales) {
   auto expected_fused = non_maximum_fusion(each, defaults.nms_iou, 0.55);
   auto expected_plain = non_maximum_suppression(each, defaults.nms_iou);
   for (auto* list : {&expected_fused, &expected_plain}) {
-    if (static_cast<int>(list->size()) > defaults.max_detections) list->resize(8);
+    if (static_cast<int>(list->size()) > defaults.max_detections)
+      list->resize(static_cast<std::size_t>(defaults.max_detections));
   }
   const auto fused = at_scales({1.0, 0.5}, 0.55), plain = at_scales({1.0, 0.5}, 0);
   ASSERT_FALSE(fused.empty());
