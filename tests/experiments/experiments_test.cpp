@@ -108,6 +108,27 @@ TEST(Experiments, ATinyConfigurationMakesEveryTableAndPlotAndResumes) {
   EXPECT_EQ(again->reused, summary->runs);
 }
 
+TEST(Experiments, CachesAreMadeWithTheModelsFrameSelectionTimeWeight) {
+  TempDir dir;
+  ExperimentsConfig config = tiny_config(dir);
+  config.architectures = {"dignet"};
+  config.ablations = {};
+  config.training_sizes = {};
+  config.window_lengths = {};
+  config.shots = {};
+  config.gss_window_frames = 0;
+  config.training.epochs = 1;
+  config.training.model.selection_time_weight = 4;  // training refuses a cache made with 1
+  const auto summary = run_experiments(config);
+  ASSERT_TRUE(summary.ok()) << summary.error().message;
+  EXPECT_EQ(summary->trained, 1);
+  for (const char* split : {"train-all", "val-all", "test-all"}) {
+    std::ifstream record(config.out / "cache" / "n4-32px-time4" / split / "cache.json");
+    ASSERT_TRUE(record) << split;
+    EXPECT_EQ(nlohmann::json::parse(record).at("time_weight").get<double>(), 4.0) << split;
+  }
+}
+
 TEST(ExperimentsConfig, UnknownKeysArchitecturesAndAblationsAreNamed) {
   TempDir dir;
   auto write = [&](const std::string& text) {

@@ -73,14 +73,16 @@ Result<fs::path> stage_dataset(const fs::path& data, const fs::path& folder, int
   return folder;
 }
 
-// "n8-64px" for the caches of 8-frame windows of 64 px crops.
-std::string frames_folder(int frames, int crop_px) {
-  std::string name = "n";
-  name += std::to_string(frames);
-  name += "-";
-  name += std::to_string(crop_px);
-  name += "px";
-  return name;
+// "n8-64px" for the caches of 8-frame windows of 64 px crops; a frame selection's time weight
+// other than 1 and a flow preset other than medium are named too ("n8-64px-time16-ultrafast"), so
+// that runs that differ in them do not remake each other's caches.
+std::string cache_folder(const p::ModelConfig& model) {
+  std::ostringstream name;
+  name << 'n' << model.frames << '-' << model.size << "px";
+  if (model.selection_time_weight != 1.0) name << "-time" << model.selection_time_weight;
+  if (model.flow_preset != p::FlowPreset::kMedium)
+    name << '-' << p::flow_preset_name(model.flow_preset);
+  return name.str();
 }
 
 class Runner {
@@ -123,22 +125,26 @@ class Runner {
     if (progress_) progress_(progress);
   }
 
-  Result<fs::path> cache(const fs::path& data, const std::string& split, int clips, int frames,
-                         int crop_px, bool through_detector, const std::string& run, int index,
-                         int runs, int window_start = 0, int window_frames = 0) {
+  // A cache of the dataset as the run's model sees it: its frame count, crop size, frame
+  // selection's time weight and flow preset (training refuses a cache made otherwise).
+  Result<fs::path> cache(const fs::path& data, const std::string& split, int clips,
+                         const p::ModelConfig& model, bool through_detector, const std::string& run,
+                         int index, int runs, int window_start = 0, int window_frames = 0) {
     const std::string staged_name = split + "-" + (clips > 0 ? std::to_string(clips) : "all");
     auto staged = stage_dataset(data, c_.out / "data" / staged_name, clips);
     if (!staged) return staged.error();
     p::CacheOptions o;
     o.data = *staged;
-    o.out = c_.out / "cache" / frames_folder(frames, crop_px) / staged_name;
+    o.out = c_.out / "cache" / cache_folder(model) / staged_name;
     if (window_frames > 0) {
       o.out += "-window" + std::to_string(window_start) + "+" + std::to_string(window_frames);
       o.window_start = window_start;
       o.window_frames = window_frames;
     }
-    o.front_end.selection.frames = frames;
-    o.front_end.tensor.crop.size_px = crop_px;
+    o.front_end.selection.frames = model.frames;
+    o.front_end.selection.time_weight = model.selection_time_weight;
+    o.front_end.tensor.crop.size_px = model.size;
+    o.front_end.tensor.flow_preset = model.flow_preset;
     o.threads = c_.threads;
     if (through_detector) {
       o.boxes = p::BoxSource::kDetector;
@@ -149,8 +155,8 @@ class Runner {
       };
     }
     auto built = p::build_cache(o, [&](int done, int total) {
-      report({"cache", run + " (" + staged_name + ", n = " + std::to_string(frames) + ")", index,
-              runs, done, total, 0, 0});
+      report({"cache", run + " (" + staged_name + ", n = " + std::to_string(model.frames) + ")",
+              index, runs, done, total, 0, 0});
     });
     if (!built) return built.error();
     return o.out;
@@ -179,15 +185,14 @@ class Runner {
         return result;
       }
     }
-    const int crop = spec.training.model.size;
-    auto train = cache(c_.train_data, "train", spec.train_clips, spec.frames, crop, false,
-                       spec.name, index, runs);
+    const p::ModelConfig& seen = spec.training.model;  // what the caches are made for
+    auto train =
+        cache(c_.train_data, "train", spec.train_clips, seen, false, spec.name, index, runs);
     if (!train) return train.error();
-    auto val =
-        cache(c_.val_data, "val", c_.val_clips, spec.frames, crop, false, spec.name, index, runs);
+    auto val = cache(c_.val_data, "val", c_.val_clips, seen, false, spec.name, index, runs);
     if (!val) return val.error();
-    auto test = cache(c_.test_data, "test", c_.test_clips, spec.frames, crop, detector_ != nullptr,
-                      spec.name, index, runs);
+    auto test = cache(c_.test_data, "test", c_.test_clips, seen, detector_ != nullptr, spec.name,
+                      index, runs);
     if (!test) return test.error();
 
     std::error_code ec;
@@ -259,8 +264,8 @@ class Runner {
     for (int start = 0; start + c_.gss_window_frames <= clip_frames;
          start += c_.gss_stride_frames) {
       auto cached =
-          cache(c_.test_data, "test", c_.test_clips, spec.frames, spec.training.model.size,
-                detector_ != nullptr, spec.name, index, runs, start, c_.gss_window_frames);
+          cache(c_.test_data, "test", c_.test_clips, spec.training.model, detector_ != nullptr,
+                spec.name, index, runs, start, c_.gss_window_frames);
       if (!cached) return cached.error();
       auto classified = classify_cache(model, *cached, spec.test);
       if (!classified) return classified.error();
