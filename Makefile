@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-ultrafast experiments
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-ultrafast experiments experiments-near
 
 all: build
 
@@ -164,6 +164,14 @@ dignet-eval: build
 # and `make dignet-eval`; resumable: run it again after an interruption.
 experiments: build
 	$(BUILD)/app/digfleet experiments --out data/experiments --config experiments/cpu-budget.json
+
+# The same tables at the near range, where every model learns within the budget: clean clips at
+# 2-6 m (the curriculum's stage 1 data, and 458 test clips of their own, seed 63), the shipped
+# stage 1's input (deep stem, motion RGB, spread frames), 6 epochs a run; resumable.
+data/near-test/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/near-test --clips 458 --seed 63 --split test $(NEAR_CLIPS)
+experiments-near: build data/near-train/manifest.jsonl data/near-val/manifest.jsonl data/near-test/manifest.jsonl
+	$(BUILD)/app/digfleet experiments --out data/experiments-near --config experiments/near-range.json
 
 # The same tests under AddressSanitizer and UndefinedBehaviorSanitizer.
 asan: deps

@@ -5,6 +5,7 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "digfleet/experiments/experiments.hpp"
 #include "digfleet/synth/dataset.hpp"
@@ -166,6 +167,34 @@ TEST(RunPlan, FineTuningRunsFollowTheirBaseAndShareItsArchitecture) {
   EXPECT_EQ(runs[3].train.per_label_limit.at(12), 5);
   EXPECT_EQ(runs[3].train.per_label_limit.at(0), 5);
   EXPECT_EQ(runs[1].train.labels, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
+}
+
+TEST(RunPlan, EachAblationChangesOnlyItsOwnSwitch) {
+  ExperimentsConfig c;
+  c.architectures = {};
+  c.ablations = {"without-dada", "without-stg",  "without-transformer", "cross-entropy",
+                 "short-window", "without-flow", "without-augmentation"};
+  c.training_sizes = {};
+  c.window_lengths = {};
+  c.shots = {};
+  c.short_window_frames = 4;
+  const auto runs = plan_runs(c);
+  ASSERT_EQ(runs.size(), 7U);
+  // Each switch as (dada, stg, transformer, cross-entropy, frames, flow, augmentation).
+  const auto switches = [](const RunSpec& r) {
+    const perception::TrainConfig& t = r.training;
+    return std::tuple{t.model.use_dada,          t.model.use_stg, t.model.use_transformer,
+                      t.loss == "cross-entropy", r.frames,        t.model.use_flow,
+                      t.augment.enabled};
+  };
+  EXPECT_EQ(switches(runs[0]), std::tuple(false, true, true, false, 8, true, true));
+  EXPECT_EQ(switches(runs[1]), std::tuple(true, false, true, false, 8, true, true));
+  EXPECT_EQ(switches(runs[2]), std::tuple(true, true, false, false, 8, true, true));
+  EXPECT_EQ(switches(runs[3]), std::tuple(true, true, true, true, 8, true, true));
+  EXPECT_EQ(switches(runs[4]), std::tuple(true, true, true, false, 4, true, true));
+  EXPECT_EQ(switches(runs[5]), std::tuple(true, true, true, false, 8, false, true));
+  EXPECT_EQ(switches(runs[6]), std::tuple(true, true, true, false, 8, true, false));
+  EXPECT_EQ(runs[6].name, "ablation-without-augmentation");
 }
 
 }  // namespace

@@ -10,8 +10,9 @@ using json = nlohmann::json;
 
 namespace {
 
-const std::vector<std::string> kAblations = {"without-dada",  "without-stg",  "without-transformer",
-                                             "cross-entropy", "short-window", "without-flow"};
+const std::vector<std::string> kAblations = {
+    "without-dada", "without-stg",  "without-transformer", "cross-entropy",
+    "short-window", "without-flow", "without-augmentation"};
 
 template <typename T>
 Status read_value(const json& value, T& target, const std::string& where) {
@@ -79,7 +80,7 @@ Result<ExperimentsConfig> load_experiments_config(const fs::path& file) {
         if (std::find(kAblations.begin(), kAblations.end(), a) == kAblations.end()) {
           return Error{where + ": unknown ablation '" + a +
                        "' (without-dada, without-stg, without-transformer, cross-entropy, "
-                       "short-window, without-flow)"};
+                       "short-window, without-flow, without-augmentation)"};
         }
       }
     } else if (key == "short_window_frames") {

@@ -43,6 +43,7 @@ std::vector<RunSpec> plan_runs(const ExperimentsConfig& c) {
     if (ablation == "without-transformer") r.training.model.use_transformer = false;
     if (ablation == "cross-entropy") r.training.loss = "cross-entropy";
     if (ablation == "without-flow") r.training.model.use_flow = false;
+    if (ablation == "without-augmentation") r.training.augment.enabled = false;
     if (ablation == "short-window") r.frames = r.training.model.frames = c.short_window_frames;
     add(r);
   }

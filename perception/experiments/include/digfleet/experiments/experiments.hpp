@@ -27,7 +27,8 @@ struct ExperimentsConfig {
   int val_clips = 0;                 // validation clips (0: all)
   int test_clips = 0;                // test clips (0: all)
   std::vector<std::string> architectures = {"dignet", "i3d", "x3d", "timesformer", "frame-cnn"};
-  // The paper's ablations; "without-flow" (flow channels zeroed) is ours, not in the default list.
+  // The paper's ablations; "without-flow" (flow channels zeroed) and "without-augmentation" (the
+  // training clips as cached) are ours, not in the default list.
   std::vector<std::string> ablations = {"without-dada", "without-stg", "without-transformer",
                                         "cross-entropy", "short-window"};
   int short_window_frames = 4;  // the "short sequences" ablation
