@@ -10,6 +10,7 @@
 #include "digfleet/experiments/experiments.hpp"
 #include "digfleet/synth/dataset.hpp"
 #include "run_plan.hpp"
+#include "tables.hpp"
 #include "test_support.hpp"
 
 namespace digfleet::experiments {
@@ -146,11 +147,13 @@ TEST(ExperimentsConfig, UnknownKeysArchitecturesAndAblationsAreNamed) {
             file + ": window_lengths: every value must be at least 1");
   EXPECT_NE(write(R"({"training": {"epochs": "many"}})").error().message.find("training"),
             std::string::npos);
-  const auto good = write(R"({"training": {"epochs": 3}, "shots": [5], "test_clips": 100})");
+  const auto good = write(
+      R"({"training": {"epochs": 3}, "shots": [5], "test_clips": 100, "repeat_seeds": [2, 3]})");
   ASSERT_TRUE(good.ok()) << good.error().message;
   EXPECT_EQ(good->training.epochs, 3);
   EXPECT_EQ(good->shots, std::vector<int>{5});
   EXPECT_EQ(good->test_clips, 100);
+  EXPECT_EQ(good->repeat_seeds, (std::vector<std::uint64_t>{2, 3}));
 }
 
 TEST(RunPlan, FineTuningRunsFollowTheirBaseAndShareItsArchitecture) {
@@ -195,6 +198,66 @@ TEST(RunPlan, EachAblationChangesOnlyItsOwnSwitch) {
   EXPECT_EQ(switches(runs[5]), std::tuple(true, true, true, false, 8, false, true));
   EXPECT_EQ(switches(runs[6]), std::tuple(true, true, true, false, 8, true, false));
   EXPECT_EQ(runs[6].name, "ablation-without-augmentation");
+}
+
+TEST(RunPlan, RepeatSeedsRepeatTheFullNetworkAndEveryAblationWithTheirSeeds) {
+  ExperimentsConfig c;
+  c.architectures = {"dignet", "i3d"};
+  c.ablations = {"without-dada", "cross-entropy"};
+  c.training_sizes = {};
+  c.window_lengths = {};
+  c.shots = {};
+  c.repeat_seeds = {2, 3};
+  const auto runs = plan_runs(c);
+  ASSERT_EQ(runs.size(), 2U + 2U + 2U * 3U);
+  std::vector<std::string> names;
+  for (std::size_t i = 4; i < runs.size(); ++i) {
+    names.push_back(runs[i].name);
+    EXPECT_EQ(runs[i].group, "ablation-repeat");
+    EXPECT_EQ(runs[i].training.seed, i < 7 ? 2U : 3U) << runs[i].name;
+    EXPECT_EQ(runs[i].training.model.architecture, "dignet");
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"compare-dignet-seed2", "ablation-without-dada-seed2",
+                                             "ablation-cross-entropy-seed2", "compare-dignet-seed3",
+                                             "ablation-without-dada-seed3",
+                                             "ablation-cross-entropy-seed3"}));
+  EXPECT_EQ(runs[4].label, kFullDigNet);
+  EXPECT_EQ(runs[6].training.loss, "cross-entropy");
+  EXPECT_FALSE(runs[5].training.model.use_dada);
+  EXPECT_EQ(runs[0].training.seed, 1U);  // the first seed's runs keep training.seed
+}
+
+TEST(Tables, TheAblationTableGivesEachRowsMeanAndSpreadOverTheRepeatSeeds) {
+  TempDir dir;
+  ExperimentsConfig c;
+  c.out = dir.path();
+  c.architectures = {};
+  c.ablations = {"without-stg"};
+  c.training_sizes = {};
+  c.window_lengths = {};
+  c.shots = {};
+  c.repeat_seeds = {2, 3};
+  const auto runs = plan_runs(c);
+  const auto result = [](double accuracy) {
+    return nlohmann::json{{"accuracy", accuracy}, {"dwa", 0.5}, {"f1_macro", 0.5}, {"map", 0.5}};
+  };
+  const std::map<std::string, nlohmann::json> results = {
+      {"compare-dignet", result(0.60)},       {"ablation-without-stg", result(0.50)},
+      {"compare-dignet-seed2", result(0.62)}, {"ablation-without-stg-seed2", result(0.54)},
+      {"compare-dignet-seed3", result(0.64)}, {"ablation-without-stg-seed3", result(0.58)}};
+  const auto written = write_tables(c, runs, results);
+  ASSERT_TRUE(written.ok()) << written.error().message;
+  std::ifstream file(dir.path() / "tables" / "ablation.md");
+  const std::string text((std::istreambuf_iterator<char>(file)), {});
+  // Means 62 and 54 %, standard deviations 2 and 4 points, mean change -8 points.
+  EXPECT_NE(text.find("| full DiG-Net | 60.0 % | 0.500 | 0.500 | 0.500 | 0.0 points | 3 | 62.0 % "
+                      "| 2.0 points | 0.0 points |"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("| without-stg | 50.0 % | 0.500 | 0.500 | 0.500 | -10.0 points | 3 | 54.0 % "
+                      "| 4.0 points | -8.0 points |"),
+            std::string::npos)
+      << text;
 }
 
 }  // namespace

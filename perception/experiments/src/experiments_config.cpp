@@ -83,6 +83,8 @@ Result<ExperimentsConfig> load_experiments_config(const fs::path& file) {
                        "short-window, without-flow, without-augmentation)"};
         }
       }
+    } else if (key == "repeat_seeds") {
+      s = read_value(value, c.repeat_seeds, where);
     } else if (key == "short_window_frames") {
       s = read_value(value, c.short_window_frames, where);
     } else if (key == "training_sizes") {

@@ -32,7 +32,7 @@ std::vector<RunSpec> plan_runs(const ExperimentsConfig& c) {
     r.training.model.architecture = architecture;
     add(r);
   }
-  for (const std::string& ablation : c.ablations) {
+  const auto ablated = [&](const std::string& ablation) {
     RunSpec r = base;
     r.name = "ablation-" + ablation;
     r.group = "ablation";
@@ -45,7 +45,24 @@ std::vector<RunSpec> plan_runs(const ExperimentsConfig& c) {
     if (ablation == "without-flow") r.training.model.use_flow = false;
     if (ablation == "without-augmentation") r.training.augment.enabled = false;
     if (ablation == "short-window") r.frames = r.training.model.frames = c.short_window_frames;
-    add(r);
+    return r;
+  };
+  for (const std::string& ablation : c.ablations) add(ablated(ablation));
+  // The ablation table's repeats: full DiG-Net (as its comparison run) and every ablation again.
+  for (const std::uint64_t seed : c.repeat_seeds) {
+    const std::string suffix = "-seed" + std::to_string(seed);
+    RunSpec full = base;
+    full.name = "compare-dignet" + suffix;
+    full.label = kFullDigNet;
+    full.training.model.architecture = "dignet";
+    std::vector<RunSpec> repeats = {full};
+    for (const std::string& ablation : c.ablations) repeats.push_back(ablated(ablation));
+    for (RunSpec& r : repeats) {
+      if (r.label != kFullDigNet) r.name += suffix;
+      r.group = "ablation-repeat";
+      r.training.seed = seed;
+      add(r);
+    }
   }
   for (const int size : c.training_sizes) {
     for (int subset = 0; subset < c.subsets; ++subset) {

@@ -20,6 +20,9 @@ struct RunSpec {
   std::string init_run;  // fine-tuning: the run whose model it starts from
 };
 
+// The label of the ablation table's row of the whole network.
+inline constexpr const char* kFullDigNet = "full DiG-Net";
+
 // Every run, in the order they are made (a fine-tuning run after the run it starts from).
 std::vector<RunSpec> plan_runs(const ExperimentsConfig& config);
 

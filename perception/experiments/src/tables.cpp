@@ -193,7 +193,20 @@ class Writer {
     const auto rows = group(runs_, results_, "ablation");
     if (rows.empty()) return;
     const auto full = results_.find("compare-dignet");
+    // Each row's success rates: the first seed's, then its repeats' (the seeds of repeat_seeds).
+    std::map<std::string, std::vector<double>> by_seed;
+    if (full != results_.end()) by_seed[kFullDigNet].push_back(full->second["accuracy"]);
+    for (const auto& [spec, r] : rows) by_seed[spec->label].push_back((*r)["accuracy"]);
+    for (const auto& [spec, r] : group(runs_, results_, "ablation-repeat"))
+      by_seed[spec->label].push_back((*r)["accuracy"]);
+    const bool repeated = !group(runs_, results_, "ablation-repeat").empty();
     Table t{{"variant", "success rate", "DWA", "F1", "mAP", "change in success rate"}, {}};
+    if (repeated) {
+      for (const char* column : {"seeds", "mean success rate", "standard deviation", "mean change"})
+        t.header.push_back(column);
+    }
+    const double full_mean =
+        by_seed.count(kFullDigNet) ? mean_and_spread(by_seed[kFullDigNet]).first : 0.0;
     auto add = [&](const std::string& label, const json& r) {
       auto cells = metric_cells(r);
       cells.insert(cells.begin(), label);
@@ -203,12 +216,24 @@ class Writer {
                                            full->second["accuracy"].get<double>()),
                                   1) +
                                 " points");
+      if (repeated) {
+        const auto [mean, sd] = mean_and_spread(by_seed[label]);
+        cells.push_back(std::to_string(by_seed[label].size()));
+        cells.push_back(percent(mean));
+        cells.push_back(fixed(100.0 * sd, 1) + " points");
+        cells.push_back(
+            by_seed.count(kFullDigNet) ? fixed(100.0 * (mean - full_mean), 1) + " points" : "");
+      }
       t.rows.push_back(cells);
     };
-    if (full != results_.end()) add("full DiG-Net", full->second);
+    if (full != results_.end()) add(kFullDigNet, full->second);
     for (const auto& [spec, r] : rows) add(spec->label, *r);
-    table("ablation", "Ablations of DiG-Net", t,
-          "short-window: n = " + std::to_string(c_.short_window_frames) + " frames.");
+    std::string note = "short-window: n = " + std::to_string(c_.short_window_frames) + " frames.";
+    if (repeated) {
+      note += " The first columns are training seed " + std::to_string(c_.training.seed) +
+              "; the mean and standard deviation are over it and repeat_seeds.";
+    }
+    table("ablation", "Ablations of DiG-Net", t, note);
   }
 
   void training_size() {

@@ -32,6 +32,9 @@ struct ExperimentsConfig {
   std::vector<std::string> ablations = {"without-dada", "without-stg", "without-transformer",
                                         "cross-entropy", "short-window"};
   int short_window_frames = 4;  // the "short sequences" ablation
+  // The ablation table again with each of these training seeds (full DiG-Net and every ablation,
+  // runs named NAME-seedS); the table then gives each row's mean and spread over the seeds.
+  std::vector<std::uint64_t> repeat_seeds;
   std::vector<int> training_sizes = {100, 250, 500, 1000};
   int subsets = 10;                                            // random subsets per training size
   std::vector<int> window_lengths = {1, 2, 4, 8, 16, 32, 84};  // n, frames the model sees
