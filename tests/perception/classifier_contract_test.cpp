@@ -304,6 +304,20 @@ TEST(ModelConfigFlowPreset, IsWrittenOnlyWhenNotMediumAndReadBack) {
             "m.json: model.flow_preset 'slow' is not one of ultrafast, fast, medium");
 }
 
+TEST(ModelConfigDadaRayStep, IsWrittenOnlyWhenNotTheDefaultReadBackAndBounded) {
+  ModelConfig c;
+  EXPECT_EQ(model_config_to_json(c).find("dada_ray_step"), std::string::npos);
+  c.dada_ray_step = 0.125;
+  const std::string text = model_config_to_json(c);
+  EXPECT_NE(text.find("\"dada_ray_step\":0.125"), std::string::npos) << text;
+  const auto back = model_config_from_json(text, "m.json");
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->dada_ray_step, 0.125);
+  const auto bad = model_config_from_json(R"({"dada_ray_step": 0})", "m.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "m.json: model.dada_ray_step must be in (0, 10]");
+}
+
 TEST(ModelConfigFlowGain, MustBePositive) {
   const auto c = model_config_from_json(R"({"flow_gain": 0})", "m.json");
   ASSERT_FALSE(c.ok());

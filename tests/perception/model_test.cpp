@@ -97,6 +97,20 @@ TEST(DadaBlock, RaySamplingFollowsTheFlowScaledByInverseDepth) {
   }
 }
 
+TEST(DadaBlock, TheInitialRayStepScalesEveryTap) {
+  model::DadaBlock block(4, 2, 0.125);
+  const auto features = torch::randn({1, 4, 1, 6, 6});
+  const auto depth = torch::full({1, 1, 1, 6, 6}, 0.1F);  // nearer than the clamp at 0.25
+  auto flow = torch::zeros({1, 2, 1, 6, 6});
+  flow.select(1, 0).fill_(-2.0F);  // to the left
+  const auto offsets = block->tap_offsets(features, depth, flow);
+  for (int k = -2; k <= 2; ++k) {
+    // 0.125 / 0.25 = half a feature pixel per tap.
+    EXPECT_NEAR(offsets[0][k + 2][2][4][0].item<double>(), -0.5 * k * 2.0 / (2.0 + 1e-3), 1e-5);
+    EXPECT_NEAR(offsets[0][k + 2][2][4][1].item<double>(), 0.0, 1e-6);
+  }
+}
+
 TEST(DigNet, OutputsUnitEmbeddingsAndCosinesForEveryClip) {
   torch::manual_seed(1);
   const ModelConfig c = tiny_config();

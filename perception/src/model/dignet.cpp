@@ -32,7 +32,7 @@ torch::Tensor base_grid(int64_t height, int64_t width, const torch::TensorOption
 // ---------------------------------------------------------------------------------------------
 // DADA
 
-DadaBlockImpl::DadaBlockImpl(int channels, int half_taps) : half_taps_(half_taps) {
+DadaBlockImpl::DadaBlockImpl(int channels, int half_taps, double ray_step) : half_taps_(half_taps) {
   const int taps = 2 * half_taps + 1;
   const int hidden = 16;
   offset_hidden_ = register_module(
@@ -52,8 +52,9 @@ DadaBlockImpl::DadaBlockImpl(int channels, int half_taps) : half_taps_(half_taps
   torch::NoGradGuard no_grad;
   offset_out_->weight.zero_();
   offset_out_->bias.zero_();
-  step_ = register_parameter("log_step", torch::zeros({1}));  // alpha = 1 feature pixel at z = 1
-  eta_ = register_parameter("eta", torch::zeros({1}));        // no correction at the start
+  // alpha = ray_step feature pixels per tap at z = 1.
+  step_ = register_parameter("log_step", torch::full({1}, std::log(ray_step)));
+  eta_ = register_parameter("eta", torch::zeros({1}));  // no correction at the start
 }
 
 torch::Tensor DadaBlockImpl::tap_offsets(const torch::Tensor& features, const torch::Tensor& depth,
@@ -268,7 +269,7 @@ DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
   }
   dada_ = register_module("dada", torch::nn::ModuleList());
   for (int i = 0; i < options.dada_blocks; ++i)
-    dada_->push_back(DadaBlock(c0, options.ray_half_taps));
+    dada_->push_back(DadaBlock(c0, options.ray_half_taps, options.dada_ray_step));
   down_ = register_module("down", torch::nn::Sequential());
   add_conv_bn_relu(down_, c0, c, {3, 3, 3}, {2, 2, 2}, {1, 1, 1});
 

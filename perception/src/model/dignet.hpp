@@ -27,6 +27,7 @@ struct DigNetOptions {
   int graph_channels = 64;     // C of the graph nodes, at T/2 x S/8 x S/8
   int dada_blocks = 2;         // successive DADA modules
   int ray_half_taps = 2;       // K: taps k in [-K, K]
+  double dada_ray_step = 1.0;  // alpha at the start (feature pixels per tap at z = 1)
   int stg_blocks = 2;          // spatio-temporal graph blocks
   int transformer_layers = 2;  // Graph Transformer encoder layers
   int heads = 4;               // attention heads
@@ -47,7 +48,7 @@ struct DigNetOptions {
 // flow (B, 2, T, H, W) in feature-map pixels per frame.
 class DadaBlockImpl : public torch::nn::Module {
  public:
-  DadaBlockImpl(int channels, int half_taps);
+  DadaBlockImpl(int channels, int half_taps, double ray_step = 1.0);
   torch::Tensor forward(const torch::Tensor& features, const torch::Tensor& depth,
                         const torch::Tensor& flow);
   // Ray sampling positions (eq. 1) for every tap, in feature pixels relative to each position:

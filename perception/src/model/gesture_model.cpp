@@ -44,6 +44,7 @@ DigNetOptions to_options(const ModelConfig& c) {
   o.graph_channels = c.graph_channels;
   o.dada_blocks = c.dada_blocks;
   o.ray_half_taps = c.ray_half_taps;
+  o.dada_ray_step = c.dada_ray_step;
   o.stg_blocks = c.stg_blocks;
   o.transformer_layers = c.transformer_layers;
   o.heads = c.heads;
@@ -110,6 +111,7 @@ std::string model_config_to_json(const ModelConfig& c) {
   if (c.selection_time_weight != ModelConfig{}.selection_time_weight)
     j["selection_time_weight"] = c.selection_time_weight;
   if (c.flow_preset != FlowPreset::kMedium) j["flow_preset"] = flow_preset_name(c.flow_preset);
+  if (c.dada_ray_step != ModelConfig{}.dada_ray_step) j["dada_ray_step"] = c.dada_ray_step;
   return j.dump();
 }
 
@@ -144,6 +146,8 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
         c.dada_blocks = value.get<int>();
       else if (key == "ray_half_taps")
         c.ray_half_taps = value.get<int>();
+      else if (key == "dada_ray_step")
+        c.dada_ray_step = value.get<double>();
       else if (key == "stg_blocks")
         c.stg_blocks = value.get<int>();
       else if (key == "transformer_layers")
@@ -204,6 +208,9 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
   }
   if (c.stem_downsample != 4 && c.stem_downsample != 8) {
     return Error{source + ": model.stem_downsample must be 4 or 8"};
+  }
+  if (!(c.dada_ray_step > 0 && c.dada_ray_step <= 10)) {
+    return Error{source + ": model.dada_ray_step must be in (0, 10]"};
   }
   if (!(c.flow_gain > 0 && c.flow_gain <= 100)) {
     return Error{source + ": model.flow_gain must be in (0, 100]"};

@@ -39,9 +39,13 @@ struct ModelConfig {
   // first two convolutions both strided), for full-resolution input (input_pool 1) at about
   // the cost of the deep stem on input pooled by 2.
   std::string stem = "basic";
-  int graph_channels = 64;     // channels of the graph nodes (at T/2 x S/8 x S/8)
-  int dada_blocks = 2;         // successive DADA modules
-  int ray_half_taps = 2;       // K: ray taps k in [-K, K] (eq. 1)
+  int graph_channels = 64;  // channels of the graph nodes (at T/2 x S/8 x S/8)
+  int dada_blocks = 2;      // successive DADA modules
+  int ray_half_taps = 2;    // K: ray taps k in [-K, K] (eq. 1)
+  // DADA's learned ray step alpha at the start: tap k samples k alpha / z feature pixels along
+  // the flow, z the depth in units of 30 m clamped at 0.25 (7.5 m). At 1, near people's taps
+  // start 4 and 8 pixels out, on feature maps 8 pixels wide for the shipped input.
+  double dada_ray_step = 1.0;
   int stg_blocks = 2;          // spatio-temporal graph blocks
   int transformer_layers = 2;  // Graph Transformer encoder layers
   int heads = 4;               // attention heads
