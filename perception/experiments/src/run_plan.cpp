@@ -52,13 +52,13 @@ std::vector<RunSpec> plan_runs(const ExperimentsConfig& c) {
   for (const std::uint64_t seed : c.repeat_seeds) {
     const std::string suffix = "-seed" + std::to_string(seed);
     RunSpec full = base;
-    full.name = "compare-dignet" + suffix;
+    full.name = "compare-dignet";
     full.label = kFullDigNet;
     full.training.model.architecture = "dignet";
     std::vector<RunSpec> repeats = {full};
     for (const std::string& ablation : c.ablations) repeats.push_back(ablated(ablation));
     for (RunSpec& r : repeats) {
-      if (r.label != kFullDigNet) r.name += suffix;
+      r.name += suffix;
       r.group = "ablation-repeat";
       r.training.seed = seed;
       add(r);

@@ -197,9 +197,9 @@ class Writer {
     std::map<std::string, std::vector<double>> by_seed;
     if (full != results_.end()) by_seed[kFullDigNet].push_back(full->second["accuracy"]);
     for (const auto& [spec, r] : rows) by_seed[spec->label].push_back((*r)["accuracy"]);
-    for (const auto& [spec, r] : group(runs_, results_, "ablation-repeat"))
-      by_seed[spec->label].push_back((*r)["accuracy"]);
-    const bool repeated = !group(runs_, results_, "ablation-repeat").empty();
+    const auto repeats = group(runs_, results_, "ablation-repeat");
+    for (const auto& [spec, r] : repeats) by_seed[spec->label].push_back((*r)["accuracy"]);
+    const bool repeated = !repeats.empty();
     Table t{{"variant", "success rate", "DWA", "F1", "mAP", "change in success rate"}, {}};
     if (repeated) {
       for (const char* column : {"seeds", "mean success rate", "standard deviation", "mean change"})
