@@ -169,12 +169,15 @@ experiments: build
 # 2-6 m (the curriculum's stage 1 data, and 458 test clips of their own, seed 63), the shipped
 # stage 1's input (deep stem, motion RGB, spread frames), 6 epochs a run, the ablation table
 # repeated with training seeds 2 and 3 (repeat_seeds); then 16-frame windows on all 2,600
-# training clips (experiments/near-range-frames.json); resumable.
+# training clips (experiments/near-range-frames.json); then DiG-Net with and without DADA at DADA's
+# smaller start, model.dada_ray_step 0.125, over the same three seeds
+# (experiments/near-range-ray-step.json); resumable. 40 runs, about 95 minutes with the data.
 data/near-test/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/near-test --clips 458 --seed 63 --split test $(NEAR_CLIPS)
 experiments-near: build data/near-train/manifest.jsonl data/near-val/manifest.jsonl data/near-test/manifest.jsonl
 	$(BUILD)/app/digfleet experiments --out data/experiments-near --config experiments/near-range.json
 	$(BUILD)/app/digfleet experiments --out data/experiments-near-frames --config experiments/near-range-frames.json
+	$(BUILD)/app/digfleet experiments --out data/experiments-near-ray-step --config experiments/near-range-ray-step.json
 
 # The same tests under AddressSanitizer and UndefinedBehaviorSanitizer.
 asan: deps
