@@ -58,6 +58,19 @@ ExperimentsConfig tiny_config(const TempDir& dir) {
   return c;
 }
 
+// A configuration that plans only these comparison and ablation runs (no training sizes, window
+// lengths or few-shot runs).
+ExperimentsConfig only_runs(std::vector<std::string> architectures,
+                            std::vector<std::string> ablations) {
+  ExperimentsConfig c;
+  c.architectures = std::move(architectures);
+  c.ablations = std::move(ablations);
+  c.training_sizes = {};
+  c.window_lengths = {};
+  c.shots = {};
+  return c;
+}
+
 TEST(Experiments, ATinyConfigurationMakesEveryTableAndPlotAndResumes) {
   TempDir dir;
   const ExperimentsConfig config = tiny_config(dir);
@@ -157,11 +170,7 @@ TEST(ExperimentsConfig, UnknownKeysArchitecturesAndAblationsAreNamed) {
 }
 
 TEST(RunPlan, FineTuningRunsFollowTheirBaseAndShareItsArchitecture) {
-  ExperimentsConfig c;
-  c.architectures = {"dignet"};
-  c.ablations = {};
-  c.training_sizes = {};
-  c.window_lengths = {};
+  ExperimentsConfig c = only_runs({"dignet"}, {});
   c.shots = {1, 5};
   const auto runs = plan_runs(c);
   ASSERT_EQ(runs.size(), 4U);
@@ -173,13 +182,9 @@ TEST(RunPlan, FineTuningRunsFollowTheirBaseAndShareItsArchitecture) {
 }
 
 TEST(RunPlan, EachAblationChangesOnlyItsOwnSwitch) {
-  ExperimentsConfig c;
-  c.architectures = {};
-  c.ablations = {"without-dada", "without-stg",  "without-transformer", "cross-entropy",
-                 "short-window", "without-flow", "without-augmentation"};
-  c.training_sizes = {};
-  c.window_lengths = {};
-  c.shots = {};
+  ExperimentsConfig c =
+      only_runs({}, {"without-dada", "without-stg", "without-transformer", "cross-entropy",
+                     "short-window", "without-flow", "without-augmentation"});
   c.short_window_frames = 4;
   const auto runs = plan_runs(c);
   ASSERT_EQ(runs.size(), 7U);
@@ -201,12 +206,7 @@ TEST(RunPlan, EachAblationChangesOnlyItsOwnSwitch) {
 }
 
 TEST(RunPlan, RepeatSeedsRepeatTheFullNetworkAndEveryAblationWithTheirSeeds) {
-  ExperimentsConfig c;
-  c.architectures = {"dignet", "i3d"};
-  c.ablations = {"without-dada", "cross-entropy"};
-  c.training_sizes = {};
-  c.window_lengths = {};
-  c.shots = {};
+  ExperimentsConfig c = only_runs({"dignet", "i3d"}, {"without-dada", "cross-entropy"});
   c.repeat_seeds = {2, 3};
   const auto runs = plan_runs(c);
   ASSERT_EQ(runs.size(), 2U + 2U + 2U * 3U);
@@ -229,13 +229,8 @@ TEST(RunPlan, RepeatSeedsRepeatTheFullNetworkAndEveryAblationWithTheirSeeds) {
 
 TEST(Tables, TheAblationTableGivesEachRowsMeanAndSpreadOverTheRepeatSeeds) {
   TempDir dir;
-  ExperimentsConfig c;
+  ExperimentsConfig c = only_runs({}, {"without-stg"});
   c.out = dir.path();
-  c.architectures = {};
-  c.ablations = {"without-stg"};
-  c.training_sizes = {};
-  c.window_lengths = {};
-  c.shots = {};
   c.repeat_seeds = {2, 3};
   const auto runs = plan_runs(c);
   const auto result = [](double accuracy) {
