@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-ultrafast experiments experiments-near
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-ultrafast experiments experiments-near experiments-near-stage1
 
 all: build
 
@@ -176,8 +176,28 @@ data/near-test/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/near-test --clips 458 --seed 63 --split test $(NEAR_CLIPS)
 experiments-near: build data/near-train/manifest.jsonl data/near-val/manifest.jsonl data/near-test/manifest.jsonl
 	$(BUILD)/app/digfleet experiments --out data/experiments-near --config experiments/near-range.json
-	$(BUILD)/app/digfleet experiments --out data/experiments-near-frames --config experiments/near-range-frames.json
-	$(BUILD)/app/digfleet experiments --out data/experiments-near-ray-step --config experiments/near-range-ray-step.json
+	$(BUILD)/app/digfleet experiments --out data/experiments-near-frames $(NEAR_CACHE) --config experiments/near-range-frames.json
+	$(BUILD)/app/digfleet experiments --out data/experiments-near-ray-step $(NEAR_CACHE) --config experiments/near-range-ray-step.json
+
+# Stage 1 at the near range (issue 4), on the caches of experiments-near (--cache): DADA's starting
+# ray step swept further (0.25 and 0.0625, three seeds each, 6 epochs as above); the shipped stage
+# 1's own recipe (models/dignet-near-train.json: 16 epochs, the most accurate kept) with the step
+# at 1 and at 0.125; 2,600 clips for 12 epochs; and twice the clips (5,200 of seed 61, so the first
+# 2,600 are near-train's) for 6 epochs, and through the shipped recipe at step 0.125 for 8 epochs
+# (as many steps as 16 on 2,600) and for 16. Resumable.
+NEAR_CACHE := --cache data/experiments-near
+data/near-train-x2/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/near-train-x2 --clips 5200 --seed 61 --split train $(NEAR_CLIPS)
+experiments-near-stage1: build data/near-train/manifest.jsonl data/near-val/manifest.jsonl \
+  data/near-test/manifest.jsonl data/near-train-x2/manifest.jsonl
+	$(BUILD)/app/digfleet experiments --out data/experiments-near-ray-step-0.25 $(NEAR_CACHE) --config experiments/near-range-ray-step-0.25.json
+	$(BUILD)/app/digfleet experiments --out data/experiments-near-ray-step-0.0625 $(NEAR_CACHE) --config experiments/near-range-ray-step-0.0625.json
+	$(BUILD)/app/digfleet experiments --out data/experiments-near-stage1 $(NEAR_CACHE) --config experiments/near-range-stage1.json
+	$(BUILD)/app/digfleet experiments --out data/experiments-near-stage1-ray-step $(NEAR_CACHE) --config experiments/near-range-stage1-ray-step.json
+	$(BUILD)/app/digfleet experiments --out data/experiments-near-epochs $(NEAR_CACHE) --config experiments/near-range-epochs.json
+	$(BUILD)/app/digfleet experiments --out data/experiments-near-clips $(NEAR_CACHE) --config experiments/near-range-clips.json
+	$(BUILD)/app/digfleet experiments --out data/experiments-near-stage1-ray-step-x2-8ep $(NEAR_CACHE) --config experiments/near-range-stage1-ray-step-x2-8ep.json
+	$(BUILD)/app/digfleet experiments --out data/experiments-near-stage1-ray-step-x2-16ep $(NEAR_CACHE) --config experiments/near-range-stage1-ray-step-x2-16ep.json
 
 # The same tests under AddressSanitizer and UndefinedBehaviorSanitizer.
 asan: deps

@@ -12,7 +12,7 @@ namespace digfleet::app {
 namespace {
 
 struct ExperimentsArguments {
-  std::string out, config, train, val, test, test_detector;
+  std::string out, cache, config, train, val, test, test_detector;
   int threads = 0;
   bool quiet = false;
 };
@@ -28,6 +28,7 @@ int run_experiments_command(const ExperimentsArguments& a) {
     config = *loaded;
   }
   config.out = a.out;
+  if (!a.cache.empty()) config.cache_dir = a.cache;
   if (!a.train.empty()) config.train_data = a.train;
   if (!a.val.empty()) config.val_data = a.val;
   if (!a.test.empty()) config.test_data = a.test;
@@ -81,6 +82,9 @@ Action add_experiments_command(CLI::App& app) {
       "The paper's experiments on generated data: baselines, ablations, accuracy against "
       "distance, training clips and window length, few-shot fine-tuning, robustness (resumable)");
   cmd->add_option("--out", args->out, "Output folder (runs, caches, tables)")->required();
+  cmd->add_option("--cache", args->cache,
+                  "Folder of the caches and staged datasets (default: --out); output folders "
+                  "that share one make each cache once");
   cmd->add_option("--config", args->config, "Experiments configuration (JSON; keys optional)");
   cmd->add_option("--train", args->train, "Training dataset folder (default data/train)");
   cmd->add_option("--val", args->val, "Validation dataset folder (default data/val)");

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <tuple>
 
 #include "digfleet/experiments/experiments.hpp"
@@ -144,6 +146,38 @@ TEST(Experiments, CachesAreMadeWithTheModelsFrameSelectionTimeWeight) {
   }
 }
 
+TEST(Experiments, OutputFoldersSharingACacheFolderMakeEachCacheOnce) {
+  TempDir dir;
+  ExperimentsConfig first = tiny_config(dir);
+  first.architectures = {"dignet"};
+  first.ablations = {};
+  first.training_sizes = {};
+  first.window_lengths = {};
+  first.shots = {};
+  first.gss_window_frames = 0;
+  first.training.epochs = 1;
+  first.cache_dir = dir.path() / "shared";
+  const auto made = run_experiments(first);
+  ASSERT_TRUE(made.ok()) << made.error().message;
+  const fs::path record = first.cache_dir / "cache" / "n4-32px" / "train-all" / "cache.json";
+  ASSERT_TRUE(fs::is_regular_file(record));
+  EXPECT_FALSE(fs::exists(first.out / "cache"));
+  EXPECT_FALSE(fs::exists(first.out / "data"));
+  const auto written = fs::last_write_time(record);
+
+  // Another configuration (another training seed) in its own output folder trains on the same
+  // caches: its run is new, the caches are not.
+  ExperimentsConfig second = first;
+  second.out = dir.path() / "experiments-seed2";
+  second.training.seed = 2;
+  const auto reused = run_experiments(second);
+  ASSERT_TRUE(reused.ok()) << reused.error().message;
+  EXPECT_EQ(reused->trained, 1);
+  EXPECT_EQ(fs::last_write_time(record), written);
+  EXPECT_FALSE(fs::exists(second.out / "cache"));
+  EXPECT_TRUE(fs::is_regular_file(second.out / "runs" / "compare-dignet" / "eval.json"));
+}
+
 TEST(ExperimentsConfig, UnknownKeysArchitecturesAndAblationsAreNamed) {
   TempDir dir;
   auto write = [&](const std::string& text) {
@@ -253,6 +287,58 @@ TEST(Tables, TheAblationTableGivesEachRowsMeanAndSpreadOverTheRepeatSeeds) {
                       "| 4.0 points | -8.0 points |"),
             std::string::npos)
       << text;
+}
+
+std::string source_text(const std::string& relative) {
+  std::ifstream in(std::string(DIGFLEET_SOURCE_DIR) + "/" + relative);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// The configurations the README and `make experiments*` run: each loads, and each dataset it
+// names is one the Makefile knows how to make, so a retrain from a fresh clone finds its data.
+TEST(ShippedExperimentConfigurations, EachLoadsAndNamesDatasetsTheMakefileMakes) {
+  const std::string makefile = source_text("Makefile");
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(DIGFLEET_SOURCE_DIR) / "experiments")) {
+    if (entry.path().extension() != ".json") continue;
+    ++files;
+    const auto config = load_experiments_config(entry.path());
+    ASSERT_TRUE(config.ok()) << config.error().message;
+    for (const fs::path& data : {config->train_data, config->val_data, config->test_data}) {
+      EXPECT_NE(makefile.find("\n" + data.string() + "/manifest.jsonl:"), std::string::npos)
+          << entry.path().filename() << ": " << data;
+    }
+    const std::string stem = entry.path().stem().string();
+    const std::string run_line = "--config experiments/" + stem + ".json";
+    EXPECT_NE(makefile.find(run_line), std::string::npos) << stem << " is run by no make target";
+  }
+  EXPECT_GE(files, 4);
+}
+
+// The stage-1 comparisons change the shipped stage 1 (models/dignet-near-train.json) only where
+// their names say: DADA's starting ray step, and on twice the clips the epochs.
+TEST(ShippedExperimentConfigurations, TheStageOneRunsAreTheShippedStageOneWithTheirNamedChanges) {
+  const auto shipped = perception::load_train_config(fs::path(DIGFLEET_SOURCE_DIR) /
+                                                     "models/dignet-near-train.json");
+  ASSERT_TRUE(shipped.ok()) << shipped.error().message;
+  const auto training = [](const std::string& name) {
+    const auto c = load_experiments_config(fs::path(DIGFLEET_SOURCE_DIR) / "experiments" / name);
+    EXPECT_TRUE(c.ok()) << name;
+    return c.ok() ? c->training : perception::TrainConfig{};
+  };
+  const auto json_of = [](const perception::TrainConfig& t) {
+    return perception::train_config_to_json(t);
+  };
+  EXPECT_EQ(json_of(training("near-range-stage1.json")), json_of(*shipped));
+  perception::TrainConfig expected = *shipped;
+  expected.model.dada_ray_step = 0.125;
+  EXPECT_EQ(json_of(training("near-range-stage1-ray-step.json")), json_of(expected));
+  for (const int epochs : {8, 16}) {
+    expected.epochs = epochs;
+    expected.patience = epochs;
+    const std::string name = "near-range-stage1-ray-step-x2-" + std::to_string(epochs) + "ep.json";
+    EXPECT_EQ(json_of(training(name)), json_of(expected)) << name;
+  }
 }
 
 }  // namespace

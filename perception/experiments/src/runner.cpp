@@ -131,11 +131,12 @@ class Runner {
                          const p::ModelConfig& model, bool through_detector, const std::string& run,
                          int index, int runs, int window_start = 0, int window_frames = 0) {
     const std::string staged_name = split + "-" + (clips > 0 ? std::to_string(clips) : "all");
-    auto staged = stage_dataset(data, c_.out / "data" / staged_name, clips);
+    const fs::path root = c_.cache_dir.empty() ? c_.out : c_.cache_dir;
+    auto staged = stage_dataset(data, root / "data" / staged_name, clips);
     if (!staged) return staged.error();
     p::CacheOptions o;
     o.data = *staged;
-    o.out = c_.out / "cache" / cache_folder(model) / staged_name;
+    o.out = root / "cache" / cache_folder(model) / staged_name;
     if (window_frames > 0) {
       o.out += "-window" + std::to_string(window_start) + "+" + std::to_string(window_frames);
       o.window_start = window_start;

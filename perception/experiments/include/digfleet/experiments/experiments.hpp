@@ -22,6 +22,9 @@ struct ExperimentsConfig {
   std::filesystem::path val_data = "data/val";
   std::filesystem::path test_data = "data/test";
   std::filesystem::path out;
+  // Where the caches and the staged datasets they are made from go (empty: `out`). Output folders
+  // that share one make each cache once: runs of several configurations on the same data.
+  std::filesystem::path cache_dir;
   perception::TrainConfig training;  // the budget every run shares (epochs, batch, schedule)
   int train_clips = 0;               // training clips of each run (0: all) but the learning curve
   int val_clips = 0;                 // validation clips (0: all)
