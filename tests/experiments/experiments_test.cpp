@@ -125,16 +125,22 @@ TEST(Experiments, ATinyConfigurationMakesEveryTableAndPlotAndResumes) {
   EXPECT_EQ(again->reused, summary->runs);
 }
 
+// The tiny configuration cut to one run: DiG-Net for one epoch, no GSS.
+ExperimentsConfig one_dignet_run(const TempDir& dir) {
+  ExperimentsConfig c = tiny_config(dir);
+  c.architectures = {"dignet"};
+  c.ablations = {};
+  c.training_sizes = {};
+  c.window_lengths = {};
+  c.shots = {};
+  c.gss_window_frames = 0;
+  c.training.epochs = 1;
+  return c;
+}
+
 TEST(Experiments, CachesAreMadeWithTheModelsFrameSelectionTimeWeight) {
   TempDir dir;
-  ExperimentsConfig config = tiny_config(dir);
-  config.architectures = {"dignet"};
-  config.ablations = {};
-  config.training_sizes = {};
-  config.window_lengths = {};
-  config.shots = {};
-  config.gss_window_frames = 0;
-  config.training.epochs = 1;
+  ExperimentsConfig config = one_dignet_run(dir);
   config.training.model.selection_time_weight = 4;  // training refuses a cache made with 1
   const auto summary = run_experiments(config);
   ASSERT_TRUE(summary.ok()) << summary.error().message;
@@ -148,14 +154,7 @@ TEST(Experiments, CachesAreMadeWithTheModelsFrameSelectionTimeWeight) {
 
 TEST(Experiments, OutputFoldersSharingACacheFolderMakeEachCacheOnce) {
   TempDir dir;
-  ExperimentsConfig first = tiny_config(dir);
-  first.architectures = {"dignet"};
-  first.ablations = {};
-  first.training_sizes = {};
-  first.window_lengths = {};
-  first.shots = {};
-  first.gss_window_frames = 0;
-  first.training.epochs = 1;
+  ExperimentsConfig first = one_dignet_run(dir);
   first.cache_dir = dir.path() / "shared";
   const auto made = run_experiments(first);
   ASSERT_TRUE(made.ok()) << made.error().message;
