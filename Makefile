@@ -184,8 +184,8 @@ experiments-near: build data/near-train/manifest.jsonl data/near-val/manifest.js
 # 1's own recipe (models/dignet-near-train.json: 16 epochs, the most accurate kept) with the step
 # at 1 and at 0.125; 2,600 clips for 12 epochs; and twice the clips (5,200 of seed 61, so the first
 # 2,600 are near-train's) for 6 epochs, and through the shipped recipe at step 0.125 for 8 epochs
-# (as many steps as 16 on 2,600) and for 16; the two 16-epoch runs at step 0.125 repeat with
-# training seed 2. Resumable; 15 runs, about 98 minutes here, and 54 for the 5,200 clips.
+# (as many steps as 16 on 2,600) and for 16; the stage-1 recipe's runs repeat with training seed
+# 2. Resumable; 17 runs, about 107 minutes here, and 54 for the 5,200 clips.
 NEAR_CACHE := --cache data/experiments-near
 data/near-train-x2/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/near-train-x2 --clips 5200 --seed 61 --split train $(NEAR_CLIPS)
