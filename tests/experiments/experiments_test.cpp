@@ -6,7 +6,6 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <tuple>
 
 #include "digfleet/experiments/experiments.hpp"
