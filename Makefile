@@ -68,12 +68,16 @@ NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --c
 # 1, the best detection, as for the shipped stages 3 and 4; the pipeline itself starts 3 since
 # 2026-12-21, and `make dignet DIGNET_TAG=-x DIGNET_CANDIDATE_TRACKS=3` trains at its boxes (run on
 # 2026-12-21: 55.0 % on the test split against the shipped 55.5 %, 30.5 against 28.0 % at 30-50 m,
-# so the shipped model was kept; docs/results.md).
+# so the shipped model was kept; docs/results.md). DIGNET_NEAR_TRAIN names stage 1's training
+# clips: `make dignet DIGNET_TAG=-x2 DIGNET_CONFIGS=experiments/curriculum-x2
+# DIGNET_NEAR_TRAIN=near-train-x2` is the curriculum on twice the near clips with DADA's ray step
+# starting at 0.125 (docs/results.md, "The new stage 1 through the curriculum").
 DIGNET_TAG ?=
 DIGNET_CONFIGS ?= models
 DIGNET_TIME_WEIGHT ?= 16
 DIGNET_DETECTOR ?= models/cnn-detector-scenes.pt
 DIGNET_CANDIDATE_TRACKS ?= 1
+DIGNET_NEAR_TRAIN ?= near-train
 DIGNET_OUT := $(if $(DIGNET_TAG),data/dignet$(DIGNET_TAG),models/dignet)
 DIGNET_DATA := $(if $(DIGNET_TAG),data/dignet$(DIGNET_TAG),data/dignet)
 CACHE_OPTIONS := --time-weight $(DIGNET_TIME_WEIGHT) --threads $(JOBS) --quiet
@@ -88,11 +92,12 @@ data/train/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/train --clips 5000 --seed 1001 --split train --threads $(JOBS) --force --quiet
 data/val/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/val --clips 500 --seed 1002 --split val --threads $(JOBS) --force --quiet
-dignet: build data/near-train/manifest.jsonl data/near-val/manifest.jsonl data/train/manifest.jsonl \
+dignet: build data/$(DIGNET_NEAR_TRAIN)/manifest.jsonl data/near-val/manifest.jsonl data/train/manifest.jsonl \
   data/val/manifest.jsonl
-	$(BUILD)/app/digfleet preprocess --data data/near-train --out data/near-train/cache$(DIGNET_TAG) $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet preprocess --data data/$(DIGNET_NEAR_TRAIN) --out data/$(DIGNET_NEAR_TRAIN)/cache$(DIGNET_TAG) \
+	  $(CACHE_OPTIONS)
 	$(BUILD)/app/digfleet preprocess --data data/near-val --out data/near-val/cache$(DIGNET_TAG) $(CACHE_OPTIONS)
-	$(BUILD)/app/digfleet train --data data/near-train/cache$(DIGNET_TAG) --val data/near-val/cache$(DIGNET_TAG) \
+	$(BUILD)/app/digfleet train --data data/$(DIGNET_NEAR_TRAIN)/cache$(DIGNET_TAG) --val data/near-val/cache$(DIGNET_TAG) \
 	  --out $(DIGNET_OUT)-near.pt --config $(DIGNET_CONFIGS)/dignet-near-train.json
 	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-steady$(DIGNET_TAG) $(CACHE_OPTIONS)
 	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady$(DIGNET_TAG) $(CACHE_OPTIONS)

@@ -339,5 +339,36 @@ TEST(ShippedExperimentConfigurations, TheStageOneRunsAreTheShippedStageOneWithTh
   }
 }
 
+// The curriculum on the new stage 1 (`make dignet DIGNET_CONFIGS=experiments/curriculum-x2
+// DIGNET_NEAR_TRAIN=near-train-x2`): each stage is the shipped stage with DADA's ray step starting
+// at 0.125, and its stage 1 is the near-range run measured at 85.6 % (near-range-stage1-ray-step-
+// x2-16ep), whose model that curriculum may start from.
+TEST(ShippedExperimentConfigurations, TheCurriculumX2IsTheShippedOneStartingDadaAtAnEighth) {
+  const fs::path source = DIGFLEET_SOURCE_DIR;
+  for (const std::string stage :
+       {"dignet-near-train", "dignet-train", "dignet-detector-train", "dignet-views-train"}) {
+    const auto shipped = perception::load_train_config(source / "models" / (stage + ".json"));
+    const auto curriculum =
+        perception::load_train_config(source / "experiments/curriculum-x2" / (stage + ".json"));
+    ASSERT_TRUE(shipped.ok()) << shipped.error().message;
+    ASSERT_TRUE(curriculum.ok()) << curriculum.error().message;
+    perception::TrainConfig expected = *shipped;
+    expected.model.dada_ray_step = 0.125;
+    EXPECT_EQ(perception::train_config_to_json(*curriculum),
+              perception::train_config_to_json(expected))
+        << stage;
+  }
+  const auto near_run =
+      load_experiments_config(source / "experiments" / "near-range-stage1-ray-step-x2-16ep.json");
+  const auto stage1 =
+      perception::load_train_config(source / "experiments/curriculum-x2/dignet-near-train.json");
+  ASSERT_TRUE(near_run.ok()) << near_run.error().message;
+  ASSERT_TRUE(stage1.ok()) << stage1.error().message;
+  EXPECT_EQ(perception::train_config_to_json(near_run->training),
+            perception::train_config_to_json(*stage1));
+  EXPECT_EQ(near_run->train_data, fs::path("data/near-train-x2"));
+  EXPECT_NE(source_text("Makefile").find("DIGNET_NEAR_TRAIN ?= near-train\n"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace digfleet::experiments
