@@ -58,8 +58,12 @@ demo: build
 # on), 8000 tensors, 3 epochs from stage 3 (models/dignet-views-train.json), to models/dignet.pt
 # and its card models/dignet.json. 48.7 minutes of training on two cores (2026-12-21), and 80 to
 # 115 minutes of data generation and caching.
-NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --clutter none \
-  --degradation none --sensor none --threads $(JOBS) --force --quiet
+# Stage 1's clips: 2-6 m with every condition in them (DIGNET_NEAR_TRAIN=near-cond-train
+# DIGNET_NEAR_VAL=near-cond-val; docs/results.md, "Stage 2 from three starts, and a wider network"),
+# and the same range in clean conditions, as shipped.
+NEAR_COND_CLIPS := --min-distance 2 --max-distance 6 --threads $(JOBS) --force --quiet
+NEAR_CLIPS := $(NEAR_COND_CLIPS) --lighting indoor-controlled --clutter none --degradation none \
+  --sensor none
 # The same curriculum for an experiment: `make dignet DIGNET_TAG=-x DIGNET_CONFIGS=DIR` (DIR holds
 # its own four configurations) writes its caches and models under data/ with the tag in their
 # names and leaves the shipped models alone; DIGNET_TIME_WEIGHT must match the configurations'
@@ -71,13 +75,17 @@ NEAR_CLIPS := --min-distance 2 --max-distance 6 --lighting indoor-controlled --c
 # so the shipped model was kept; docs/results.md). DIGNET_NEAR_TRAIN names stage 1's training
 # clips: `make dignet DIGNET_TAG=-x2 DIGNET_CONFIGS=experiments/curriculum-x2
 # DIGNET_NEAR_TRAIN=near-train-x2` is the curriculum on twice the near clips with DADA's ray step
-# starting at 0.125 (docs/results.md, "The new stage 1 through the curriculum").
+# starting at 0.125 (docs/results.md, "The new stage 1 through the curriculum"). DIGNET_NEAR_VAL
+# names stage 1's validation clips: `make dignet DIGNET_TAG=-wide DIGNET_CONFIGS=experiments/curriculum-wide
+# DIGNET_NEAR_TRAIN=near-cond-train DIGNET_NEAR_VAL=near-cond-val` is the wider network of
+# 2026-12-22 (better on every test split, worse in the scenarios' streams; not shipped).
 DIGNET_TAG ?=
 DIGNET_CONFIGS ?= models
 DIGNET_TIME_WEIGHT ?= 16
 DIGNET_DETECTOR ?= models/cnn-detector-scenes.pt
 DIGNET_CANDIDATE_TRACKS ?= 1
 DIGNET_NEAR_TRAIN ?= near-train
+DIGNET_NEAR_VAL ?= near-val
 DIGNET_OUT := $(if $(DIGNET_TAG),data/dignet$(DIGNET_TAG),models/dignet)
 DIGNET_DATA := $(if $(DIGNET_TAG),data/dignet$(DIGNET_TAG),data/dignet)
 CACHE_OPTIONS := --time-weight $(DIGNET_TIME_WEIGHT) --threads $(JOBS) --quiet
@@ -88,16 +96,21 @@ data/near-train/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/near-train --clips 2600 --seed 61 --split train $(NEAR_CLIPS)
 data/near-val/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/near-val --clips 200 --seed 62 --split val $(NEAR_CLIPS)
+data/near-cond-train/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/near-cond-train --clips 2600 --seed 65 --split train $(NEAR_COND_CLIPS)
+data/near-cond-val/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/near-cond-val --clips 200 --seed 66 --split val $(NEAR_COND_CLIPS)
 data/train/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/train --clips 5000 --seed 1001 --split train --threads $(JOBS) --force --quiet
 data/val/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/val --clips 500 --seed 1002 --split val --threads $(JOBS) --force --quiet
-dignet: build data/$(DIGNET_NEAR_TRAIN)/manifest.jsonl data/near-val/manifest.jsonl data/train/manifest.jsonl \
+dignet: build data/$(DIGNET_NEAR_TRAIN)/manifest.jsonl data/$(DIGNET_NEAR_VAL)/manifest.jsonl data/train/manifest.jsonl \
   data/val/manifest.jsonl
 	$(BUILD)/app/digfleet preprocess --data data/$(DIGNET_NEAR_TRAIN) --out data/$(DIGNET_NEAR_TRAIN)/cache$(DIGNET_TAG) \
 	  $(CACHE_OPTIONS)
-	$(BUILD)/app/digfleet preprocess --data data/near-val --out data/near-val/cache$(DIGNET_TAG) $(CACHE_OPTIONS)
-	$(BUILD)/app/digfleet train --data data/$(DIGNET_NEAR_TRAIN)/cache$(DIGNET_TAG) --val data/near-val/cache$(DIGNET_TAG) \
+	$(BUILD)/app/digfleet preprocess --data data/$(DIGNET_NEAR_VAL) --out data/$(DIGNET_NEAR_VAL)/cache$(DIGNET_TAG) \
+	  $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet train --data data/$(DIGNET_NEAR_TRAIN)/cache$(DIGNET_TAG) --val data/$(DIGNET_NEAR_VAL)/cache$(DIGNET_TAG) \
 	  --out $(DIGNET_OUT)-near.pt --config $(DIGNET_CONFIGS)/dignet-near-train.json
 	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-steady$(DIGNET_TAG) $(CACHE_OPTIONS)
 	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady$(DIGNET_TAG) $(CACHE_OPTIONS)

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <tuple>
@@ -339,25 +340,31 @@ TEST(ShippedExperimentConfigurations, TheStageOneRunsAreTheShippedStageOneWithTh
   }
 }
 
+// Each of the curriculum's four stage configurations in `derived` is its twin in `base` with
+// `change` made to it, and nothing else.
+void expect_each_stage_is(const fs::path& derived, const fs::path& base,
+                          const std::function<void(perception::TrainConfig&)>& change) {
+  for (const std::string stage :
+       {"dignet-near-train", "dignet-train", "dignet-detector-train", "dignet-views-train"}) {
+    const auto from = perception::load_train_config(base / (stage + ".json"));
+    const auto to = perception::load_train_config(derived / (stage + ".json"));
+    ASSERT_TRUE(from.ok()) << from.error().message;
+    ASSERT_TRUE(to.ok()) << to.error().message;
+    perception::TrainConfig expected = *from;
+    change(expected);
+    EXPECT_EQ(perception::train_config_to_json(*to), perception::train_config_to_json(expected))
+        << derived / (stage + ".json");
+  }
+}
+
 // The curriculum on the new stage 1 (`make dignet DIGNET_CONFIGS=experiments/curriculum-x2
 // DIGNET_NEAR_TRAIN=near-train-x2`): each stage is the shipped stage with DADA's ray step starting
 // at 0.125, and its stage 1 is the near-range run measured at 85.6 % (near-range-stage1-ray-step-
 // x2-16ep), whose model that curriculum may start from.
 TEST(ShippedExperimentConfigurations, TheCurriculumX2IsTheShippedOneStartingDadaAtAnEighth) {
   const fs::path source = DIGFLEET_SOURCE_DIR;
-  for (const std::string stage :
-       {"dignet-near-train", "dignet-train", "dignet-detector-train", "dignet-views-train"}) {
-    const auto shipped = perception::load_train_config(source / "models" / (stage + ".json"));
-    const auto curriculum =
-        perception::load_train_config(source / "experiments/curriculum-x2" / (stage + ".json"));
-    ASSERT_TRUE(shipped.ok()) << shipped.error().message;
-    ASSERT_TRUE(curriculum.ok()) << curriculum.error().message;
-    perception::TrainConfig expected = *shipped;
-    expected.model.dada_ray_step = 0.125;
-    EXPECT_EQ(perception::train_config_to_json(*curriculum),
-              perception::train_config_to_json(expected))
-        << stage;
-  }
+  expect_each_stage_is(source / "experiments/curriculum-x2", source / "models",
+                       [](perception::TrainConfig& c) { c.model.dada_ray_step = 0.125; });
   const auto near_run =
       load_experiments_config(source / "experiments" / "near-range-stage1-ray-step-x2-16ep.json");
   const auto stage1 =
@@ -368,6 +375,23 @@ TEST(ShippedExperimentConfigurations, TheCurriculumX2IsTheShippedOneStartingDada
             perception::train_config_to_json(*stage1));
   EXPECT_EQ(near_run->train_data, fs::path("data/near-train-x2"));
   EXPECT_NE(source_text("Makefile").find("DIGNET_NEAR_TRAIN ?= near-train\n"), std::string::npos);
+}
+
+// The wide curriculum (`make dignet DIGNET_CONFIGS=experiments/curriculum-wide
+// DIGNET_NEAR_TRAIN=near-cond-train DIGNET_NEAR_VAL=near-cond-val`): each stage is curriculum-x2's
+// with a wider network (stem 48, graph 128, embedding 128 channels) and nothing else changed.
+TEST(ShippedExperimentConfigurations, TheWideCurriculumIsCurriculumX2WithWiderLayersOnly) {
+  const fs::path source = DIGFLEET_SOURCE_DIR;
+  expect_each_stage_is(source / "experiments/curriculum-wide", source / "experiments/curriculum-x2",
+                       [](perception::TrainConfig& c) {
+                         c.model.stem_channels = 48;
+                         c.model.graph_channels = 128;
+                         c.model.embedding = 128;
+                       });
+  const std::string makefile = source_text("Makefile");
+  EXPECT_NE(makefile.find("DIGNET_NEAR_VAL ?= near-val\n"), std::string::npos);
+  EXPECT_NE(makefile.find("data/near-cond-train/manifest.jsonl:"), std::string::npos);
+  EXPECT_NE(makefile.find("data/near-cond-val/manifest.jsonl:"), std::string::npos);
 }
 
 }  // namespace
