@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-ultrafast experiments experiments-near experiments-near-stage1
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-ultrafast experiments experiments-near experiments-near-stage1
 
 all: build
 
@@ -177,6 +177,19 @@ dignet-eval: build
 	$(BUILD)/app/digfleet eval --data data/test --json models/eval-test.json --plots docs/plots --card models/dignet.json
 	$(BUILD)/app/digfleet eval --data data/test-far --json models/eval-test-far.json --card models/dignet.json
 	$(BUILD)/app/digfleet eval --data data/test --json models/eval-test-truth.json --truth-boxes --gss-window 0
+
+# The stream test: 200 generated commands of 4 gestures each at 2-30 m (seed 1008, the test
+# split's performers and scenes) streamed through the recognizer and the token segmenter as a
+# robot's camera feeds them, windows across gestures and the pauses between them, scored as the
+# scenarios score their tokens (docs/results.md, "The stream test"). STREAM_MODEL picks the model.
+STREAM_MODEL ?= models/dignet.pt
+STREAM_JSON ?= models/eval-stream.json
+data/test-seq/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/test-seq --clips 200 --seed 1008 --split test --sequence 4 \
+	  --threads $(JOBS) --force --quiet
+dignet-eval-stream: build data/test-seq/manifest.jsonl
+	$(BUILD)/app/digfleet eval-stream --data data/test-seq --model $(STREAM_MODEL) --json $(STREAM_JSON) \
+	  --threads $(JOBS)
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.

@@ -1,7 +1,8 @@
 # The digfleet executable: one main, one file per subcommand; links only public module headers.
 add_executable(digfleet main.cpp synth_command.cpp interpret_command.cpp
   detect_eval_command.cpp preprocess_command.cpp train_detector_command.cpp
-  train_command.cpp eval_command.cpp recognize_command.cpp experiments_command.cpp)
+  train_command.cpp eval_command.cpp recognize_command.cpp stream_video.cpp
+  experiments_command.cpp)
 # The fleet and scenario subcommands join when their modules are in the build (see
 # DIGFLEET_SKIP_MODULES); a full build always has them.
 if(TARGET digfleet_fleet_sim)
@@ -10,7 +11,7 @@ if(TARGET digfleet_fleet_sim)
   target_compile_definitions(digfleet PRIVATE DIGFLEET_HAVE_FLEET=1)
 endif()
 if(TARGET digfleet_scenarios)
-  target_sources(digfleet PRIVATE run_command.cpp evaluate_command.cpp)
+  target_sources(digfleet PRIVATE run_command.cpp evaluate_command.cpp eval_stream_command.cpp)
   target_link_libraries(digfleet PRIVATE digfleet_scenarios)
   target_compile_definitions(digfleet PRIVATE DIGFLEET_HAVE_SCENARIOS=1)
 endif()

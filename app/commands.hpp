@@ -25,5 +25,6 @@ Action add_coordinator_command(CLI::App& app);  // `coordinator`: fleet coordina
 Action add_robot_command(CLI::App& app);        // `robot --id ID`: one robot agent over DDS
 Action add_run_command(CLI::App& app);          // `run SCENARIO.yaml`: one end-to-end scenario
 Action add_evaluate_command(CLI::App& app);     // `evaluate --scenarios ...`: a batch of them
+Action add_eval_stream_command(CLI::App& app);  // `eval-stream`: tokens on generated sequences
 
 }  // namespace digfleet::app

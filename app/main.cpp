@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
 #ifdef DIGFLEET_HAVE_SCENARIOS
   add("run", digfleet::app::add_run_command(app));
   add("evaluate", digfleet::app::add_evaluate_command(app));
+  add("eval-stream", digfleet::app::add_eval_stream_command(app));
 #endif
   // Name an unknown subcommand rather than only saying one is required.
   if (argc > 1 && argv[1][0] != '-') {

@@ -8,11 +8,11 @@
 
 #include "commands.hpp"
 #include "detector_choice.hpp"
-#include "digfleet/interpreter/segmenter.hpp"
 #include "digfleet/perception/stream_recognizer.hpp"
 #include "digfleet/perception/video_source.hpp"
 #include "digfleet/synth/gesture.hpp"
 #include "flow_option.hpp"
+#include "stream_video.hpp"
 
 namespace digfleet::app {
 namespace {
@@ -56,59 +56,38 @@ int run_recognize(RecognizeArguments& a) {
               << source.error().message << '\n';
     return 1;
   }
-  interpreter::SegmenterConfig segmenter_config;
-  segmenter_config.window_period_s = a.recognizer.streaming.stride / (*source)->fps();
-  interpreter::TokenSegmenter segmenter(segmenter_config);
   json windows = json::array(), tokens = json::array();
-  auto add_tokens = [&](const std::vector<interpreter::GestureToken>& found) {
-    for (const auto& t : found) {
-      tokens.push_back({{"label", name_of(t.gesture)},
-                        {"start", t.start_s},
-                        {"end", t.end_s},
-                        {"confidence", t.confidence}});
-      if (!a.quiet) {
-        std::printf("token %-12s %6.2f-%6.2f s  %.2f\n", name_of(t.gesture).c_str(), t.start_s,
-                    t.end_s, t.confidence);
-      }
+  StreamCallbacks callbacks;
+  callbacks.on_window = [&](const perception::WindowScores& scores) {
+    windows.push_back({{"t", scores.time_s},
+                       {"label", name_of(scores.label)},
+                       {"confidence", scores.confidence},
+                       {"person", scores.person_found},
+                       {"distance_m", scores.distance_m},
+                       {"latency_ms", scores.latency_ms}});
+    if (!a.quiet) {
+      std::printf("window %6.2f s  %-12s %.2f  %s%.1f m  %.0f ms\n", scores.time_s,
+                  name_of(scores.label).c_str(), scores.confidence,
+                  scores.person_found ? "" : "(no person) ", scores.distance_m, scores.latency_ms);
     }
   };
-  int frames = 0;
-  while (true) {
-    auto frame = (*source)->next();
-    if (!frame) {
-      std::cerr << "digfleet recognize: " << frame.error().message << '\n';
-      return 1;
-    }
-    if (!frame->has_value()) break;
-    ++frames;
-    const double t = (*frame)->time_s;
-    if (a.max_seconds > 0 && t > a.max_seconds) break;
-    auto scores = recognizer->push((*frame)->image, t);
-    if (!scores) continue;
-    windows.push_back({{"t", scores->time_s},
-                       {"label", name_of(scores->label)},
-                       {"confidence", scores->confidence},
-                       {"person", scores->person_found},
-                       {"distance_m", scores->distance_m},
-                       {"latency_ms", scores->latency_ms}});
+  callbacks.on_token = [&](const interpreter::GestureToken& t) {
+    tokens.push_back({{"label", name_of(t.gesture)},
+                      {"start", t.start_s},
+                      {"end", t.end_s},
+                      {"confidence", t.confidence}});
     if (!a.quiet) {
-      std::printf("window %6.2f s  %-12s %.2f  %s%.1f m  %.0f ms\n", scores->time_s,
-                  name_of(scores->label).c_str(), scores->confidence,
-                  scores->person_found ? "" : "(no person) ", scores->distance_m,
-                  scores->latency_ms);
+      std::printf("token %-12s %6.2f-%6.2f s  %.2f\n", name_of(t.gesture).c_str(), t.start_s,
+                  t.end_s, t.confidence);
     }
-    interpreter::ClassScores class_scores;
-    class_scores.time_s = scores->time_s;
-    for (int c = 0; c < perception::kClassCount; ++c) {
-      class_scores.probabilities[c] = scores->probabilities[c];
-    }
-    add_tokens(segmenter.push(class_scores));
-  }
-  add_tokens(segmenter.finish());
-  if (frames == 0) {
-    std::cerr << "digfleet recognize: " << (*source)->name() << ": no frames\n";
+  };
+  const auto streamed = stream_video(**source, *recognizer, a.recognizer.streaming.stride,
+                                     interpreter::SegmenterConfig{}, a.max_seconds, callbacks);
+  if (!streamed) {
+    std::cerr << "digfleet recognize: " << streamed.error().message << '\n';
     return 1;
   }
+  const int frames = streamed->frames;
   if (!a.json_out.empty()) {
     const json out = {{"source", (*source)->name()},
                       {"fps", (*source)->fps()},

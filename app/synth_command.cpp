@@ -135,6 +135,9 @@ Action add_synth_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--sequence", o.sequence_length,
                   "Write sequences of K = 3..5 gestures with null gaps");
+  cmd->add_option("--cut-frames", o.cut_frames,
+                  "With --sequence: write one window of N frames cut at a random point of each "
+                  "sequence, labelled as a stream should read it");
   cmd->add_option("--gesture", args->gesture, "Only this class (isolated clips)");
   cmd->add_option("--environment", args->environment,
                   "indoor-room, corridor, street, park or parking-lot");

@@ -50,6 +50,17 @@ double token_accuracy(const TokenAlignment& a) {
   return std::max(0.0, static_cast<double>(n - a.errors()) / n);
 }
 
+std::vector<std::pair<std::size_t, std::size_t>> matched_indices(const TokenAlignment& a) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  std::size_t i = 0, j = 0;  // the next expected and recognized tokens
+  for (const auto& [x, y] : a.pairs) {
+    if (x >= 0 && x == y) out.emplace_back(i, j);
+    if (x >= 0) ++i;
+    if (y >= 0) ++j;
+  }
+  return out;
+}
+
 bool sequence_correct(const std::vector<int>& expected, const std::vector<int>& recognized) {
   return expected == recognized;
 }
@@ -142,6 +153,8 @@ Evaluation evaluate_runs(const std::vector<RunSummary>& runs,
   Evaluation e;
   e.runs = static_cast<int>(runs.size());
   e.confusion.assign(interpreter::kGestureCount, std::vector<int>(interpreter::kGestureCount, 0));
+  e.insertions_by_class.assign(interpreter::kGestureCount, 0);
+  e.deletions_by_class.assign(interpreter::kGestureCount, 0);
   int correct = 0, expected_commands = 0, matched_commands = 0, completed = 0;
   double token_hits = 0, token_total = 0, null_time = 0, completion = 0, wall = 0, sim = 0;
   struct Tally {
@@ -154,7 +167,12 @@ Evaluation evaluate_runs(const std::vector<RunSummary>& runs,
     const TokenAlignment a = align_tokens(r.expected_tokens, r.recognized_tokens);
     for (const auto& [x, y] : a.pairs) {
       if (x >= 0 && y >= 0) ++e.confusion[static_cast<std::size_t>(x)][static_cast<std::size_t>(y)];
+      if (x < 0) ++e.insertions_by_class[static_cast<std::size_t>(y)];
+      if (y < 0) ++e.deletions_by_class[static_cast<std::size_t>(x)];
     }
+    e.substitutions += a.substitutions;
+    e.deletions += a.deletions;
+    e.insertions += a.insertions;
     e.collisions += r.collisions;
     e.false_commands += r.false_commands;
     expected_commands += r.expected_commands;

@@ -163,6 +163,17 @@ std::string evaluation_to_json(const Evaluation& e, const std::vector<RunSummary
   }
   j["by_condition"] = conditions;
   j["confusion"] = e.confusion;
+  json inserted = json::object(), deleted = json::object();
+  for (int c = 0; c < interpreter::kGestureCount; ++c) {
+    const std::string name(interpreter::gesture_name(c));
+    if (const int n = e.insertions_by_class[static_cast<std::size_t>(c)]; n > 0) inserted[name] = n;
+    if (const int n = e.deletions_by_class[static_cast<std::size_t>(c)]; n > 0) deleted[name] = n;
+  }
+  j["token_errors"] = {{"substitutions", e.substitutions},
+                       {"deletions", e.deletions},
+                       {"insertions", e.insertions},
+                       {"insertions_by_class", inserted},
+                       {"deletions_by_class", deleted}};
   json list = json::array();
   for (const RunSummary& r : runs) {
     list.push_back({{"scenario", r.scenario},

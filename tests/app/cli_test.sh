@@ -89,6 +89,33 @@ expect preprocess_fast_flow 0 'cached clips came from another manifest, front en
 grep -q '"flow_preset":"fast"' "$work/win/cache-view/cache.json" || { echo "FAIL preprocess --flow-preset fast not in cache.json"; failures=$((failures + 1)); }
 expect eval_unknown_flow_preset 105 '--flow-preset: slow not in \{ultrafast,fast,medium\}' -- "$digfleet" eval --data "$work/win" --flow-preset slow
 expect recognize_unknown_flow_preset 105 '--flow-preset: slow not in' -- "$digfleet" recognize --video "$work/none.avi" --flow-preset slow
+# eval-stream: a generated command of three gestures through the streaming recognizer and the
+# token segmenter, scored against the manifest's segments.
+expect synth_sequence 0 'wrote 1 clip ' -- "$digfleet" synth --out "$work/seq" --clips 1 --seed 4 --sequence 3 --width 320 --height 240
+expect eval_stream 0 'eval-stream: 1 videos, sequences [01]\.0000, tokens [0-9.]+ \(3 expected' -- "$digfleet" eval-stream --data "$work/seq" --threads 1 --quiet --json "$work/stream.json"
+python3 - "$work/stream.json" "$work/seq/manifest.jsonl" <<'PY' || { echo "FAIL eval-stream JSON"; failures=$((failures + 1)); }
+import json, sys
+r = json.load(open(sys.argv[1]))
+clip = json.loads(open(sys.argv[2]).readline())
+assert r["videos"] == 1 and r["sequences"] == 1 and r["expected_tokens"] == 3, r
+run = r["runs"][0]
+assert run["expected_tokens"] == [s["label"] for s in clip["segments"]], (run, clip["segments"])
+recognized = [t["label"] for t in run["recognized"]]
+assert r["recognized_tokens"] == len(recognized), r
+assert run["sequence_correct"] == (recognized == run["expected_tokens"]), run
+e = r["token_errors"]
+assert e["insertions"] == sum(e["insertions_by_class"].values()), e
+assert e["deletions"] == sum(e["deletions_by_class"].values()), e
+assert len(recognized) == 3 - e["deletions"] + e["insertions"], (recognized, e)
+assert abs(r["token_accuracy"] - max(0, 3 - e["substitutions"] - e["deletions"] - e["insertions"]) / 3) < 1e-12, r
+assert r["stream_s"] > 8 and r["window_frames"] == 84 and r["stride_frames"] == 4, r
+PY
+expect eval_stream_needs_json 106 '--json' -- "$digfleet" eval-stream --data "$work/seq"
+expect eval_stream_no_manifest 1 "--data $work/none: no manifest.jsonl" -- "$digfleet" eval-stream --data "$work/none" --json "$work/none.json"
+mkdir -p "$work/noseg" && printf '{"video":"a.avi","distance_m":3,"fps":21}\n' >"$work/noseg/manifest.jsonl"
+expect eval_stream_no_segments 1 'noseg/manifest.jsonl:1: no segments' -- "$digfleet" eval-stream --data "$work/noseg" --json "$work/noseg.json"
+expect eval_stream_missing_model 1 '--model .*nope\.pt' -- "$digfleet" eval-stream --data "$work/seq" --model "$work/nope.pt" --threads 1 --json "$work/nope.json"
+expect eval_stream_stop_windows_zero 105 '--stop-enter-windows: Value 0 not in range' -- "$digfleet" eval-stream --data "$work/seq" --json "$work/z.json" --stop-enter-windows 0
 expect preprocess_scale_above_four 105 '--cnn-scales: Value 5 not in range' -- "$digfleet" preprocess --data "$work/win" --boxes cnn --cnn-scales 1,5
 expect detect_eval_track 0 '"mode": "tracked"' -- "$digfleet" detect-eval --data "$work/win" --track --stride 6 --json "$work/track.json"
 python3 - "$work/track.json" <<'PY' || { echo "FAIL detect-eval --track JSON"; failures=$((failures + 1)); }

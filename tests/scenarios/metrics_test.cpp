@@ -20,6 +20,14 @@ TEST(AlignTokens, CountsSubstitutionDeletionAndInsertion) {
   EXPECT_EQ(ins.pairs[1], (std::pair<int, int>{-1, 4}));
 }
 
+// Expected 6 1 9, recognized 11 6 2 9: stop inserted first, 1 read as 2; 6 and 9 match.
+TEST(MatchedIndices, PairsEachMatchWithItsPlaceInBothLists) {
+  const auto pairs = matched_indices(align_tokens({6, 1, 9}, {11, 6, 2, 9}));
+  const std::vector<std::pair<std::size_t, std::size_t>> expected = {{0, 1}, {2, 3}};
+  EXPECT_EQ(pairs, expected);
+  EXPECT_TRUE(matched_indices(align_tokens({6, 1}, {})).empty());
+}
+
 TEST(TokenAccuracy, IsOneMinusErrorRateFlooredAtZero) {
   EXPECT_DOUBLE_EQ(token_accuracy(align_tokens({6, 1, 9}, {6, 1, 9})), 1.0);
   EXPECT_DOUBLE_EQ(token_accuracy(align_tokens({6, 1, 9, 9}, {6, 2, 9, 9})), 0.75);
@@ -123,6 +131,29 @@ TEST(EvaluateRuns, AggregatesAccuracyByBandAndConfusion) {
   EXPECT_DOUBLE_EQ(e.wall_time_per_sim_minute_s, 30.0);
   ASSERT_EQ(e.by_condition.size(), 1u);
   EXPECT_EQ(e.by_condition[0].condition, "street");
+}
+
+// The false tokens a stream issues are counted under their own class, the missed ones under the
+// class that was signed: stop (class 11) inserted twice, class 6 missed once.
+TEST(EvaluateRuns, CountsInsertionsAndDeletionsByClass) {
+  const std::vector<RunSummary> runs = {summary(5, {6, 1}, {11, 6, 11, 1}),
+                                        summary(15, {6, 1}, {1}), summary(25, {0, 3}, {0, 4})};
+  const Evaluation e = evaluate_runs(runs, {0, 10, 20, 30});
+  EXPECT_EQ(e.insertions, 2);
+  EXPECT_EQ(e.deletions, 1);
+  EXPECT_EQ(e.substitutions, 1);
+  ASSERT_EQ(e.insertions_by_class.size(), 13u);
+  ASSERT_EQ(e.deletions_by_class.size(), 13u);
+  EXPECT_EQ(e.insertions_by_class[11], 2);
+  EXPECT_EQ(e.deletions_by_class[6], 1);
+  int inserted = 0, deleted = 0;
+  for (int c = 0; c < 13; ++c) {
+    inserted += e.insertions_by_class[static_cast<std::size_t>(c)];
+    deleted += e.deletions_by_class[static_cast<std::size_t>(c)];
+  }
+  EXPECT_EQ(inserted, 2);
+  EXPECT_EQ(deleted, 1);
+  EXPECT_EQ(e.confusion[3][4], 1);
 }
 
 }  // namespace

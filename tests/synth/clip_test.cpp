@@ -6,6 +6,8 @@
 #include <set>
 #include <string_view>
 
+#include <opencv2/core.hpp>
+
 #include "digfleet/core/fnv1a.hpp"
 
 namespace digfleet::synth {
@@ -100,6 +102,78 @@ TEST(ClipPlan, SequencesHaveOrderedNonOverlappingSegmentsMatchingTheLabel) {
   }
 }
 
+Segment segment(Gesture label, int start, int end) {
+  Segment s;
+  s.label = label;
+  s.onset_frame = start - 5;
+  s.start_frame = start;
+  s.end_frame = end;
+  s.offset_frame = end + 5;
+  return s;
+}
+
+// Two gestures of 41 frames (100-140 and 200-240) and a window of 84 frames.
+TEST(WindowLabel, IsTheGestureMostCoveredWhenAtLeastHalfOfItIsInView) {
+  const std::vector<Segment> segments = {segment(Gesture::kStop, 100, 140),
+                                         segment(Gesture::kGoUp, 200, 240)};
+  EXPECT_EQ(window_label(segments, 80, 84), Gesture::kStop);   // all of stop, none of go-up
+  EXPECT_EQ(window_label(segments, 120, 84), Gesture::kStop);  // frames 120-203: 21 of 41 of stop
+  EXPECT_EQ(window_label(segments, 121, 84), Gesture::kNull);  // 20 of 41 stop, 5 of go-up
+  EXPECT_EQ(window_label(segments, 137, 84), Gesture::kGoUp);  // 4 of stop, 21 of go-up
+  EXPECT_EQ(window_label(segments, 0, 84), Gesture::kNull);    // before both
+  EXPECT_EQ(window_label(segments, 121, 84, 0.1), Gesture::kStop);  // a lower bar
+  EXPECT_EQ(window_label({}, 0, 84), Gesture::kNull);
+}
+
+TEST(WindowSegments, ShiftsAndClipsTheSegmentsInView) {
+  const std::vector<Segment> segments = {segment(Gesture::kStop, 100, 140),
+                                         segment(Gesture::kGoUp, 200, 240)};
+  const auto in_view = window_segments(segments, 120, 84);  // frames 120-203
+  ASSERT_EQ(in_view.size(), 2u);
+  EXPECT_EQ(in_view[0].label, Gesture::kStop);
+  EXPECT_EQ(in_view[0].onset_frame, 0);
+  EXPECT_EQ(in_view[0].start_frame, 0);
+  EXPECT_EQ(in_view[0].end_frame, 20);
+  EXPECT_EQ(in_view[0].offset_frame, 25);
+  EXPECT_EQ(in_view[1].onset_frame, 75);
+  EXPECT_EQ(in_view[1].start_frame, 80);
+  EXPECT_EQ(in_view[1].end_frame, 83);
+  EXPECT_EQ(in_view[1].offset_frame, 83);
+  EXPECT_TRUE(window_segments(segments, 0, 84).empty());
+}
+
+// A cut window is the same sequence (same performer, gestures and timing), its frames the
+// uncut sequence's frames at the window's place, and its label the window's.
+TEST(ClipPlan, ACutWindowIsTheSequenceSeenThroughAWindow) {
+  ClipRequest r = request(5);
+  r.sequence_length = 4;
+  r.intrinsics.width_px = 160;
+  r.intrinsics.height_px = 120;
+  auto whole = plan_clip(r, nullptr);
+  ASSERT_TRUE(whole.ok()) << whole.error().message;
+  r.cut_frames = 84;
+  auto cut = plan_clip(r, nullptr);
+  ASSERT_TRUE(cut.ok()) << cut.error().message;
+  EXPECT_EQ(cut->frames, 84);
+  EXPECT_EQ(cut->activity, "sequence-window");
+  EXPECT_EQ(cut->sequence, whole->label);
+  EXPECT_EQ(cut->actor.traits.id, whole->actor.traits.id);
+  EXPECT_DOUBLE_EQ(cut->distance_m, whole->distance_m);
+  EXPECT_GE(cut->first_frame, 0);
+  EXPECT_LE(cut->first_frame, whole->frames - 84);
+  const Gesture label = window_label(whole->segments, cut->first_frame, 84);
+  EXPECT_EQ(cut->label_id, static_cast<int>(label));
+  EXPECT_EQ(cut->label, gesture_name(label));
+  const auto in_view = window_segments(whole->segments, cut->first_frame, 84);
+  ASSERT_EQ(cut->segments.size(), in_view.size());
+  for (int i : {0, 41, 83}) {
+    const RenderedFrame a = render_clip_frame(*cut, i);
+    const RenderedFrame b = render_clip_frame(*whole, cut->first_frame + i);
+    ASSERT_EQ(a.image.size(), b.image.size());
+    EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0.0) << "frame " << i;
+  }
+}
+
 TEST(ClipPlan, RejectsBadRequestsWithReasons) {
   ClipRequest r = request(0);
   r.min_distance_m = 40;
@@ -109,6 +183,18 @@ TEST(ClipPlan, RejectsBadRequestsWithReasons) {
   auto bad = plan_clip(r, nullptr);
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().message, "sequence length must be 3, 4 or 5 gestures (got 2)");
+  r = request(0);
+  r.cut_frames = 84;  // an isolated clip has nothing to cut
+  bad = plan_clip(r, nullptr);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "a cut window (84 frames) needs a sequence and a positive length");
+  r.sequence_length = 3;
+  r.cut_frames = 5000;
+  bad = plan_clip(r, nullptr);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("a window of 5000 frames is longer than the"),
+            std::string::npos)
+      << bad.error().message;
   r = request(0);
   r.environment = Environment::kCorridor;
   r.lighting = Lighting::kBrightSunlight;

@@ -46,6 +46,37 @@ Segment segment_of(Gesture gesture, const GestureTiming& timing, double offset_s
 
 }  // namespace
 
+Gesture window_label(const std::vector<Segment>& segments, int first, int count,
+                     double min_coverage) {
+  Gesture best = Gesture::kNull;
+  double best_share = 0;
+  for (const Segment& s : segments) {
+    const int length = s.end_frame - s.start_frame + 1;
+    if (length <= 0) continue;
+    const int overlap =
+        std::min(s.end_frame, first + count - 1) - std::max(s.start_frame, first) + 1;
+    const double share = static_cast<double>(std::max(0, overlap)) / length;
+    if (share > best_share) {
+      best_share = share;
+      best = s.label;
+    }
+  }
+  return best_share >= min_coverage ? best : Gesture::kNull;
+}
+
+std::vector<Segment> window_segments(const std::vector<Segment>& segments, int first, int count) {
+  std::vector<Segment> out;
+  const int last = count - 1;
+  for (Segment s : segments) {
+    if (s.offset_frame < first || s.onset_frame > first + last) continue;
+    for (int* frame : {&s.onset_frame, &s.start_frame, &s.end_frame, &s.offset_frame}) {
+      *frame = std::clamp(*frame - first, 0, last);
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
 std::string_view split_name(Split split) {
   switch (split) {
     case Split::kTrain:
@@ -101,6 +132,10 @@ Result<ClipPlan> plan_clip(const ClipRequest& r, const MocapLibrary* mocap) {
                  std::to_string(r.sequence_length) + ")"};
   }
   if (!(r.fps > 0) || r.frames < 1) return Error{"fps must be > 0 and frames >= 1"};
+  if (r.cut_frames < 0 || (r.cut_frames > 0 && r.sequence_length == 0)) {
+    return Error{"a cut window (" + std::to_string(r.cut_frames) +
+                 " frames) needs a sequence and a positive length"};
+  }
   if (r.lighting && r.environment && is_indoor(*r.environment) &&
       (*r.lighting == Lighting::kBrightSunlight || *r.lighting == Lighting::kOvercast)) {
     return Error{"lighting '" + std::string(lighting_name(*r.lighting)) +
@@ -247,6 +282,21 @@ Result<ClipPlan> plan_clip(const ClipRequest& r, const MocapLibrary* mocap) {
     }
     plan.performing_arm = arm;
     plan.activity = "sequence";
+    if (r.cut_frames > 0) {
+      // One window of the sequence; drawn last, so that the sequence is the uncut one's.
+      if (r.cut_frames > plan.frames) {
+        return Error{"a window of " + std::to_string(r.cut_frames) + " frames is longer than the " +
+                     std::to_string(plan.frames) + "-frame sequence"};
+      }
+      plan.first_frame = rng.uniform_int(0, plan.frames - r.cut_frames);
+      const Gesture label = window_label(plan.segments, plan.first_frame, r.cut_frames);
+      plan.sequence = plan.label;
+      plan.label = std::string(gesture_name(label));
+      plan.label_id = static_cast<int>(label);
+      plan.segments = window_segments(plan.segments, plan.first_frame, r.cut_frames);
+      plan.frames = r.cut_frames;
+      plan.activity = "sequence-window";
+    }
     plan.actor.placement = {position, facing_yaw(position, plan.camera_pose.position) +
                                           plan.facing_offset_deg * kPi / 180};
     plan.actor.motion = sequence;
@@ -276,7 +326,8 @@ Status render_clip(const ClipPlan& plan, const FrameSink& sink) {
   FrameRenderer renderer = make_renderer(plan);
   const std::array<Actor, 1> actors = {plan.actor};
   for (int i = 0; i < plan.frames; ++i) {
-    const RenderedFrame frame = renderer.render(actors, i / plan.request.fps, i);
+    const int k = plan.first_frame + i;  // in the motion's timeline
+    const RenderedFrame frame = renderer.render(actors, k / plan.request.fps, k);
     if (Status status = sink(i, frame); !status) return status;
   }
   return Status::success();
@@ -285,7 +336,8 @@ Status render_clip(const ClipPlan& plan, const FrameSink& sink) {
 RenderedFrame render_clip_frame(const ClipPlan& plan, int frame_index) {
   FrameRenderer renderer = make_renderer(plan);
   const std::array<Actor, 1> actors = {plan.actor};
-  return renderer.render(actors, frame_index / plan.request.fps, frame_index);
+  const int k = plan.first_frame + frame_index;
+  return renderer.render(actors, k / plan.request.fps, k);
 }
 
 }  // namespace digfleet::synth

@@ -61,6 +61,7 @@ ClipRequest request_for(const DatasetOptions& o, int index) {
   r.min_distance_m = o.min_distance_m;
   r.max_distance_m = o.max_distance_m;
   r.sequence_length = o.sequence_length;
+  r.cut_frames = o.cut_frames;
   r.gesture = o.gesture;
   r.environment = o.environment;
   r.lighting = o.lighting;
@@ -94,38 +95,43 @@ json manifest_entry(const ClipPlan& plan, const std::string& video,
                         {"offset_frame", s.offset_frame}});
   }
   const CameraPose& cam = plan.camera_pose;
-  return {{"video", video},
-          {"label", plan.label},
-          {"label_id", plan.label_id},
-          {"distance_m", round2(plan.distance_m)},
-          {"environment", std::string(environment_name(plan.environment))},
-          {"lighting", std::string(lighting_name(plan.conditions.lighting))},
-          {"clutter", std::string(level_name(plan.conditions.clutter))},
-          {"degradation", std::string(level_name(plan.conditions.degradation))},
-          {"sensor", std::string(level_name(plan.conditions.sensor))},
-          {"camera_shake", plan.conditions.camera_shake},
-          {"performer", plan.actor.traits.id},
-          {"performer_height_m", round2(plan.actor.traits.height_m)},
-          {"handedness", std::string(side_name(plan.performing_arm))},
-          {"activity", plan.activity},
-          {"speed", round2(plan.speed)},
-          {"repetitions", plan.repetitions},
-          {"facing_deg", round2(plan.facing_offset_deg)},
-          {"camera",
-           {{"height_m", round2(cam.position.y())},
-            {"pitch_deg", round2(cam.pitch_rad * 180.0 / 3.141592653589793)},
-            {"hfov_deg", plan.request.intrinsics.horizontal_fov_deg},
-            {"width", plan.request.intrinsics.width_px},
-            {"height", plan.request.intrinsics.height_px}}},
-          {"split", std::string(split_name(plan.request.split))},
-          {"fps", plan.request.fps},
-          {"frames", plan.frames},
-          {"seed", plan.request.seed},
-          {"index", plan.request.index},
-          {"scene_seed", plan.scene_seed},
-          {"segments", segments},
-          {"boxes", boxes_json},
-          {"box_clipped", clipped}};
+  json entry = {{"video", video},
+                {"label", plan.label},
+                {"label_id", plan.label_id},
+                {"distance_m", round2(plan.distance_m)},
+                {"environment", std::string(environment_name(plan.environment))},
+                {"lighting", std::string(lighting_name(plan.conditions.lighting))},
+                {"clutter", std::string(level_name(plan.conditions.clutter))},
+                {"degradation", std::string(level_name(plan.conditions.degradation))},
+                {"sensor", std::string(level_name(plan.conditions.sensor))},
+                {"camera_shake", plan.conditions.camera_shake},
+                {"performer", plan.actor.traits.id},
+                {"performer_height_m", round2(plan.actor.traits.height_m)},
+                {"handedness", std::string(side_name(plan.performing_arm))},
+                {"activity", plan.activity},
+                {"speed", round2(plan.speed)},
+                {"repetitions", plan.repetitions},
+                {"facing_deg", round2(plan.facing_offset_deg)},
+                {"camera",
+                 {{"height_m", round2(cam.position.y())},
+                  {"pitch_deg", round2(cam.pitch_rad * 180.0 / 3.141592653589793)},
+                  {"hfov_deg", plan.request.intrinsics.horizontal_fov_deg},
+                  {"width", plan.request.intrinsics.width_px},
+                  {"height", plan.request.intrinsics.height_px}}},
+                {"split", std::string(split_name(plan.request.split))},
+                {"fps", plan.request.fps},
+                {"frames", plan.frames},
+                {"seed", plan.request.seed},
+                {"index", plan.request.index},
+                {"scene_seed", plan.scene_seed},
+                {"segments", segments},
+                {"boxes", boxes_json},
+                {"box_clipped", clipped}};
+  if (plan.request.cut_frames > 0) {
+    entry["first_frame"] = plan.first_frame;  // in the sequence the window was cut from
+    entry["sequence"] = plan.sequence;
+  }
+  return entry;
 }
 
 }  // namespace
@@ -145,6 +151,10 @@ Status validate_dataset_options(const DatasetOptions& o) {
   }
   if (o.sequence_length != 0 && o.gesture)
     return Error{"--gesture cannot be combined with --sequence"};
+  if (o.cut_frames < 0 || (o.cut_frames > 0 && o.sequence_length == 0)) {
+    return Error{"--cut-frames " + std::to_string(o.cut_frames) +
+                 " needs --sequence and a positive length"};
+  }
   if (o.threads < 1) return Error{"--threads must be at least 1"};
   if (o.jpeg_quality < 1 || o.jpeg_quality > 100) return Error{"--jpeg-quality must be in 1..100"};
   if (!(o.fps > 0)) return Error{"--fps must be > 0"};

@@ -7,6 +7,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "digfleet/core/map.hpp"
@@ -28,6 +29,9 @@ struct TokenAlignment {
 TokenAlignment align_tokens(const std::vector<int>& expected, const std::vector<int>& recognized);
 // (N - errors) / N floored at 0; with N = 0: 1 without insertions, else 0.
 double token_accuracy(const TokenAlignment& alignment);
+// The matched pairs of an alignment as indices (into expected, into recognized), in order: where
+// the same gesture was signed and recognized, to time the one against the other.
+std::vector<std::pair<std::size_t, std::size_t>> matched_indices(const TokenAlignment& alignment);
 bool sequence_correct(const std::vector<int>& expected, const std::vector<int>& recognized);
 
 struct IssuedCommand {
@@ -117,6 +121,12 @@ struct Evaluation {
   std::vector<BandStats> by_distance;
   std::vector<ConditionStats> by_condition;
   std::vector<std::vector<int>> confusion;  // 13 x 13 expected x recognized over aligned pairs
+  // The token errors over every run's alignment, and by class: a recognized token that matches
+  // nothing (insertion) is counted under its own class, an expected one that was missed
+  // (deletion) under the expected class.
+  int substitutions = 0, deletions = 0, insertions = 0;
+  std::vector<int> insertions_by_class;  // 13
+  std::vector<int> deletions_by_class;   // 13
   double wall_time_per_sim_minute_s = 0.0;
 };
 

@@ -52,6 +52,10 @@ struct ClipRequest {
   CameraIntrinsics intrinsics;
   double fps = 21.0;
   int frames = 84;  // isolated clips; sequences are as long as their gestures
+  // Sequences: 0 for the whole sequence; N for one window of N frames cut from it at a random
+  // frame, as a streaming recognizer sees it (the end of one gesture, a pause, the start of the
+  // next), labelled by window_label.
+  int cut_frames = 0;
 };
 
 struct Segment {
@@ -61,6 +65,15 @@ struct Segment {
   int onset_frame = 0;   // the arm starts to rise
   int offset_frame = 0;  // the arm is back at rest
 };
+
+// The label a window of `count` frames from `first` should get in a stream: the gesture whose
+// active interval it covers the largest share of, when that share is at least `min_coverage`;
+// null otherwise (a pause, or a gesture only begun or only ending). Segments are in the source's
+// frame numbers. (pure)
+Gesture window_label(const std::vector<Segment>& segments, int first, int count,
+                     double min_coverage = 0.5);
+// The segments that overlap a window, in the window's frame numbers and clipped to it. (pure)
+std::vector<Segment> window_segments(const std::vector<Segment>& segments, int first, int count);
 
 struct ClipPlan {
   ClipRequest request;
@@ -78,7 +91,9 @@ struct ClipPlan {
   int repetitions = 0;
   double facing_offset_deg = 0;
   CameraPose camera_pose;
-  int frames = 84;
+  int frames = 84;       // frames rendered
+  int first_frame = 0;   // the first one's index in the motion's timeline (a cut window's start)
+  std::string sequence;  // a cut window's whole sequence, its names joined by ','
   std::vector<Segment> segments;
 };
 
@@ -90,7 +105,7 @@ Result<ClipPlan> plan_clip(const ClipRequest& request, const MocapLibrary* mocap
 using FrameSink = std::function<Status(int frame_index, const RenderedFrame& frame)>;
 Status render_clip(const ClipPlan& plan, const FrameSink& sink);
 
-// Renders one frame of a plan at a frame index (the preview and tests use it).
+// Renders one frame of a plan at a frame index of the clip (the preview and tests use it).
 RenderedFrame render_clip_frame(const ClipPlan& plan, int frame_index);
 
 }  // namespace digfleet::synth

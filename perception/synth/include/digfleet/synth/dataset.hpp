@@ -18,6 +18,7 @@ struct DatasetOptions {
   double min_distance_m = 2.0;
   double max_distance_m = 30.0;
   int sequence_length = 0;  // 0: isolated clips; 3..5: sequences of that many gestures
+  int cut_frames = 0;       // with sequences: one window of this many frames from each (0: all)
   bool force = false;       // write into a non-empty folder, replacing our own files
   std::optional<Environment> environment;
   std::optional<Lighting> lighting;

@@ -1,0 +1,353 @@
+// digfleet eval-stream: a DiG-Net model on generated gesture sequences (`digfleet synth
+// --sequence K`) through the streaming recognizer and the token segmenter, as a robot's camera
+// feeds them. Its windows start and end anywhere in a gesture and hold the pauses between
+// gestures, which `digfleet eval`'s one-gesture clips never do. The tokens are scored against the
+// manifest's segments as the scenarios score theirs (scenarios/metrics.hpp): sequence and token
+// accuracy, the token errors by class (a false stop is an insertion of stop), by distance band
+// and by condition, and how long after a gesture's end its token ends.
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "commands.hpp"
+#include "detector_choice.hpp"
+#include "digfleet/interpreter/vocabulary.hpp"
+#include "digfleet/scenarios/metrics.hpp"
+#include "progress.hpp"
+#include "stream_video.hpp"
+
+namespace digfleet::app {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+struct EvalStreamArguments {
+  std::string model = DIGFLEET_DEFAULT_MODEL;
+  std::string data, json_out;
+  DetectorChoice detector;
+  perception::RecognizerConfig recognizer;  // one libtorch thread per video worker
+  interpreter::SegmenterConfig segmenter;
+  int threads = 2;  // videos streamed at once
+  int max_clips = 0;
+  bool quiet = false;
+};
+
+// A manifest line as the stream test needs it.
+struct SequenceVideo {
+  fs::path video;
+  std::string name;  // as the manifest gives it
+  std::vector<int> expected;
+  std::vector<double> segment_end_s;  // s, the end of each expected gesture
+  double signed_s = 0;                // s of the video inside a gesture
+  double distance_m = 0;
+  std::string condition;  // environment/lighting/clutter/degradation
+};
+
+Result<SequenceVideo> parse_entry(const json& e, const fs::path& data) {
+  SequenceVideo v;
+  for (const char* key : {"video", "segments", "distance_m", "fps"}) {
+    if (!e.contains(key)) return Error{std::string("no ") + key};
+  }
+  v.name = e["video"].get<std::string>();
+  v.video = data / v.name;
+  v.distance_m = e["distance_m"].get<double>();
+  const double fps = e["fps"].get<double>();
+  if (!(fps > 0)) return Error{"fps: must be positive"};
+  for (const json& s : e["segments"]) {
+    const std::string label = s.at("label").get<std::string>();
+    const auto id = interpreter::gesture_id(label);
+    if (!id) return Error{"segments: unknown gesture '" + label + "'"};
+    if (*id == interpreter::kNullGesture) continue;
+    const int start = s.at("start_frame").get<int>(), end = s.at("end_frame").get<int>();
+    v.expected.push_back(*id);
+    v.segment_end_s.push_back(end / fps);
+    v.signed_s += std::max(0, end - start) / fps;
+  }
+  for (const char* key : {"environment", "lighting", "clutter", "degradation"}) {
+    if (!v.condition.empty()) v.condition += "/";
+    v.condition += e.value(key, std::string("?"));
+  }
+  return v;
+}
+
+struct StreamOutcome {
+  StreamedVideo streamed;
+  double duration_s = 0;
+  double wall_s = 0;
+};
+
+std::vector<int> token_classes(const std::vector<interpreter::GestureToken>& tokens) {
+  std::vector<int> out;
+  for (const auto& t : tokens) out.push_back(t.gesture);
+  return out;
+}
+
+// Each matched token's end less its gesture's end (s).
+std::vector<double> end_delays(const SequenceVideo& v,
+                               const std::vector<interpreter::GestureToken>& tokens) {
+  std::vector<double> out;
+  const auto alignment = scenarios::align_tokens(v.expected, token_classes(tokens));
+  for (const auto& [i, j] : scenarios::matched_indices(alignment)) {
+    out.push_back(tokens[j].end_s - v.segment_end_s[i]);
+  }
+  return out;
+}
+
+double quantile(std::vector<double> values, double q) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5);
+  return values[std::min(k, values.size() - 1)];
+}
+
+json class_counts(const std::vector<int>& by_class) {
+  json out = json::object();
+  for (int c = 0; c < interpreter::kGestureCount; ++c) {
+    const int n = by_class[static_cast<std::size_t>(c)];
+    if (n > 0) out[std::string(interpreter::gesture_name(c))] = n;
+  }
+  return out;
+}
+
+json token_list(const std::vector<interpreter::GestureToken>& tokens) {
+  json out = json::array();
+  for (const auto& t : tokens) {
+    out.push_back({{"label", std::string(interpreter::gesture_name(t.gesture))},
+                   {"start", t.start_s},
+                   {"end", t.end_s},
+                   {"confidence", t.confidence}});
+  }
+  return out;
+}
+
+int run_eval_stream(EvalStreamArguments& a) {
+  if (a.json_out.empty()) {
+    std::cerr << "digfleet eval-stream: --json OUT is required\n";
+    return 2;
+  }
+  if (auto valid = interpreter::validate(a.segmenter); !valid) {
+    std::cerr << "digfleet eval-stream: segmenter " << valid.error().message << '\n';
+    return 2;
+  }
+  if (auto probe = make_detector(a.detector, "--detector"); !probe) {
+    std::cerr << "digfleet eval-stream: " << probe.error().message << '\n';
+    return 2;
+  }
+  const fs::path manifest_path = fs::path(a.data) / "manifest.jsonl";
+  std::ifstream manifest(manifest_path);
+  if (!manifest) {
+    std::cerr << "digfleet eval-stream: --data " << a.data << ": no manifest.jsonl\n";
+    return 1;
+  }
+  std::vector<SequenceVideo> videos;
+  std::string line;
+  for (int number = 1; std::getline(manifest, line); ++number) {
+    if (line.empty()) continue;
+    Result<SequenceVideo> v = Error{""};
+    try {
+      v = parse_entry(json::parse(line), a.data);
+    } catch (const std::exception& e) {
+      v = Error{e.what()};
+    }
+    if (!v) {
+      std::cerr << "digfleet eval-stream: " << manifest_path.string() << ":" << number << ": "
+                << v.error().message << '\n';
+      return 1;
+    }
+    videos.push_back(std::move(*v));
+    if (a.max_clips > 0 && static_cast<int>(videos.size()) >= a.max_clips) break;
+  }
+  if (videos.empty()) {
+    std::cerr << "digfleet eval-stream: " << manifest_path.string() << ": no videos\n";
+    return 1;
+  }
+
+  a.recognizer.threads = 1;
+  const int workers = std::max(1, std::min<int>(a.threads, static_cast<int>(videos.size())));
+  std::vector<StreamOutcome> outcomes(videos.size());
+  std::atomic<int> next{0}, done{0};
+  std::mutex mutex;
+  std::optional<std::string> failure;
+  const ProgressPrinter progress("eval-stream", a.quiet);
+  const auto started = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    auto fail = [&](const std::string& message) {
+      std::lock_guard lock(mutex);
+      if (!failure) failure = message;
+    };
+    auto detector = make_detector(a.detector, "--detector");
+    if (!detector) return fail(detector.error().message);
+    while (true) {
+      const int i = next.fetch_add(1);
+      if (i >= static_cast<int>(videos.size())) return;
+      {
+        std::lock_guard lock(mutex);
+        if (failure) return;
+      }
+      const SequenceVideo& v = videos[static_cast<std::size_t>(i)];
+      const auto video_started = std::chrono::steady_clock::now();
+      auto source = perception::open_video_file(v.video);
+      if (!source) return fail(source.error().message);
+      // A fresh recognizer state for each video: no window reaches across two of them.
+      auto fresh = perception::StreamRecognizer::create(a.model, *detector, a.recognizer);
+      if (!fresh) return fail("--model " + fresh.error().message);
+      auto streamed =
+          stream_video(**source, *fresh, a.recognizer.streaming.stride, a.segmenter, 0.0);
+      if (!streamed) return fail(streamed.error().message);
+      StreamOutcome& out = outcomes[static_cast<std::size_t>(i)];
+      out.duration_s = streamed->frames / (*source)->fps();
+      out.streamed = std::move(*streamed);
+      out.wall_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - video_started).count();
+      progress(++done, static_cast<int>(videos.size()));
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (failure) {
+    std::cerr << "digfleet eval-stream: " << *failure << '\n';
+    return 1;
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  std::vector<scenarios::RunSummary> runs;
+  std::vector<double> delays;
+  json run_list = json::array();
+  double stream_s = 0, null_s = 0;
+  long long frames = 0;
+  for (std::size_t i = 0; i < videos.size(); ++i) {
+    const SequenceVideo& v = videos[i];
+    const StreamOutcome& o = outcomes[i];
+    scenarios::RunSummary r;
+    r.scenario = v.name;
+    r.expected_tokens = v.expected;
+    r.recognized_tokens = token_classes(o.streamed.tokens);
+    r.sequence_correct = scenarios::sequence_correct(r.expected_tokens, r.recognized_tokens);
+    r.sim_time_s = o.duration_s;
+    r.null_time_s = std::max(0.0, o.duration_s - v.signed_s);
+    r.distance_m = v.distance_m;
+    r.condition = v.condition;
+    r.wall_time_s = o.wall_s;
+    runs.push_back(r);
+    for (const double d : end_delays(v, o.streamed.tokens)) delays.push_back(d);
+    stream_s += o.duration_s;
+    null_s += r.null_time_s;
+    frames += o.streamed.frames;
+    json expected = json::array();
+    for (const int g : v.expected) expected.push_back(std::string(interpreter::gesture_name(g)));
+    run_list.push_back({{"video", v.name},
+                        {"distance_m", v.distance_m},
+                        {"condition", v.condition},
+                        {"expected_tokens", expected},
+                        {"recognized", token_list(o.streamed.tokens)},
+                        {"sequence_correct", r.sequence_correct}});
+  }
+  const scenarios::Evaluation e =
+      scenarios::evaluate_runs(runs, {0, 5, 10, 15, 20, 25, 30, 40, 50});
+  json bands = json::array();
+  for (const auto& b : e.by_distance) {
+    if (b.sequences == 0) continue;
+    bands.push_back({{"min", b.min_m},
+                     {"max", b.max_m},
+                     {"sequences", b.sequences},
+                     {"sequence_accuracy", b.sequence_accuracy},
+                     {"token_accuracy", b.token_accuracy}});
+  }
+  json conditions = json::array();
+  for (const auto& c : e.by_condition) {
+    conditions.push_back({{"condition", c.condition},
+                          {"sequences", c.sequences},
+                          {"sequence_accuracy", c.sequence_accuracy},
+                          {"token_accuracy", c.token_accuracy}});
+  }
+  int expected_count = 0, recognized_count = 0;
+  for (const auto& r : runs) {
+    expected_count += static_cast<int>(r.expected_tokens.size());
+    recognized_count += static_cast<int>(r.recognized_tokens.size());
+  }
+  const json out = {
+      {"model", a.model},
+      {"data", a.data},
+      {"videos", static_cast<int>(videos.size())},
+      {"sequences", e.sequences},
+      {"sequence_accuracy", e.sequence_accuracy},
+      {"token_accuracy", e.token_accuracy},
+      {"expected_tokens", expected_count},
+      {"recognized_tokens", recognized_count},
+      {"token_errors",
+       {{"substitutions", e.substitutions},
+        {"deletions", e.deletions},
+        {"insertions", e.insertions},
+        {"insertions_by_class", class_counts(e.insertions_by_class)},
+        {"deletions_by_class", class_counts(e.deletions_by_class)}}},
+      {"false_tokens_per_minute_of_pause", null_s > 0 ? e.insertions / (null_s / 60.0) : 0.0},
+      {"token_end_delay_s",
+       {{"median", quantile(delays, 0.5)},
+        {"p90", quantile(delays, 0.9)},
+        {"tokens", static_cast<int>(delays.size())}}},
+      {"by_distance", bands},
+      {"by_condition", conditions},
+      {"confusion", e.confusion},
+      {"stream_s", stream_s},
+      {"window_frames", a.recognizer.streaming.window_frames},
+      {"stride_frames", a.recognizer.streaming.stride},
+      {"average_windows", a.recognizer.average_windows},
+      {"stop_enter_windows", a.segmenter.stop_enter_windows},
+      {"seconds", seconds},
+      {"frames_per_second", seconds > 0 ? static_cast<double>(frames) / seconds : 0.0},
+      {"runs", run_list}};
+  std::ofstream file(a.json_out);
+  if (!(file << out.dump(2) << '\n')) {
+    std::cerr << "digfleet eval-stream: --json " << a.json_out << ": cannot write\n";
+    return 1;
+  }
+  std::printf(
+      "eval-stream: %zu videos, sequences %.4f, tokens %.4f (%d expected: %d substituted, %d "
+      "missed, %d inserted, %d of them stop), %.0f frames/s\n",
+      videos.size(), e.sequence_accuracy, e.token_accuracy, expected_count, e.substitutions,
+      e.deletions, e.insertions, e.insertions_by_class[interpreter::kStopGesture],
+      out["frames_per_second"].get<double>());
+  return 0;
+}
+
+}  // namespace
+
+Action add_eval_stream_command(CLI::App& app) {
+  auto args = std::make_shared<EvalStreamArguments>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval-stream",
+      "Score a model's streamed tokens on generated gesture sequences (synth --sequence K)");
+  cmd->add_option("--data", args->data, "Dataset folder with manifest.jsonl")->required();
+  cmd->add_option("--model", args->model, "DiG-Net model file")->capture_default_str();
+  cmd->add_option("--json", args->json_out, "Write the metrics and each video's tokens here")
+      ->required();
+  add_detector_options(cmd, args->detector, "--detector",
+                       "Person detector: cnn, range, hog or dnn");
+  cmd->add_option("--threads", args->threads, "Videos streamed at once (one thread each)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--max-clips", args->max_clips, "Only the first N videos (0: all)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--average-windows", args->recognizer.average_windows,
+                  "Emit the mean of the last N windows that found the person")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
+  cmd->add_option("--stop-enter-windows", args->segmenter.stop_enter_windows,
+                  "Windows above the stop threshold that start a stop token")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 20));
+  cmd->add_flag("--quiet", args->quiet, "No progress bar");
+  return [args] { return run_eval_stream(*args); };
+}
+
+}  // namespace digfleet::app
