@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-ultrafast experiments experiments-near experiments-near-stage1
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-ultrafast experiments experiments-near experiments-near-stage1
 
 all: build
 
@@ -190,6 +190,33 @@ data/test-seq/manifest.jsonl: | build
 dignet-eval-stream: build data/test-seq/manifest.jsonl
 	$(BUILD)/app/digfleet eval-stream --data data/test-seq --model $(STREAM_MODEL) --json $(STREAM_JSON) \
 	  --threads $(JOBS)
+
+# Stream views, an experiment (docs/results.md, "Windows cut from commands"): windows of 84 frames
+# cut at random points of generated commands of 4 gestures (`synth --cut-frames`), labelled as the
+# stream should read them (the gesture with at least half of its active frames in view, else
+# null). The shipped model fine-tuned with stage 4's recipe (models/dignet-views-train.json) on
+# stage 4's views of the first 1,000 training clips and 2,000 cut training windows (seed 1010),
+# to data/dignet-stream-views.pt, then tested on the test split, 458 cut test windows (seed 1009)
+# and the stream test.
+CUT_CLIPS := --sequence 4 --cut-frames 84 --threads $(JOBS) --force --quiet
+data/test-cut/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/test-cut --clips 458 --seed 1009 --split test $(CUT_CLIPS)
+data/train-cut/manifest.jsonl: | build
+	$(BUILD)/app/digfleet synth --out data/train-cut --clips 2000 --seed 1010 --split train $(CUT_CLIPS)
+dignet-stream-views: build data/train-1000/manifest.jsonl data/train-cut/manifest.jsonl data/val/manifest.jsonl \
+  data/test/manifest.jsonl data/test-cut/manifest.jsonl data/test-seq/manifest.jsonl
+	$(BUILD)/app/digfleet preprocess --data data/train-1000 --out data/train-1000/cache-cnn $(CNN_BOXES)
+	for start in 0 10 21; do $(BUILD)/app/digfleet preprocess --data data/train-1000 \
+	  --out data/train-1000/cache-cnn-v$$start --window-start $$start --window-frames 63 $(CNN_BOXES) || exit 1; done
+	$(BUILD)/app/digfleet preprocess --data data/train-cut --out data/train-cut/cache-cnn $(CNN_BOXES)
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn $(CNN_BOXES)
+	$(BUILD)/app/digfleet train --data data/train-1000/cache-cnn $(foreach v,0 10 21,data/train-1000/cache-cnn-v$(v)) \
+	  data/train-cut/cache-cnn --val data/val/cache-cnn --init models/dignet.pt --out data/dignet-stream-views.pt \
+	  --config models/dignet-views-train.json
+	for split in test test-cut; do $(BUILD)/app/digfleet eval --data data/$$split --model data/dignet-stream-views.pt \
+	  --json data/dignet-stream-views-$$split.json || exit 1; done
+	$(BUILD)/app/digfleet eval-stream --data data/test-seq --model data/dignet-stream-views.pt \
+	  --json data/dignet-stream-views-stream.json --threads $(JOBS)
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.

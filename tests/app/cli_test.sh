@@ -110,6 +110,17 @@ assert len(recognized) == 3 - e["deletions"] + e["insertions"], (recognized, e)
 assert abs(r["token_accuracy"] - max(0, 3 - e["substitutions"] - e["deletions"] - e["insertions"]) / 3) < 1e-12, r
 assert r["stream_s"] > 8 and r["window_frames"] == 84 and r["stride_frames"] == 4, r
 PY
+expect synth_cut_needs_sequence 2 '--cut-frames 84 needs --sequence' -- "$digfleet" synth --out "$work/cutbad" --clips 1 --seed 1 --cut-frames 84
+expect synth_cut 0 'wrote 2 clips' -- "$digfleet" synth --out "$work/cut" --clips 2 --seed 4 --sequence 3 --cut-frames 21 --width 160 --height 120
+python3 - "$work/cut/manifest.jsonl" <<'PY' || { echo "FAIL synth --cut-frames manifest"; failures=$((failures + 1)); }
+import json, sys
+for line in open(sys.argv[1]):
+    clip = json.loads(line)
+    assert clip["frames"] == 21 and len(clip["boxes"]) == 21, clip["frames"]
+    assert clip["activity"] == "sequence-window" and len(clip["sequence"].split(",")) == 3, clip
+    assert clip["first_frame"] >= 0 and clip["label_id"] >= 0, clip
+    assert all(0 <= s["start_frame"] <= s["end_frame"] < 21 for s in clip["segments"]), clip["segments"]
+PY
 expect eval_stream_needs_json 106 '--json' -- "$digfleet" eval-stream --data "$work/seq"
 expect eval_stream_no_manifest 1 "--data $work/none: no manifest.jsonl" -- "$digfleet" eval-stream --data "$work/none" --json "$work/none.json"
 mkdir -p "$work/noseg" && printf '{"video":"a.avi","distance_m":3,"fps":21}\n' >"$work/noseg/manifest.jsonl"

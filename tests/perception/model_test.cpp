@@ -664,6 +664,56 @@ TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {
   EXPECT_FALSE(c->model.use_stg);
 }
 
+// A configuration that names a base is that base with its own keys merged over it: nested
+// objects key by key, a base of a base in turn, the path relative to the naming file.
+TEST(TrainConfig, ABaseIsMergedUnderTheFilesOwnKeys) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path() / "runs");
+  std::ofstream(dir.path() / "base.json")
+      << R"({"epochs": 5, "batch_size": 8, "model": {"stem_channels": 40, "frames": 12}})";
+  std::ofstream(dir.path() / "runs" / "wide.json")
+      << R"({"base": "../base.json", "epochs": 7, "model": {"stem_channels": 48}})";
+  std::ofstream(dir.path() / "runs" / "wider.json")
+      << R"({"base": "wide.json", "model": {"graph_channels": 96}})";
+  const auto wider = load_train_config(dir.path() / "runs" / "wider.json");
+  ASSERT_TRUE(wider.ok()) << wider.error().message;
+  EXPECT_EQ(wider->epochs, 7);
+  EXPECT_EQ(wider->batch_size, 8);
+  EXPECT_EQ(wider->model.stem_channels, 48);
+  EXPECT_EQ(wider->model.frames, 12);
+  EXPECT_EQ(wider->model.graph_channels, 96);
+  const auto base = load_train_config(dir.path() / "base.json");
+  ASSERT_TRUE(base.ok()) << base.error().message;
+  EXPECT_EQ(base->model.stem_channels, 40);
+}
+
+TEST(TrainConfig, AMissingCyclicOrBadBaseIsNamed) {
+  TempDir dir;
+  const std::filesystem::path missing = dir.path() / "m.json";
+  std::ofstream(missing) << R"({"base": "none.json"})";
+  auto m = load_train_config(missing);
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.error().message, missing.string() + ": base: " + (dir.path() / "none.json").string() +
+                                   ": cannot open the training configuration");
+  std::ofstream(dir.path() / "x.json") << R"({"base": "y.json"})";
+  std::ofstream(dir.path() / "y.json") << R"({"base": "x.json"})";
+  auto cycle = load_train_config(dir.path() / "x.json");
+  ASSERT_FALSE(cycle.ok());
+  EXPECT_NE(cycle.error().message.find("configurations deep (a cycle?)"), std::string::npos)
+      << cycle.error().message;
+  std::ofstream(dir.path() / "n.json") << R"({"base": 3})";
+  auto number = load_train_config(dir.path() / "n.json");
+  ASSERT_FALSE(number.ok());
+  EXPECT_EQ(number.error().message,
+            (dir.path() / "n.json").string() + ": base: must be a file name");
+  std::ofstream(dir.path() / "u.json") << R"({"base": "m2.json", "epochz": 1})";
+  std::ofstream(dir.path() / "m2.json") << R"({"epochs": 2})";
+  auto unknown = load_train_config(dir.path() / "u.json");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error().message.find("unknown key 'epochz'"), std::string::npos)
+      << unknown.error().message;
+}
+
 }  // namespace
 }  // namespace digfleet::perception
 

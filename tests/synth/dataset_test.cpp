@@ -107,23 +107,24 @@ TEST_P(DatasetRejects, WithAClearErrorAndWritesNothing) {
 
 INSTANTIATE_TEST_SUITE_P(
     BadOptions, DatasetRejects,
-    ::testing::Values(BadOptionCase{"NegativeClipCount", [](DatasetOptions& o) { o.clips = -3; },
-                                    "--clips must be at least 1 (got -3)"},
-                      BadOptionCase{"MinDistanceAboveMax",
-                                    [](DatasetOptions& o) { o.min_distance_m = 40; },
-                                    "--min-distance 40 m is above --max-distance 30 m"},
-                      BadOptionCase{"SequenceOfTwo",
-                                    [](DatasetOptions& o) { o.sequence_length = 2; },
-                                    "--sequence must be 3, 4 or 5"},
-                      BadOptionCase{"IndoorSunlight",
-                                    [](DatasetOptions& o) {
-                                      o.environment = Environment::kCorridor;
-                                      o.lighting = Lighting::kBrightSunlight;
-                                    },
-                                    "--lighting bright-sunlight needs an outdoor --environment"},
-                      BadOptionCase{"MissingMocapFolder",
-                                    [](DatasetOptions& o) { o.mocap_dir = "/nonexistent/mocap"; },
-                                    "--mocap /nonexistent/mocap: folder not found"}),
+    ::testing::Values(
+        BadOptionCase{"NegativeClipCount", [](DatasetOptions& o) { o.clips = -3; },
+                      "--clips must be at least 1 (got -3)"},
+        BadOptionCase{"MinDistanceAboveMax", [](DatasetOptions& o) { o.min_distance_m = 40; },
+                      "--min-distance 40 m is above --max-distance 30 m"},
+        BadOptionCase{"SequenceOfTwo", [](DatasetOptions& o) { o.sequence_length = 2; },
+                      "--sequence must be 3, 4 or 5"},
+        BadOptionCase{"CutWithoutSequence", [](DatasetOptions& o) { o.cut_frames = 84; },
+                      "--cut-frames 84 needs --sequence and a positive length"},
+        BadOptionCase{"IndoorSunlight",
+                      [](DatasetOptions& o) {
+                        o.environment = Environment::kCorridor;
+                        o.lighting = Lighting::kBrightSunlight;
+                      },
+                      "--lighting bright-sunlight needs an outdoor --environment"},
+        BadOptionCase{"MissingMocapFolder",
+                      [](DatasetOptions& o) { o.mocap_dir = "/nonexistent/mocap"; },
+                      "--mocap /nonexistent/mocap: folder not found"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Dataset, RefusesANonEmptyFolderWithoutForceAndKeepsItsFiles) {

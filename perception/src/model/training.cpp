@@ -266,12 +266,44 @@ EpochReport epoch_from_json(const json& j) {
 
 }  // namespace
 
-Result<TrainConfig> load_train_config(const fs::path& file) {
+namespace {
+
+// A configuration file's JSON with its "base" resolved: the base file's (itself resolved, its
+// path relative to this file's folder) with this file's keys merged over it (JSON merge patch:
+// objects merge key by key, anything else replaces). `depth` counts the files above this one.
+Result<json> resolved_config_json(const fs::path& file, int depth) {
+  constexpr int kMaxBaseDepth = 8;
+  if (depth > kMaxBaseDepth) {
+    return Error{file.string() + ": base: more than " + std::to_string(kMaxBaseDepth) +
+                 " configurations deep (a cycle?)"};
+  }
   std::ifstream in(file);
   if (!in) return Error{file.string() + ": cannot open the training configuration"};
   std::stringstream text;
   text << in.rdbuf();
-  return parse_train_config(text.str(), file.string());
+  json j;
+  try {
+    j = json::parse(text.str());
+  } catch (const json::exception& e) {
+    return Error{file.string() + ": " + e.what()};
+  }
+  if (!j.is_object() || !j.contains("base")) return j;
+  if (!j["base"].is_string()) return Error{file.string() + ": base: must be a file name"};
+  const fs::path base_file = file.parent_path() / j["base"].get<std::string>();
+  auto base = resolved_config_json(base_file, depth + 1);
+  if (!base) return Error{file.string() + ": base: " + base.error().message};
+  j.erase("base");
+  json merged = *base;
+  merged.merge_patch(j);
+  return merged;
+}
+
+}  // namespace
+
+Result<TrainConfig> load_train_config(const fs::path& file) {
+  auto j = resolved_config_json(file, 0);
+  if (!j) return j.error();
+  return parse_train_config(j->dump(), file.string());
 }
 
 Result<TrainConfig> parse_train_config(const std::string& text, const std::string& source) {

@@ -64,6 +64,8 @@ struct TrainConfig {
 };
 
 // Reads a JSON configuration; every key is optional, an unknown key is an error naming it.
+// "base": FILE (relative to this file's folder) makes it a change to another configuration: its
+// keys are merged over the base's, objects key by key (JSON merge patch), bases of bases too.
 Result<TrainConfig> load_train_config(const std::filesystem::path& file);
 // The same from JSON text; errors name `source`.
 Result<TrainConfig> parse_train_config(const std::string& text, const std::string& source);
