@@ -35,6 +35,9 @@ struct EvalStreamArguments {
   DetectorChoice detector;
   perception::RecognizerConfig recognizer;  // one libtorch thread per video worker
   interpreter::SegmenterConfig segmenter;
+  // Settings scored from the same windows: every mean length with every entry threshold.
+  std::vector<int> average_windows = {perception::RecognizerConfig{}.average_windows};
+  std::vector<double> enter_thresholds = {interpreter::SegmenterConfig{}.enter_threshold};
   int threads = 2;  // videos streamed at once
   int max_clips = 0;
   bool quiet = false;
@@ -48,6 +51,7 @@ struct SequenceVideo {
   std::vector<double> segment_end_s;  // s, the end of each expected gesture
   double signed_s = 0;                // s of the video inside a gesture
   double distance_m = 0;
+  double fps = 0;
   std::string condition;  // environment/lighting/clutter/degradation
 };
 
@@ -59,7 +63,7 @@ Result<SequenceVideo> parse_entry(const json& e, const fs::path& data) {
   v.name = e["video"].get<std::string>();
   v.video = data / v.name;
   v.distance_m = e["distance_m"].get<double>();
-  const double fps = e["fps"].get<double>();
+  const double fps = v.fps = e["fps"].get<double>();
   if (!(fps > 0)) return Error{"fps: must be positive"};
   for (const json& s : e["segments"]) {
     const std::string label = s.at("label").get<std::string>();
@@ -125,6 +129,58 @@ json token_list(const std::vector<interpreter::GestureToken>& tokens) {
                    {"end", t.end_s},
                    {"confidence", t.confidence}});
   }
+  return out;
+}
+
+// The segmenter of a sweep's setting: the configured one entering at `enter`, leaving at the
+// default hysteresis below it (0.2), and stop entering at no higher a threshold than the rest.
+interpreter::SegmenterConfig segmenter_for(interpreter::SegmenterConfig c, double enter,
+                                           double window_period_s) {
+  const interpreter::SegmenterConfig defaults;
+  c.enter_threshold = enter;
+  c.exit_threshold = std::max(0.0, enter - (defaults.enter_threshold - defaults.exit_threshold));
+  c.stop_enter_threshold = std::min(defaults.stop_enter_threshold, enter);
+  c.window_period_s = window_period_s;
+  return c;
+}
+
+// Every video's tokens under one setting, scored.
+struct Scored {
+  std::vector<scenarios::RunSummary> runs;
+  scenarios::Evaluation evaluation;
+  std::vector<double> delays;  // s, matched tokens' ends less their gestures' ends
+  json run_list = json::array();
+};
+
+Scored score(const std::vector<SequenceVideo>& videos, const std::vector<StreamOutcome>& outcomes,
+             int average_windows, const interpreter::SegmenterConfig& segmenter) {
+  Scored out;
+  for (std::size_t i = 0; i < videos.size(); ++i) {
+    const SequenceVideo& v = videos[i];
+    const StreamOutcome& o = outcomes[i];
+    const auto tokens = segment_windows(o.streamed.windows, average_windows, segmenter);
+    scenarios::RunSummary r;
+    r.scenario = v.name;
+    r.expected_tokens = v.expected;
+    r.recognized_tokens = token_classes(tokens);
+    r.sequence_correct = scenarios::sequence_correct(r.expected_tokens, r.recognized_tokens);
+    r.sim_time_s = o.duration_s;
+    r.null_time_s = std::max(0.0, o.duration_s - v.signed_s);
+    r.distance_m = v.distance_m;
+    r.condition = v.condition;
+    r.wall_time_s = o.wall_s;
+    out.runs.push_back(r);
+    for (const double d : end_delays(v, tokens)) out.delays.push_back(d);
+    json expected = json::array();
+    for (const int g : v.expected) expected.push_back(std::string(interpreter::gesture_name(g)));
+    out.run_list.push_back({{"video", v.name},
+                            {"distance_m", v.distance_m},
+                            {"condition", v.condition},
+                            {"expected_tokens", expected},
+                            {"recognized", token_list(tokens)},
+                            {"sequence_correct", r.sequence_correct}});
+  }
+  out.evaluation = scenarios::evaluate_runs(out.runs, {0, 5, 10, 15, 20, 25, 30, 40, 50});
   return out;
 }
 
@@ -220,40 +276,31 @@ int run_eval_stream(EvalStreamArguments& a) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
-  std::vector<scenarios::RunSummary> runs;
-  std::vector<double> delays;
-  json run_list = json::array();
-  double stream_s = 0, null_s = 0;
-  long long frames = 0;
-  for (std::size_t i = 0; i < videos.size(); ++i) {
-    const SequenceVideo& v = videos[i];
-    const StreamOutcome& o = outcomes[i];
-    scenarios::RunSummary r;
-    r.scenario = v.name;
-    r.expected_tokens = v.expected;
-    r.recognized_tokens = token_classes(o.streamed.tokens);
-    r.sequence_correct = scenarios::sequence_correct(r.expected_tokens, r.recognized_tokens);
-    r.sim_time_s = o.duration_s;
-    r.null_time_s = std::max(0.0, o.duration_s - v.signed_s);
-    r.distance_m = v.distance_m;
-    r.condition = v.condition;
-    r.wall_time_s = o.wall_s;
-    runs.push_back(r);
-    for (const double d : end_delays(v, o.streamed.tokens)) delays.push_back(d);
-    stream_s += o.duration_s;
-    null_s += r.null_time_s;
-    frames += o.streamed.frames;
-    json expected = json::array();
-    for (const int g : v.expected) expected.push_back(std::string(interpreter::gesture_name(g)));
-    run_list.push_back({{"video", v.name},
-                        {"distance_m", v.distance_m},
-                        {"condition", v.condition},
-                        {"expected_tokens", expected},
-                        {"recognized", token_list(o.streamed.tokens)},
-                        {"sequence_correct", r.sequence_correct}});
+  const double window_period_s = a.recognizer.streaming.stride / videos.front().fps;
+  std::vector<Scored> scored;
+  json sweep = json::array();
+  for (const int average : a.average_windows) {
+    for (const double enter : a.enter_thresholds) {
+      const interpreter::SegmenterConfig segmenter =
+          segmenter_for(a.segmenter, enter, window_period_s);
+      scored.push_back(score(videos, outcomes, average, segmenter));
+      const Scored& s = scored.back();
+      sweep.push_back(
+          {{"average_windows", average},
+           {"enter_threshold", segmenter.enter_threshold},
+           {"exit_threshold", segmenter.exit_threshold},
+           {"stop_enter_threshold", segmenter.stop_enter_threshold},
+           {"sequence_accuracy", s.evaluation.sequence_accuracy},
+           {"token_accuracy", s.evaluation.token_accuracy},
+           {"substitutions", s.evaluation.substitutions},
+           {"deletions", s.evaluation.deletions},
+           {"insertions", s.evaluation.insertions},
+           {"stop_insertions", s.evaluation.insertions_by_class[interpreter::kStopGesture]},
+           {"token_end_delay_median_s", quantile(s.delays, 0.5)}});
+    }
   }
-  const scenarios::Evaluation e =
-      scenarios::evaluate_runs(runs, {0, 5, 10, 15, 20, 25, 30, 40, 50});
+  const Scored& first = scored.front();
+  const scenarios::Evaluation& e = first.evaluation;
   json bands = json::array();
   for (const auto& b : e.by_distance) {
     if (b.sequences == 0) continue;
@@ -270,12 +317,17 @@ int run_eval_stream(EvalStreamArguments& a) {
                           {"sequence_accuracy", c.sequence_accuracy},
                           {"token_accuracy", c.token_accuracy}});
   }
+  double stream_s = 0, null_s = 0;
+  long long frames = 0;
   int expected_count = 0, recognized_count = 0;
-  for (const auto& r : runs) {
-    expected_count += static_cast<int>(r.expected_tokens.size());
-    recognized_count += static_cast<int>(r.recognized_tokens.size());
+  for (std::size_t i = 0; i < videos.size(); ++i) {
+    stream_s += outcomes[i].duration_s;
+    null_s += first.runs[i].null_time_s;
+    frames += outcomes[i].streamed.frames;
+    expected_count += static_cast<int>(first.runs[i].expected_tokens.size());
+    recognized_count += static_cast<int>(first.runs[i].recognized_tokens.size());
   }
-  const json out = {
+  json out = {
       {"model", a.model},
       {"data", a.data},
       {"videos", static_cast<int>(videos.size())},
@@ -292,20 +344,22 @@ int run_eval_stream(EvalStreamArguments& a) {
         {"deletions_by_class", class_counts(e.deletions_by_class)}}},
       {"false_tokens_per_minute_of_pause", null_s > 0 ? e.insertions / (null_s / 60.0) : 0.0},
       {"token_end_delay_s",
-       {{"median", quantile(delays, 0.5)},
-        {"p90", quantile(delays, 0.9)},
-        {"tokens", static_cast<int>(delays.size())}}},
+       {{"median", quantile(first.delays, 0.5)},
+        {"p90", quantile(first.delays, 0.9)},
+        {"tokens", static_cast<int>(first.delays.size())}}},
       {"by_distance", bands},
       {"by_condition", conditions},
       {"confusion", e.confusion},
       {"stream_s", stream_s},
       {"window_frames", a.recognizer.streaming.window_frames},
       {"stride_frames", a.recognizer.streaming.stride},
-      {"average_windows", a.recognizer.average_windows},
+      {"average_windows", a.average_windows.front()},
+      {"segmenter", sweep.front()},
       {"stop_enter_windows", a.segmenter.stop_enter_windows},
       {"seconds", seconds},
       {"frames_per_second", seconds > 0 ? static_cast<double>(frames) / seconds : 0.0},
-      {"runs", run_list}};
+      {"runs", first.run_list}};
+  if (sweep.size() > 1) out["sweep"] = sweep;
   std::ofstream file(a.json_out);
   if (!(file << out.dump(2) << '\n')) {
     std::cerr << "digfleet eval-stream: --json " << a.json_out << ": cannot write\n";
@@ -317,6 +371,15 @@ int run_eval_stream(EvalStreamArguments& a) {
       videos.size(), e.sequence_accuracy, e.token_accuracy, expected_count, e.substitutions,
       e.deletions, e.insertions, e.insertions_by_class[interpreter::kStopGesture],
       out["frames_per_second"].get<double>());
+  if (sweep.size() > 1 && !a.quiet) {
+    for (const json& row : sweep) {
+      std::printf("  average %2d, enter %.2f: sequences %.4f, tokens %.4f (%d, %d, %d; %d stop)\n",
+                  row["average_windows"].get<int>(), row["enter_threshold"].get<double>(),
+                  row["sequence_accuracy"].get<double>(), row["token_accuracy"].get<double>(),
+                  row["substitutions"].get<int>(), row["deletions"].get<int>(),
+                  row["insertions"].get<int>(), row["stop_insertions"].get<int>());
+    }
+  }
   return 0;
 }
 
@@ -338,10 +401,18 @@ Action add_eval_stream_command(CLI::App& app) {
       ->check(CLI::Range(1, 64));
   cmd->add_option("--max-clips", args->max_clips, "Only the first N videos (0: all)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--average-windows", args->recognizer.average_windows,
-                  "Emit the mean of the last N windows that found the person")
+  cmd->add_option("--average-windows", args->average_windows,
+                  "Tokens from the mean of the last N windows that found the person; a list "
+                  "(8,4,2) scores each from the same windows")
+      ->delimiter(',')
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
+  cmd->add_option("--enter-threshold", args->enter_thresholds,
+                  "Probability that starts a token (leaving 0.2 below it, stop at most 0.5); a "
+                  "list scores each")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 1.0));
   cmd->add_option("--stop-enter-windows", args->segmenter.stop_enter_windows,
                   "Windows above the stop threshold that start a stop token")
       ->capture_default_str()

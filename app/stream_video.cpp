@@ -2,6 +2,42 @@
 
 namespace digfleet::app {
 
+namespace {
+
+interpreter::ClassScores class_scores(double time_s,
+                                      const perception::ClassProbabilities& probabilities) {
+  interpreter::ClassScores out;
+  out.time_s = time_s;
+  for (int c = 0; c < perception::kClassCount; ++c) {
+    out.probabilities[static_cast<std::size_t>(c)] = probabilities[static_cast<std::size_t>(c)];
+  }
+  return out;
+}
+
+void append(std::vector<interpreter::GestureToken>& to,
+            const std::vector<interpreter::GestureToken>& tokens) {
+  to.insert(to.end(), tokens.begin(), tokens.end());
+}
+
+}  // namespace
+
+std::vector<interpreter::GestureToken> segment_windows(
+    const std::vector<perception::WindowScores>& windows, int average_windows,
+    const interpreter::SegmenterConfig& segmenter) {
+  perception::WindowAverager averager(average_windows);
+  interpreter::TokenSegmenter segment(segmenter);
+  perception::ClassProbabilities nobody{};
+  nobody[perception::kClassCount - 1] = 1.0;
+  std::vector<interpreter::GestureToken> tokens;
+  for (const auto& w : windows) {
+    const auto mean =
+        averager.push(w.person_found ? std::optional(w.window_probabilities) : std::nullopt);
+    append(tokens, segment.push(class_scores(w.time_s, mean.value_or(nobody))));
+  }
+  append(tokens, segment.finish());
+  return tokens;
+}
+
 Result<StreamedVideo> stream_video(perception::VideoSource& source,
                                    perception::StreamRecognizer& recognizer, int stride_frames,
                                    interpreter::SegmenterConfig segmenter_config,
@@ -27,13 +63,7 @@ Result<StreamedVideo> stream_video(perception::VideoSource& source,
     if (!scores) continue;
     out.windows.push_back(*scores);
     if (callbacks.on_window) callbacks.on_window(*scores);
-    interpreter::ClassScores class_scores;
-    class_scores.time_s = scores->time_s;
-    for (int c = 0; c < perception::kClassCount; ++c) {
-      class_scores.probabilities[static_cast<std::size_t>(c)] =
-          scores->probabilities[static_cast<std::size_t>(c)];
-    }
-    add_tokens(segmenter.push(class_scores));
+    add_tokens(segmenter.push(class_scores(scores->time_s, scores->probabilities)));
   }
   add_tokens(segmenter.finish());
   if (out.frames == 0) return Error{source.name() + ": no frames"};

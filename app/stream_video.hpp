@@ -32,4 +32,12 @@ Result<StreamedVideo> stream_video(perception::VideoSource& source,
                                    interpreter::SegmenterConfig segmenter, double max_seconds = 0,
                                    const StreamCallbacks& callbacks = {});
 
+// The tokens a stream's windows give with another mean and segmenter: each window's own
+// probabilities (WindowScores::window_probabilities) averaged over the last `average_windows`
+// that found the person, as the recognizer does, then segmented. With the recognizer's settings
+// these are the tokens stream_video found. `segmenter.window_period_s` must be set.
+std::vector<interpreter::GestureToken> segment_windows(
+    const std::vector<perception::WindowScores>& windows, int average_windows,
+    const interpreter::SegmenterConfig& segmenter);
+
 }  // namespace digfleet::app

@@ -16,7 +16,7 @@ FrontEndConfig front_end_for(const ModelConfig& model, FrontEndConfig front_end)
 StreamRecognizer::StreamRecognizer(std::shared_ptr<const GestureModel> model,
                                    std::shared_ptr<PersonDetector> detector,
                                    RecognizerConfig config)
-    : model_(std::move(model)), config_(config) {
+    : model_(std::move(model)), config_(config), averager_(config.average_windows) {
   config_.streaming.front_end = front_end_for(model_->config(), config_.streaming.front_end);
   if (config_.flow_preset) config_.streaming.front_end.tensor.flow_preset = *config_.flow_preset;
   front_end_ = std::make_unique<StreamingFrontEnd>(std::move(detector), config_.streaming);
@@ -33,30 +33,42 @@ Result<StreamRecognizer> StreamRecognizer::create(const std::filesystem::path& m
                           std::move(detector), config);
 }
 
+std::optional<ClassProbabilities> WindowAverager::push(
+    const std::optional<ClassProbabilities>& window) {
+  if (!window) {
+    recent_.clear();
+    return std::nullopt;
+  }
+  recent_.push_back(*window);
+  while (static_cast<int>(recent_.size()) > windows_) recent_.pop_front();
+  return mean_probabilities({recent_.begin(), recent_.end()});
+}
+
 std::optional<WindowScores> StreamRecognizer::push(const cv::Mat& bgr, double time_s) {
   const auto started = std::chrono::steady_clock::now();
   auto output = front_end_->push(bgr, time_s);
   if (!output) return std::nullopt;
   WindowScores scores;
   scores.time_s = output->time_s;
+  std::optional<ClassProbabilities> window;
   if (output->tensor.ok()) {
     auto prediction = model_->predict(output->tensor.value());
     if (prediction.ok()) {
-      recent_.push_back(prediction->probabilities);
-      while (static_cast<int>(recent_.size()) > std::max(1, config_.average_windows))
-        recent_.pop_front();
-      const Prediction mean = prediction_from(mean_probabilities({recent_.begin(), recent_.end()}));
-      scores.person_found = true;
-      scores.probabilities = mean.probabilities;
-      scores.label = mean.label;
-      scores.confidence = mean.confidence;
+      window = prediction->probabilities;
       scores.distance_m = output->tensor.value().distance_m;
     }
   }
-  if (!scores.person_found) {
-    recent_.clear();
+  if (const auto mean = averager_.push(window)) {
+    const Prediction p = prediction_from(*mean);
+    scores.person_found = true;
+    scores.probabilities = p.probabilities;
+    scores.window_probabilities = *window;
+    scores.label = p.label;
+    scores.confidence = p.confidence;
+  } else {
     scores.probabilities.fill(0.0);
     scores.probabilities[kClassCount - 1] = 1.0;
+    scores.window_probabilities = scores.probabilities;
     scores.confidence = 1.0;
   }
   scores.latency_ms =

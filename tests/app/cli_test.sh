@@ -110,6 +110,20 @@ assert len(recognized) == 3 - e["deletions"] + e["insertions"], (recognized, e)
 assert abs(r["token_accuracy"] - max(0, 3 - e["substitutions"] - e["deletions"] - e["insertions"]) / 3) < 1e-12, r
 assert r["stream_s"] > 8 and r["window_frames"] == 84 and r["stride_frames"] == 4, r
 PY
+# The stream test scores the tokens `recognize` finds in the same video, and a sweep scores each
+# setting from the same windows, the first one being the main result.
+seq_video="$work/seq/$(python3 -c 'import json, sys; print(json.loads(open(sys.argv[1]).readline())["video"])' "$work/seq/manifest.jsonl")"
+expect recognize_sequence 0 '' -- "$digfleet" recognize --video "$seq_video" --quiet --json "$work/recognized.json"
+expect eval_stream_sweep 0 'average  2, enter 0\.40' -- "$digfleet" eval-stream --data "$work/seq" --threads 1 --average-windows 8,2 --enter-threshold 0.6,0.4 --json "$work/sweep.json"
+python3 - "$work/stream.json" "$work/recognized.json" "$work/sweep.json" <<'PY' || { echo "FAIL eval-stream against recognize"; failures=$((failures + 1)); }
+import json, sys
+stream, recognized, sweep = (json.load(open(f)) for f in sys.argv[1:])
+assert stream["runs"][0]["recognized"] == recognized["tokens"], (stream["runs"][0], recognized["tokens"])
+rows = sweep["sweep"]
+assert [(r["average_windows"], r["enter_threshold"]) for r in rows] == [(8, 0.6), (8, 0.4), (2, 0.6), (2, 0.4)], rows
+assert abs(rows[1]["exit_threshold"] - 0.2) < 1e-12 and rows[1]["stop_enter_threshold"] == 0.4, rows[1]
+assert rows[0]["token_accuracy"] == stream["token_accuracy"] and sweep["runs"] == stream["runs"], rows[0]
+PY
 expect synth_cut_needs_sequence 2 '--cut-frames 84 needs --sequence' -- "$digfleet" synth --out "$work/cutbad" --clips 1 --seed 1 --cut-frames 84
 expect synth_cut 0 'wrote 2 clips' -- "$digfleet" synth --out "$work/cut" --clips 2 --seed 4 --sequence 3 --cut-frames 21 --width 160 --height 120
 python3 - "$work/cut/manifest.jsonl" <<'PY' || { echo "FAIL synth --cut-frames manifest"; failures=$((failures + 1)); }

@@ -85,6 +85,25 @@ TEST(StreamRecognizer, ComputesFlowWithTheModelsPresetUnlessTheConfigurationName
             FlowPreset::kUltrafast);
 }
 
+ClassProbabilities one_hot(int c) {
+  ClassProbabilities p{};
+  p[static_cast<std::size_t>(c)] = 1.0;
+  return p;
+}
+
+TEST(WindowAverager, IsTheMeanOfTheLastWindowsAndNobodyStartsItAgain) {
+  WindowAverager average(2);
+  EXPECT_EQ(average.push(one_hot(3)), one_hot(3));
+  ClassProbabilities half{};
+  half[3] = half[5] = 0.5;
+  EXPECT_EQ(average.push(one_hot(5)), half);
+  EXPECT_EQ(average.push(one_hot(5)), one_hot(5));  // the first window has left the mean
+  EXPECT_EQ(average.push(std::nullopt), std::nullopt);
+  EXPECT_EQ(average.push(one_hot(3)), one_hot(3));  // nothing from before the gap
+  WindowAverager single(0);                         // at least one window
+  EXPECT_EQ(single.push(one_hot(1)), one_hot(1));
+}
+
 TEST(StreamRecognizer, AveragesTheLastWindowsThatFoundThePerson) {
   const auto model = tiny_model();
   Stream single = make_stream(model, 1), averaged = make_stream(model, 3);
@@ -103,6 +122,7 @@ TEST(StreamRecognizer, AveragesTheLastWindowsThatFoundThePerson) {
     const ClassProbabilities expected =
         mean_probabilities({raw.begin() + static_cast<long>(from), raw.end()});
     EXPECT_EQ(b->probabilities, expected) << "window " << windows;
+    EXPECT_EQ(b->window_probabilities, a->probabilities) << "window " << windows;
     EXPECT_EQ(b->label, prediction_from(expected).label);
     ++windows;
   }

@@ -3,6 +3,7 @@
 // of the last n frames, the front end (representative frames, person box, crop, flow, depth) and
 // DiG-Net out, one set of 13 class probabilities every `stride` frames.
 
+#include <algorithm>
 #include <array>
 #include <deque>
 #include <filesystem>
@@ -37,15 +38,30 @@ struct RecognizerConfig {
 // windows otherwise. (pure)
 FrontEndConfig front_end_for(const ModelConfig& model, FrontEndConfig front_end = {});
 
+// The mean over a stream's last windows that found the person: multi-view testing along the
+// stream (RecognizerConfig::average_windows). A window without the person starts it again.
+class WindowAverager {
+ public:
+  explicit WindowAverager(int windows) : windows_(std::max(1, windows)) {}
+  // This window's probabilities, or nothing when it found nobody; returns the mean so far, or
+  // nothing (certain null) when nobody was found.
+  std::optional<ClassProbabilities> push(const std::optional<ClassProbabilities>& window);
+
+ private:
+  int windows_;
+  std::deque<ClassProbabilities> recent_;  // oldest first
+};
+
 // One recognition window.
 struct WindowScores {
   double time_s = 0;          // time of the window's last frame
   bool person_found = false;  // false: no person in the window (probabilities all null)
   std::array<double, kClassCount> probabilities{};  // averaged (RecognizerConfig::average_windows)
-  int label = kClassCount - 1;                      // arg max (null when no person)
-  double confidence = 0;                            // its probability
-  double distance_m = 0;                            // estimated from the box (0 when no person)
-  double latency_ms = 0;                            // front end + model for this window
+  std::array<double, kClassCount> window_probabilities{};  // this window's alone
+  int label = kClassCount - 1;                             // arg max (null when no person)
+  double confidence = 0;                                   // its probability
+  double distance_m = 0;  // estimated from the box (0 when no person)
+  double latency_ms = 0;  // front end + model for this window
 };
 
 class StreamRecognizer {
@@ -67,7 +83,7 @@ class StreamRecognizer {
   std::shared_ptr<const GestureModel> model_;
   RecognizerConfig config_;
   std::unique_ptr<StreamingFrontEnd> front_end_;
-  std::deque<ClassProbabilities> recent_;  // the last windows that found the person, oldest first
+  WindowAverager averager_;
 };
 
 }  // namespace digfleet::perception
