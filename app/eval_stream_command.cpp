@@ -413,6 +413,9 @@ Action add_eval_stream_command(CLI::App& app) {
       ->delimiter(',')
       ->capture_default_str()
       ->check(CLI::Range(0.05, 1.0));
+  cmd->add_option("--window", args->recognizer.streaming.window_frames, "n: frames per window")
+      ->capture_default_str()
+      ->check(CLI::Range(8, 1000));
   cmd->add_option("--stop-enter-windows", args->segmenter.stop_enter_windows,
                   "Windows above the stop threshold that start a stop token")
       ->capture_default_str()
