@@ -183,7 +183,7 @@ dignet-eval: build
 # robot's camera feeds them, windows across gestures and the pauses between them, scored as the
 # scenarios score their tokens (docs/results.md, "The stream test"). STREAM_MODEL picks the model.
 STREAM_MODEL ?= models/dignet.pt
-STREAM_JSON ?= models/eval-stream.json
+STREAM_JSON ?= data/eval-stream.json
 data/test-seq/manifest.jsonl: | build
 	$(BUILD)/app/digfleet synth --out data/test-seq --clips 200 --seed 1008 --split test --sequence 4 \
 	  --threads $(JOBS) --force --quiet
