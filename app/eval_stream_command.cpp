@@ -20,6 +20,7 @@
 #include "detector_choice.hpp"
 #include "digfleet/interpreter/vocabulary.hpp"
 #include "digfleet/scenarios/metrics.hpp"
+#include "digfleet/scenarios/runner.hpp"
 #include "progress.hpp"
 #include "stream_video.hpp"
 
@@ -110,15 +111,6 @@ double quantile(std::vector<double> values, double q) {
   std::sort(values.begin(), values.end());
   const auto k = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5);
   return values[std::min(k, values.size() - 1)];
-}
-
-json class_counts(const std::vector<int>& by_class) {
-  json out = json::object();
-  for (int c = 0; c < interpreter::kGestureCount; ++c) {
-    const int n = by_class[static_cast<std::size_t>(c)];
-    if (n > 0) out[std::string(interpreter::gesture_name(c))] = n;
-  }
-  return out;
 }
 
 json token_list(const std::vector<interpreter::GestureToken>& tokens) {
@@ -301,22 +293,6 @@ int run_eval_stream(EvalStreamArguments& a) {
   }
   const Scored& first = scored.front();
   const scenarios::Evaluation& e = first.evaluation;
-  json bands = json::array();
-  for (const auto& b : e.by_distance) {
-    if (b.sequences == 0) continue;
-    bands.push_back({{"min", b.min_m},
-                     {"max", b.max_m},
-                     {"sequences", b.sequences},
-                     {"sequence_accuracy", b.sequence_accuracy},
-                     {"token_accuracy", b.token_accuracy}});
-  }
-  json conditions = json::array();
-  for (const auto& c : e.by_condition) {
-    conditions.push_back({{"condition", c.condition},
-                          {"sequences", c.sequences},
-                          {"sequence_accuracy", c.sequence_accuracy},
-                          {"token_accuracy", c.token_accuracy}});
-  }
   double stream_s = 0, null_s = 0;
   long long frames = 0;
   int expected_count = 0, recognized_count = 0;
@@ -336,20 +312,11 @@ int run_eval_stream(EvalStreamArguments& a) {
       {"token_accuracy", e.token_accuracy},
       {"expected_tokens", expected_count},
       {"recognized_tokens", recognized_count},
-      {"token_errors",
-       {{"substitutions", e.substitutions},
-        {"deletions", e.deletions},
-        {"insertions", e.insertions},
-        {"insertions_by_class", class_counts(e.insertions_by_class)},
-        {"deletions_by_class", class_counts(e.deletions_by_class)}}},
       {"false_tokens_per_minute_of_pause", null_s > 0 ? e.insertions / (null_s / 60.0) : 0.0},
       {"token_end_delay_s",
        {{"median", quantile(first.delays, 0.5)},
         {"p90", quantile(first.delays, 0.9)},
         {"tokens", static_cast<int>(first.delays.size())}}},
-      {"by_distance", bands},
-      {"by_condition", conditions},
-      {"confusion", e.confusion},
       {"stream_s", stream_s},
       {"window_frames", a.recognizer.streaming.window_frames},
       {"stride_frames", a.recognizer.streaming.stride},
@@ -359,6 +326,7 @@ int run_eval_stream(EvalStreamArguments& a) {
       {"seconds", seconds},
       {"frames_per_second", seconds > 0 ? static_cast<double>(frames) / seconds : 0.0},
       {"runs", first.run_list}};
+  out.update(json::parse(scenarios::token_breakdown_json(e)));
   if (sweep.size() > 1) out["sweep"] = sweep;
   std::ofstream file(a.json_out);
   if (!(file << out.dump(2) << '\n')) {

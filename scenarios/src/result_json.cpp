@@ -132,6 +132,40 @@ Result<RunSummary> summary_from_json(const std::string& text, const std::string&
   }
 }
 
+std::string token_breakdown_json(const Evaluation& e) {
+  json bands = json::array();
+  for (const BandStats& b : e.by_distance) {
+    bands.push_back({{"min", b.min_m},
+                     {"max", b.max_m},
+                     {"sequences", b.sequences},
+                     {"sequence_accuracy", b.sequence_accuracy},
+                     {"token_accuracy", b.token_accuracy}});
+  }
+  json conditions = json::array();
+  for (const ConditionStats& c : e.by_condition) {
+    conditions.push_back({{"condition", c.condition},
+                          {"sequences", c.sequences},
+                          {"sequence_accuracy", c.sequence_accuracy},
+                          {"token_accuracy", c.token_accuracy}});
+  }
+  json inserted = json::object(), deleted = json::object();
+  for (int c = 0; c < interpreter::kGestureCount; ++c) {
+    const std::string name(interpreter::gesture_name(c));
+    if (const int n = e.insertions_by_class[static_cast<std::size_t>(c)]; n > 0) inserted[name] = n;
+    if (const int n = e.deletions_by_class[static_cast<std::size_t>(c)]; n > 0) deleted[name] = n;
+  }
+  const json out = {{"by_distance", bands},
+                    {"by_condition", conditions},
+                    {"confusion", e.confusion},
+                    {"token_errors",
+                     {{"substitutions", e.substitutions},
+                      {"deletions", e.deletions},
+                      {"insertions", e.insertions},
+                      {"insertions_by_class", inserted},
+                      {"deletions_by_class", deleted}}}};
+  return out.dump();
+}
+
 std::string evaluation_to_json(const Evaluation& e, const std::vector<RunSummary>& runs) {
   json j;
   j["runs"] = e.runs;
@@ -145,35 +179,7 @@ std::string evaluation_to_json(const Evaluation& e, const std::vector<RunSummary
   j["mean_completion_time_s"] = e.mean_completion_time_s;
   j["successes"] = e.successes;
   j["wall_time_per_sim_minute_s"] = e.wall_time_per_sim_minute_s;
-  json bands = json::array();
-  for (const BandStats& b : e.by_distance) {
-    bands.push_back({{"min", b.min_m},
-                     {"max", b.max_m},
-                     {"sequences", b.sequences},
-                     {"sequence_accuracy", b.sequence_accuracy},
-                     {"token_accuracy", b.token_accuracy}});
-  }
-  j["by_distance"] = bands;
-  json conditions = json::array();
-  for (const ConditionStats& c : e.by_condition) {
-    conditions.push_back({{"condition", c.condition},
-                          {"sequences", c.sequences},
-                          {"sequence_accuracy", c.sequence_accuracy},
-                          {"token_accuracy", c.token_accuracy}});
-  }
-  j["by_condition"] = conditions;
-  j["confusion"] = e.confusion;
-  json inserted = json::object(), deleted = json::object();
-  for (int c = 0; c < interpreter::kGestureCount; ++c) {
-    const std::string name(interpreter::gesture_name(c));
-    if (const int n = e.insertions_by_class[static_cast<std::size_t>(c)]; n > 0) inserted[name] = n;
-    if (const int n = e.deletions_by_class[static_cast<std::size_t>(c)]; n > 0) deleted[name] = n;
-  }
-  j["token_errors"] = {{"substitutions", e.substitutions},
-                       {"deletions", e.deletions},
-                       {"insertions", e.insertions},
-                       {"insertions_by_class", inserted},
-                       {"deletions_by_class", deleted}};
+  j.update(json::parse(token_breakdown_json(e)));
   json list = json::array();
   for (const RunSummary& r : runs) {
     list.push_back({{"scenario", r.scenario},

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "digfleet/scenarios/metrics.hpp"
+#include "digfleet/scenarios/runner.hpp"
 
 namespace digfleet::scenarios {
 namespace {
@@ -154,6 +155,23 @@ TEST(EvaluateRuns, CountsInsertionsAndDeletionsByClass) {
   EXPECT_EQ(inserted, 2);
   EXPECT_EQ(deleted, 1);
   EXPECT_EQ(e.confusion[3][4], 1);
+}
+
+// The same counts as JSON (`evaluate` and `eval-stream` write it): by class name, nonzero only.
+TEST(TokenBreakdownJson, NamesTheClassesOfTheInsertionsAndDeletions) {
+  const std::vector<RunSummary> runs = {summary(5, {6, 1}, {11, 6, 11, 1}),
+                                        summary(15, {6, 1}, {1}), summary(25, {0, 3}, {0, 4})};
+  const std::string text = token_breakdown_json(evaluate_runs(runs, {0, 10, 20, 30}));
+  EXPECT_NE(text.find(R"("token_errors":{"deletions":1,"deletions_by_class":{"beckoning":1},)"
+                      R"("insertions":2,"insertions_by_class":{"stop":2},"substitutions":1})"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find(R"("by_distance":[{"max":10.0,"min":0.0,"sequence_accuracy":0.0,)"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find(R"("by_condition":[{"condition":"street","sequence_accuracy":0.0,)"),
+            std::string::npos)
+      << text;
 }
 
 }  // namespace

@@ -107,5 +107,8 @@ std::string result_to_json(const RunResult& result, bool include_wall_time = tru
 Result<RunSummary> summary_from_json(const std::string& text, const std::string& source);
 // The JSON of `digfleet evaluate`.
 std::string evaluation_to_json(const Evaluation& evaluation, const std::vector<RunSummary>& runs);
+// Its token breakdown alone, which `digfleet eval-stream` writes too: `by_distance`,
+// `by_condition`, `confusion` and `token_errors` (insertions and deletions by class name).
+std::string token_breakdown_json(const Evaluation& evaluation);
 
 }  // namespace digfleet::scenarios
