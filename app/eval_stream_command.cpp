@@ -19,6 +19,7 @@
 #include "commands.hpp"
 #include "detector_choice.hpp"
 #include "digfleet/interpreter/vocabulary.hpp"
+#include "digfleet/perception/gesture_model.hpp"
 #include "digfleet/scenarios/metrics.hpp"
 #include "digfleet/scenarios/runner.hpp"
 #include "progress.hpp"
@@ -34,7 +35,7 @@ struct EvalStreamArguments {
   std::string model = DIGFLEET_DEFAULT_MODEL;
   std::string data, json_out;
   DetectorChoice detector;
-  perception::RecognizerConfig recognizer;  // one libtorch thread per video worker
+  perception::RecognizerConfig recognizer;
   interpreter::SegmenterConfig segmenter;
   // Settings scored from the same windows: every mean length with every entry threshold.
   std::vector<int> average_windows = {perception::RecognizerConfig{}.average_windows};
@@ -177,10 +178,6 @@ Scored score(const std::vector<SequenceVideo>& videos, const std::vector<StreamO
 }
 
 int run_eval_stream(EvalStreamArguments& a) {
-  if (a.json_out.empty()) {
-    std::cerr << "digfleet eval-stream: --json OUT is required\n";
-    return 2;
-  }
   if (auto valid = interpreter::validate(a.segmenter); !valid) {
     std::cerr << "digfleet eval-stream: segmenter " << valid.error().message << '\n';
     return 2;
@@ -218,7 +215,14 @@ int run_eval_stream(EvalStreamArguments& a) {
     return 1;
   }
 
-  a.recognizer.threads = 1;
+  // One model for every worker and video (its inference is const), one libtorch thread each.
+  auto loaded = perception::GestureModel::load(a.model);
+  if (!loaded) {
+    std::cerr << "digfleet eval-stream: --model " << loaded.error().message << '\n';
+    return 1;
+  }
+  const auto model = std::make_shared<const perception::GestureModel>(std::move(*loaded));
+  perception::set_inference_threads(1);
   const int workers = std::max(1, std::min<int>(a.threads, static_cast<int>(videos.size())));
   std::vector<StreamOutcome> outcomes(videos.size());
   std::atomic<int> next{0}, done{0};
@@ -245,10 +249,9 @@ int run_eval_stream(EvalStreamArguments& a) {
       auto source = perception::open_video_file(v.video);
       if (!source) return fail(source.error().message);
       // A fresh recognizer state for each video: no window reaches across two of them.
-      auto fresh = perception::StreamRecognizer::create(a.model, *detector, a.recognizer);
-      if (!fresh) return fail("--model " + fresh.error().message);
+      perception::StreamRecognizer fresh(model, *detector, a.recognizer);
       auto streamed =
-          stream_video(**source, *fresh, a.recognizer.streaming.stride, a.segmenter, 0.0);
+          stream_video(**source, fresh, a.recognizer.streaming.stride, a.segmenter, 0.0);
       if (!streamed) return fail(streamed.error().message);
       StreamOutcome& out = outcomes[static_cast<std::size_t>(i)];
       out.duration_s = streamed->frames / (*source)->fps();
