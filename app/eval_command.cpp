@@ -51,6 +51,7 @@ struct EvalArguments {
   bool per_frame_boxes = false;  // crops at each frame's tracked box, not steadied over the window
   int candidate_tracks = perception::AcquisitionConfig{}.candidate_tracks;
   std::optional<perception::FlowPreset> flow_preset;  // nothing: the model's
+  std::optional<bool> compensate_camera_motion;       // nothing: the model's
   bool quiet = false;
 };
 
@@ -95,9 +96,16 @@ Result<Prepared> classify_window(const std::vector<cv::Mat>& window,
                                  const perception::FrameEmbedder& embedder,
                                  const perception::FrontEndConfig& front_end,
                                  const perception::GestureModel& model,
-                                 const perception::InferenceOptions& inference) {
-  return classify_tensor(perception::window_to_tensor(window, detector, embedder, front_end), model,
-                         inference);
+                                 const perception::InferenceOptions& inference,
+                                 std::vector<cv::Point2d> camera_offsets) {
+  if (camera_offsets.empty())
+    return classify_tensor(perception::window_to_tensor(window, detector, embedder, front_end),
+                           model, inference);
+  perception::WindowMemory measured;  // the clip's measured offsets, nothing else carried
+  measured.camera_offsets = std::move(camera_offsets);
+  return classify_tensor(
+      perception::window_to_tensor(window, detector, embedder, front_end, nullptr, &measured),
+      model, inference);
 }
 
 // The same classification with the generator's boxes in place of detection and tracking: the
@@ -107,16 +115,12 @@ Result<Prepared> classify_window_with_boxes(const std::vector<cv::Mat>& window,
                                             const perception::FrameEmbedder& embedder,
                                             const perception::FrontEndConfig& front_end,
                                             const perception::GestureModel& model,
-                                            const perception::InferenceOptions& inference) {
-  auto representative =
-      perception::select_representative_frames(embedder.embed(window), front_end.selection);
-  if (!representative) return representative.error();
-  return classify_tensor(
-      perception::build_clip_tensor(
-          window, *representative,
-          perception::representative_boxes(boxes, *representative, front_end.steady_boxes),
-          front_end.tensor),
-      model, inference);
+                                            const perception::InferenceOptions& inference,
+                                            const std::vector<cv::Point2d>& camera_offsets) {
+  const auto tensor =
+      perception::known_boxes_to_tensor(window, boxes, embedder, front_end, camera_offsets);
+  if (!tensor && tensor.error().message != perception::kNobodyInWindow) return tensor.error();
+  return classify_tensor(tensor, model, inference);
 }
 
 double percentile(std::vector<double> values, double q) {
@@ -226,6 +230,7 @@ int run_eval(EvalArguments& a) {
   front_end.steady_boxes = !a.per_frame_boxes;
   front_end.search.acquisition.candidate_tracks = a.candidate_tracks;
   if (a.flow_preset) front_end.tensor.flow_preset = *a.flow_preset;
+  if (a.compensate_camera_motion) front_end.camera_motion.compensate = *a.compensate_camera_motion;
 
   const int workers = std::max(1, std::min<int>(a.threads, static_cast<int>(entries.size())));
   perception::set_inference_threads(workers > 1 ? 1 : 2);
@@ -269,16 +274,26 @@ int run_eval(EvalArguments& a) {
       const auto started = std::chrono::steady_clock::now();
       const auto boxes = a.truth_boxes ? perception::manifest_boxes(e, window.size())
                                        : std::vector<std::optional<cv::Rect2d>>{};
+      // The camera's motion is measured once for the clip; each window chains its slice.
+      const auto shifts = front_end.camera_motion.compensate
+                              ? perception::scene_shifts(window, front_end.camera_motion)
+                              : std::vector<cv::Point2d>{};
       auto classify = [&](std::size_t start, std::size_t count) {
         const std::vector<cv::Mat> part(window.begin() + static_cast<long>(start),
                                         window.begin() + static_cast<long>(start + count));
+        auto offsets = shifts.empty()
+                           ? std::vector<cv::Point2d>{}
+                           : perception::window_offsets(
+                                 std::span<const cv::Point2d>(shifts.data() + start, count),
+                                 front_end.camera_motion);
         if (!a.truth_boxes)
-          return classify_window(part, **detector, embedder, front_end, model, a.inference);
+          return classify_window(part, **detector, embedder, front_end, model, a.inference,
+                                 std::move(offsets));
         const std::vector<std::optional<cv::Rect2d>> part_boxes(
             boxes.begin() + static_cast<long>(start),
             boxes.begin() + static_cast<long>(start + count));
-        return classify_window_with_boxes(part, part_boxes, embedder, front_end, model,
-                                          a.inference);
+        return classify_window_with_boxes(part, part_boxes, embedder, front_end, model, a.inference,
+                                          offsets);
       };
       // Each window is classified once: the views and the GSS windows share their starts.
       std::map<std::pair<std::size_t, std::size_t>, Prepared> classified;
@@ -368,6 +383,7 @@ int run_eval(EvalArguments& a) {
               {"view_frames", a.views.view_frames},
               {"mirror", a.inference.mirror},
               {"flow_preset", perception::flow_preset_name(front_end.tensor.flow_preset)},
+              {"compensate_camera_motion", front_end.camera_motion.compensate},
               {"accuracy", perception::success_rate(truth, predicted)},
               {"dwa", perception::distance_weighted_accuracy(truth, predicted, distances)},
               {"dwa_normalization", "sum(I w) / sum(w), w = 1 + 1.6 (d - 2) / 28"},
@@ -512,6 +528,7 @@ Action add_eval_command(CLI::App& app) {
   cmd->add_flag("--truth-boxes", args->truth_boxes,
                 "Crop at the manifest's person boxes instead of detecting (an oracle bound)");
   add_flow_preset_option(cmd, args->flow_preset);
+  add_camera_motion_option(cmd, args->compensate_camera_motion);
   cmd->add_flag("--quiet", args->quiet, "No progress output");
   return [args] { return run_eval(*args); };
 }

@@ -22,6 +22,7 @@
 #include "digfleet/perception/gesture_model.hpp"
 #include "digfleet/scenarios/metrics.hpp"
 #include "digfleet/scenarios/runner.hpp"
+#include "flow_option.hpp"
 #include "progress.hpp"
 #include "stream_video.hpp"
 
@@ -326,6 +327,8 @@ int run_eval_stream(EvalStreamArguments& a) {
       {"average_windows", a.average_windows.front()},
       {"segmenter", sweep.front()},
       {"stop_enter_windows", a.segmenter.stop_enter_windows},
+      {"compensate_camera_motion",
+       a.recognizer.compensate_camera_motion.value_or(model->config().compensate_camera_motion)},
       {"seconds", seconds},
       {"frames_per_second", seconds > 0 ? static_cast<double>(frames) / seconds : 0.0},
       {"runs", first.run_list}};
@@ -391,6 +394,7 @@ Action add_eval_stream_command(CLI::App& app) {
                   "Windows above the stop threshold that start a stop token")
       ->capture_default_str()
       ->check(CLI::Range(1, 20));
+  add_camera_motion_option(cmd, args->recognizer.compensate_camera_motion);
   cmd->add_flag("--quiet", args->quiet, "No progress bar");
   return [args] { return run_eval_stream(*args); };
 }

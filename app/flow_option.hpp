@@ -1,6 +1,7 @@
 #pragma once
-// --flow-preset, shared by preprocess, eval and recognize: which DIS preset computes the clip
-// tensors' flow channels.
+// --flow-preset and --compensate-camera-motion, shared by preprocess, eval, eval-stream and
+// recognize: which DIS preset computes the clip tensors' flow channels, and whether the camera's
+// motion is taken out of their crops.
 
 #include <CLI/CLI.hpp>
 #include <functional>
@@ -44,6 +45,24 @@ inline void add_flow_preset_option(CLI::App* cmd, std::optional<perception::Flow
       cmd, [&preset](perception::FlowPreset given) { preset = given; },
       "DIS preset of the flow channels: ultrafast, fast or medium (default: the one the model "
       "learnt, model.flow_preset; medium for the shipped model)");
+}
+
+// preprocess: the cache's crops with the camera's motion taken out (a model trained on the cache
+// records it).
+inline void add_camera_motion_option(CLI::App* cmd, bool& compensate) {
+  cmd->add_flag("--compensate-camera-motion", compensate,
+                "Take the camera's motion (shake) out of the crops and the flow: the boxes' "
+                "steady line in the scene's coordinates, each flow partner cropped where the scene "
+                "moved; a model trained on the cache records it (model.compensate_camera_motion)");
+}
+
+// eval, eval-stream and recognize: otherwise than the model learnt
+// (model.compensate_camera_motion).
+inline void add_camera_motion_option(CLI::App* cmd, std::optional<bool>& compensate) {
+  cmd->add_option("--compensate-camera-motion", compensate,
+                  "on or off: take the camera's motion (shake) out of the crops and the flow "
+                  "(default: as the model learnt, model.compensate_camera_motion; off for the "
+                  "shipped model)");
 }
 
 }  // namespace digfleet::app

@@ -137,6 +137,7 @@ Action add_recognize_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   add_flow_preset_option(cmd, args->recognizer.flow_preset);
+  add_camera_motion_option(cmd, args->recognizer.compensate_camera_motion);
   cmd->add_option("--max-seconds", args->max_seconds, "Stop after this many seconds of stream");
   cmd->add_flag("--quiet", args->quiet, "Only errors (and the JSON)");
   return [args] { return run_recognize(*args); };

@@ -10,6 +10,7 @@ add_library(digfleet_perception
   src/person_search.cpp
   src/motion_cue.cpp
   src/frame_lookahead.cpp
+  src/camera_motion.cpp
   src/clip_tensor.cpp
   src/front_end.cpp
   src/dataset_cache.cpp

@@ -96,11 +96,14 @@ Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
                                      const std::vector<int>& representative,
                                      const std::vector<std::optional<cv::Rect2d>>& boxes,
                                      const ClipTensorConfig& config, CropMemory* memory,
-                                     long first_frame) {
+                                     long first_frame,
+                                     std::span<const cv::Point2d> camera_offsets) {
   if (window.empty()) return Error{"clip tensor: empty window"};
   if (boxes.size() != window.size())
     return Error{"clip tensor: one box (or none) per window frame is needed"};
   if (representative.empty()) return Error{"clip tensor: no representative frames"};
+  if (!camera_offsets.empty() && camera_offsets.size() != window.size())
+    return Error{"clip tensor: one camera offset per window frame is needed"};
   // Frames without a box borrow the nearest frame's box; none at all is an error.
   std::vector<cv::Rect2d> filled(window.size());
   for (std::size_t i = 0; i < window.size(); ++i) {
@@ -159,8 +162,16 @@ Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
       cv::Mat grey_a, grey_b, fine_flow;
       cv::cvtColor(crop_square(window[static_cast<std::size_t>(i)], square, flow_side), grey_a,
                    cv::COLOR_BGR2GRAY);
-      cv::cvtColor(crop_square(window[static_cast<std::size_t>(j)], square, flow_side), grey_b,
-                   cv::COLOR_BGR2GRAY);
+      // The partner's square moved with the scene (the camera's motion between the two frames).
+      cv::Rect2d partner_square = square;
+      if (!camera_offsets.empty()) {
+        partner_square.x += camera_offsets[static_cast<std::size_t>(j)].x -
+                            camera_offsets[static_cast<std::size_t>(i)].x;
+        partner_square.y += camera_offsets[static_cast<std::size_t>(j)].y -
+                            camera_offsets[static_cast<std::size_t>(i)].y;
+      }
+      cv::cvtColor(crop_square(window[static_cast<std::size_t>(j)], partner_square, flow_side),
+                   grey_b, cv::COLOR_BGR2GRAY);
       if (!flow_engine) flow_engine = cv::DISOpticalFlow::create(dis_preset(config.flow_preset));
       flow_engine->calc(grey_a, grey_b, fine_flow);
       if (flow_side == S) {

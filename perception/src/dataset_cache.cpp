@@ -136,6 +136,8 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
   // Only caches made with another flow than DIS's medium preset carry this key.
   if (f.tensor.flow_preset != FlowPreset::kMedium)
     j["flow_preset"] = flow_preset_name(f.tensor.flow_preset);
+  // Nor this, but those with the camera's motion taken out of the crops.
+  if (f.camera_motion.compensate) j["compensate_camera_motion"] = true;
   if (options.boxes == BoxSource::kDetector) {
     // The detector's boxes depend on when the whole frame is searched.
     const PersonSearchConfig& search = f.search;
@@ -284,13 +286,7 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
         if (options.boxes == BoxSource::kTruth) {
           auto boxes = manifest_boxes(e, first + length);
           boxes.erase(boxes.begin(), boxes.begin() + static_cast<std::ptrdiff_t>(first));
-          auto representative =
-              select_representative_frames(embedder.embed(window), options.front_end.selection);
-          if (!representative) return fail(file.string() + ": " + representative.error().message);
-          tensor = build_clip_tensor(
-              window, *representative,
-              representative_boxes(boxes, *representative, options.front_end.steady_boxes),
-              options.front_end.tensor);
+          tensor = known_boxes_to_tensor(window, boxes, embedder, options.front_end);
         } else if (own_detector) {
           tensor = window_to_tensor(window, *own_detector, embedder, options.front_end);
         } else {

@@ -15,14 +15,37 @@ double since_ms(std::chrono::steady_clock::time_point start) {
 
 std::vector<std::optional<cv::Rect2d>> representative_boxes(
     const std::vector<std::optional<cv::Rect2d>>& boxes, const std::vector<int>& representative,
-    bool steady) {
+    bool steady, std::span<const cv::Point2d> camera_offsets) {
   std::vector<std::optional<cv::Rect2d>> kept(boxes.size());
   for (int index : representative) {
     if (index >= 0 && index < static_cast<int>(boxes.size())) {
       kept[static_cast<std::size_t>(index)] = boxes[static_cast<std::size_t>(index)];
     }
   }
-  return steady ? steady_boxes(kept) : kept;
+  return steady ? steady_boxes_in_scene(kept, camera_offsets) : kept;
+}
+
+std::vector<cv::Point2d> window_camera_offsets(const std::vector<cv::Mat>& window,
+                                               const FrontEndConfig& config) {
+  if (!config.camera_motion.compensate) return {};
+  return camera_offsets(window, config.camera_motion);
+}
+
+Result<ClipTensor> known_boxes_to_tensor(const std::vector<cv::Mat>& window,
+                                         const std::vector<std::optional<cv::Rect2d>>& boxes,
+                                         const FrameEmbedder& embedder,
+                                         const FrontEndConfig& config,
+                                         std::span<const cv::Point2d> camera_offsets) {
+  auto representative = select_representative_frames(embedder.embed(window), config.selection);
+  if (!representative) return representative.error();
+  const std::vector<cv::Point2d> offsets =
+      !config.camera_motion.compensate || camera_offsets.size() == window.size()
+          ? std::vector<cv::Point2d>(camera_offsets.begin(), camera_offsets.end())
+          : window_camera_offsets(window, config);
+  return build_clip_tensor(
+      window, *representative,
+      representative_boxes(boxes, *representative, config.steady_boxes, offsets), config.tensor,
+      nullptr, 0, offsets);
 }
 
 Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window, PersonDetector& detector,
@@ -81,12 +104,17 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
       memory->detections[memory->first_frame + index] = followed->detections[i];
   }
   if (memory && followed->last_seen) memory->last_seen = followed->last_seen;
-  if (config.steady_boxes) boxes = steady_boxes(boxes);
+  const std::vector<cv::Point2d> offsets =
+      !config.camera_motion.compensate ? std::vector<cv::Point2d>{}
+      : memory && memory->camera_offsets.size() == window.size()
+          ? memory->camera_offsets
+          : camera_offsets(window, config.camera_motion);
+  if (config.steady_boxes) boxes = steady_boxes_in_scene(boxes, offsets);
   if (timings) timings->detection_ms = since_ms(t0);
   t0 = std::chrono::steady_clock::now();
-  auto tensor =
-      build_clip_tensor(window, *representative, boxes, config.tensor,
-                        memory ? &memory->crops : nullptr, memory ? memory->first_frame : 0);
+  auto tensor = build_clip_tensor(window, *representative, boxes, config.tensor,
+                                  memory ? &memory->crops : nullptr,
+                                  memory ? memory->first_frame : 0, offsets);
   if (timings) timings->tensor_ms = since_ms(t0);
   return tensor;
 }
@@ -101,9 +129,19 @@ std::optional<StreamingFrontEnd::Output> StreamingFrontEnd::push(const cv::Mat& 
                                                                  double time_s) {
   window_.push_back(bgr.clone());
   thumbnails_.push_back(AppearanceMotionEmbedder::thumbnail(bgr));
+  const CameraMotionConfig& camera_motion = config_.front_end.camera_motion;
+  if (camera_motion.compensate) {
+    // Each frame is measured once, against the one before it; each window chains its own.
+    cv::Mat image = camera_motion_image(bgr, camera_motion);
+    scene_shifts_.push_back(last_motion_image_.empty()
+                                ? cv::Point2d(0, 0)
+                                : scene_shift(last_motion_image_, image, camera_motion));
+    last_motion_image_ = std::move(image);
+  }
   if (static_cast<int>(window_.size()) > config_.window_frames) {
     window_.pop_front();
     thumbnails_.pop_front();
+    if (!scene_shifts_.empty()) scene_shifts_.pop_front();
   }
   ++frames_seen_;
   if (static_cast<int>(window_.size()) < config_.window_frames) return std::nullopt;
@@ -112,6 +150,8 @@ std::optional<StreamingFrontEnd::Output> StreamingFrontEnd::push(const cv::Mat& 
   const auto features =
       AppearanceMotionEmbedder::embed_thumbnails({thumbnails_.begin(), thumbnails_.end()});
   memory_.first_frame = frames_seen_ - static_cast<long>(window_.size());
+  memory_.camera_offsets = window_offsets(
+      std::vector<cv::Point2d>(scene_shifts_.begin(), scene_shifts_.end()), camera_motion);
   return Output{
       time_s, window_to_tensor(window, features, *detector_, config_.front_end, nullptr, &memory_)};
 }

@@ -10,6 +10,7 @@ FrontEndConfig front_end_for(const ModelConfig& model, FrontEndConfig front_end)
   front_end.selection.time_weight = model.selection_time_weight;
   front_end.tensor.crop.size_px = model.size;
   front_end.tensor.flow_preset = model.flow_preset;
+  front_end.camera_motion.compensate = model.compensate_camera_motion;
   return front_end;
 }
 
@@ -19,6 +20,8 @@ StreamRecognizer::StreamRecognizer(std::shared_ptr<const GestureModel> model,
     : model_(std::move(model)), config_(config), averager_(config.average_windows) {
   config_.streaming.front_end = front_end_for(model_->config(), config_.streaming.front_end);
   if (config_.flow_preset) config_.streaming.front_end.tensor.flow_preset = *config_.flow_preset;
+  if (config_.compensate_camera_motion)
+    config_.streaming.front_end.camera_motion.compensate = *config_.compensate_camera_motion;
   front_end_ = std::make_unique<StreamingFrontEnd>(std::move(detector), config_.streaming);
 }
 

@@ -603,6 +603,44 @@ TEST(Training, RefusesCachesWhoseFlowPresetIsNotTheModelsAndRecordsTheOneItLearn
   EXPECT_EQ(written->config().flow_preset, FlowPreset::kFast);
 }
 
+// Crops with the camera's motion taken out and a model told otherwise: the trainer refuses,
+// naming both; told, it trains, and the model written records it, and an --init model without
+// the record fine-tunes to it (the crops change, not the network).
+TEST(Training, RefusesCachesCompensatedOtherwiseThanTheModelAndRecordsWhatItLearnt) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 14);
+  ASSERT_FALSE(data.empty());
+  TrainConfig config = tiny_train_config(1);
+  const TrainRun plain = tiny_train_run(dir, data);
+  ASSERT_TRUE(train_model(config, plain).ok());
+
+  const auto record = data / "cache" / "cache.json";
+  std::string text;
+  {
+    std::ifstream in(record);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_EQ(text.find("compensate_camera_motion"), std::string::npos) << text;
+  text.insert(text.size() - 1, R"(,"compensate_camera_motion":true)");
+  std::ofstream(record) << text;
+
+  TrainRun tune = plain;
+  tune.init = plain.out;
+  tune.out = dir.path() / "compensated.pt";
+  const auto refused = train_model(config, tune);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message,
+            "--data: " + record.string() +
+                ": the cache's crops were made with the camera's motion taken out, the model's "
+                "configuration says false (model.compensate_camera_motion)");
+  config.model.compensate_camera_motion = true;
+  ASSERT_TRUE(train_model(config, tune).ok());
+  const auto written = GestureModel::load(tune.out);
+  ASSERT_TRUE(written.ok()) << written.error().message;
+  EXPECT_TRUE(written->config().compensate_camera_motion);
+  EXPECT_FALSE(GestureModel::load(plain.out)->config().compensate_camera_motion);
+}
+
 // Frame selection is not architecture: a model fine-tuned from --init on caches selected with
 // another time weight learns those frames, and the model written says which weight it needs.
 TEST(Training, FineTuningMovesAModelToTheConfigurationsSelectionTimeWeight) {

@@ -50,6 +50,13 @@ TEST(FrontEndFor, ComputesFlowWithThePresetTheModelLearnt) {
   EXPECT_EQ(front_end_for(ModelConfig{}).tensor.flow_preset, FlowPreset::kMedium);
 }
 
+TEST(FrontEndFor, TakesTheCamerasMotionOutOnlyForAModelThatLearntSo) {
+  ModelConfig model;
+  EXPECT_FALSE(front_end_for(model).camera_motion.compensate);
+  model.compensate_camera_motion = true;
+  EXPECT_TRUE(front_end_for(model).camera_motion.compensate);
+}
+
 struct Stream {
   std::shared_ptr<CountingCentreDetector> detector;
   StreamRecognizer recognizer;
@@ -83,6 +90,11 @@ TEST(StreamRecognizer, ComputesFlowWithTheModelsPresetUnlessTheConfigurationName
   ultrafast.flow_preset = FlowPreset::kUltrafast;
   EXPECT_EQ(StreamRecognizer(model, detector, ultrafast).front_end_config().tensor.flow_preset,
             FlowPreset::kUltrafast);
+  EXPECT_FALSE(StreamRecognizer(model, detector).front_end_config().camera_motion.compensate);
+  RecognizerConfig compensated;
+  compensated.compensate_camera_motion = true;
+  EXPECT_TRUE(
+      StreamRecognizer(model, detector, compensated).front_end_config().camera_motion.compensate);
 }
 
 ClassProbabilities one_hot(int c) {

@@ -112,6 +112,7 @@ std::string model_config_to_json(const ModelConfig& c) {
     j["selection_time_weight"] = c.selection_time_weight;
   if (c.flow_preset != FlowPreset::kMedium) j["flow_preset"] = flow_preset_name(c.flow_preset);
   if (c.dada_ray_step != ModelConfig{}.dada_ray_step) j["dada_ray_step"] = c.dada_ray_step;
+  if (c.compensate_camera_motion) j["compensate_camera_motion"] = true;
   return j.dump();
 }
 
@@ -183,7 +184,9 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
                        "' is not one of " + flow_preset_names()};
         }
         c.flow_preset = *preset;
-      } else
+      } else if (key == "compensate_camera_motion")
+        c.compensate_camera_motion = value.get<bool>();
+      else
         return Error{source + ": model: unknown key '" + key + "'"};
     }
   } catch (const nlohmann::json::exception& e) {

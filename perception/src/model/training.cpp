@@ -97,11 +97,12 @@ struct ClipSet {
 };
 
 // Whether an --init model's weights fit the configuration's network: everything but the frame
-// selection and the flow's preset, which change what the network sees and not its shape, must
-// agree.
+// selection, the flow's preset and the camera-motion compensation, which change what the network
+// sees and not its shape, must agree.
 bool same_architecture(ModelConfig a, ModelConfig b) {
   a.selection_time_weight = b.selection_time_weight;
   a.flow_preset = b.flow_preset;
+  a.compensate_camera_motion = b.compensate_camera_motion;
   return model_config_to_json(a) == model_config_to_json(b);
 }
 
@@ -128,6 +129,14 @@ Status check_cache_front_end(const fs::path& folder, const ModelConfig& config) 
                    ": the cache's flow was computed with DIS's " + flow +
                    " preset, the model's configuration says " +
                    flow_preset_name(config.flow_preset) + " (model.flow_preset)"};
+    }
+    const bool compensated = fingerprint.value("compensate_camera_motion", false);
+    if (compensated != config.compensate_camera_motion) {
+      return Error{(folder / "cache.json").string() + ": the cache's crops were made " +
+                   (compensated ? "with" : "without") + " the camera's motion taken out, the " +
+                   "model's configuration says " +
+                   (config.compensate_camera_motion ? "true" : "false") +
+                   " (model.compensate_camera_motion)"};
     }
   } catch (const json::exception& e) {
     return Error{(folder / "cache.json").string() + ": " + e.what()};
@@ -438,10 +447,12 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
         return Error{"--init " + run.init.string() +
                      ": its architecture differs from the configuration's model"};
       }
-      // The frames and flow a model sees are the configuration's: fine-tuning may move a model
-      // to another selection time weight or flow preset, and the model written records it.
+      // The frames, flow and crops a model sees are the configuration's: fine-tuning may move a
+      // model to another selection time weight, flow preset or camera-motion compensation, and
+      // the model written records it.
       initial->impl().config.selection_time_weight = config.model.selection_time_weight;
       initial->impl().config.flow_preset = config.model.flow_preset;
+      initial->impl().config.compensate_camera_motion = config.model.compensate_camera_motion;
       created = std::move(initial);
     }
     GestureModel& gesture_model = *created;

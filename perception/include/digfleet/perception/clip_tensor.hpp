@@ -7,6 +7,7 @@
 #include <map>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -108,11 +109,15 @@ struct CropMemory {
 // person box for each window frame (tracked; frames without a box borrow the nearest one).
 // `memory`, when given, keeps each representative frame's crop and flow for the next windows of
 // a stream, whose first frame is number `first_frame` in it; entries before it are dropped.
+// `camera_offsets`, when given (one per window frame, camera_offsets()), moves each flow
+// partner's crop with the scene, so that the flow holds what moved in the scene and not the
+// camera's shake.
 Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
                                      const std::vector<int>& representative,
                                      const std::vector<std::optional<cv::Rect2d>>& boxes,
                                      const ClipTensorConfig& config = {},
-                                     CropMemory* memory = nullptr, long first_frame = 0);
+                                     CropMemory* memory = nullptr, long first_frame = 0,
+                                     std::span<const cv::Point2d> camera_offsets = {});
 
 // Whether a crop made at square `made` serves for square `wanted`: the corners and the side
 // differ by at most `tolerance_px` pixels of an S x S crop. Pure.

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "digfleet/perception/camera_motion.hpp"
 #include "digfleet/perception/clip_tensor.hpp"
 #include "digfleet/perception/frame_selection.hpp"
 #include "digfleet/perception/person_detector.hpp"
@@ -21,6 +22,10 @@ struct FrontEndConfig {
   FrameSelectionConfig selection;  // r = 8 representative frames
   ClipTensorConfig tensor;         // S = 64 crops
   bool steady_boxes = true;        // detected boxes made steady over the window (steady_boxes())
+  // The camera's shake taken out of the crops: the steady line fitted in the scene's coordinates
+  // and each flow partner cropped where the scene moved (camera_motion.hpp). Off by default:
+  // a model learns the crops its caches were made with (model.compensate_camera_motion).
+  CameraMotionConfig camera_motion;
   // How the person is searched for and tracked over the representative frames: the tracker,
   // the region misses before a whole-frame search, and which detection a track starts on (its
   // motion measured against the frame the flow pairs with).
@@ -49,6 +54,10 @@ struct WindowMemory {
   std::map<long, std::vector<Detection>> detections;
   // The representative frames' crops and flow, reused by later windows (CropMemory).
   CropMemory crops;
+  // The camera's offset at each of the window's frames (camera_offsets()), when the caller
+  // measured them: a stream measures each frame once, as it comes. Empty, or not one per frame:
+  // the window's are measured when FrontEndConfig::camera_motion asks for them.
+  std::vector<cv::Point2d> camera_offsets;
 };
 
 // Builds one clip tensor from a whole window. The detector runs on the representative frames
@@ -71,11 +80,27 @@ Result<ClipTensor> window_to_tensor(const std::vector<cv::Mat>& window,
                                     WindowMemory* memory = nullptr);
 
 // Known boxes (the generator's, one per window frame) as the front end would crop them: kept at
-// the representative frames only, and made steady over them when `steady` (steady_boxes()), as
+// the representative frames only, and made steady over them when `steady` (steady_boxes(), in
+// the scene's coordinates when the camera's offsets are given: steady_boxes_in_scene()), as
 // window_to_tensor does with the tracked ones. (pure)
 std::vector<std::optional<cv::Rect2d>> representative_boxes(
     const std::vector<std::optional<cv::Rect2d>>& boxes, const std::vector<int>& representative,
-    bool steady);
+    bool steady, std::span<const cv::Point2d> camera_offsets = {});
+
+// A window's tensor at known boxes (the generator's, one per window frame) in place of detection
+// and tracking: its frames selected, its boxes made steady and the camera's motion taken out as
+// window_to_tensor does with the tracked ones. `camera_offsets`, one per window frame, when the
+// caller measured them (empty: measured here when `config` asks for them).
+Result<ClipTensor> known_boxes_to_tensor(const std::vector<cv::Mat>& window,
+                                         const std::vector<std::optional<cv::Rect2d>>& boxes,
+                                         const FrameEmbedder& embedder,
+                                         const FrontEndConfig& config,
+                                         std::span<const cv::Point2d> camera_offsets = {});
+
+// The camera's offsets for a window as the front end uses them: none when `config` does not
+// compensate the camera's motion, the window's measured ones otherwise.
+std::vector<cv::Point2d> window_camera_offsets(const std::vector<cv::Mat>& window,
+                                               const FrontEndConfig& config);
 
 struct StreamingConfig {
   int window_frames = 84;  // n
@@ -104,6 +129,10 @@ class StreamingFrontEnd {
   StreamingConfig config_;
   std::deque<cv::Mat> window_;
   std::deque<cv::Mat> thumbnails_;  // AppearanceMotionEmbedder's, one per window frame
+  // With FrontEndConfig::camera_motion: each window frame's measured scene shift from the frame
+  // before it (pixels), and the last frame as the measurement sees it.
+  std::deque<cv::Point2d> scene_shifts_;
+  cv::Mat last_motion_image_;
   long frames_seen_ = 0;
   WindowMemory memory_;  // the person's last box and the frames' detections, across windows
 };

@@ -70,6 +70,9 @@ struct ModelConfig {
   // The DIS preset of the flow channels the model's training caches were made with
   // (ClipTensorConfig::flow_preset); a front end that feeds the model computes flow with it.
   FlowPreset flow_preset = FlowPreset::kMedium;
+  // Whether the model's training caches had the camera's motion taken out of their crops
+  // (CameraMotionConfig::compensate); a front end that feeds the model does the same.
+  bool compensate_camera_motion = false;
 };
 
 struct Prediction {

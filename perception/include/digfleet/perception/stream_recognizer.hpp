@@ -29,11 +29,14 @@ struct RecognizerConfig {
   int average_windows = 8;
   // The flow's DIS preset; nothing: the one the model learnt (model.flow_preset).
   std::optional<FlowPreset> flow_preset;
+  // Whether the camera's motion is taken out of the crops; nothing: as the model learnt
+  // (model.compensate_camera_motion).
+  std::optional<bool> compensate_camera_motion;
 };
 
 // The front end's settings a model was trained on, from its configuration: r (model.frames), the
-// frame selection's time weight (model.selection_time_weight), the crop size S (model.size) and
-// the flow's preset (model.flow_preset).
+// frame selection's time weight (model.selection_time_weight), the crop size S (model.size), the
+// flow's preset (model.flow_preset) and the camera's motion (model.compensate_camera_motion).
 // Every front end that feeds a model goes through this, so none of them selects or crops its
 // windows otherwise. (pure)
 FrontEndConfig front_end_for(const ModelConfig& model, FrontEndConfig front_end = {});
