@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-ultrafast experiments experiments-near experiments-near-stage1
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-ultrafast experiments experiments-near experiments-near-stage1
 
 all: build
 
@@ -217,6 +217,28 @@ dignet-stream-views: build data/train-1000/manifest.jsonl data/train-cut/manifes
 	  --json data/dignet-stream-views-$$split.json || exit 1; done
 	$(BUILD)/app/digfleet eval-stream --data data/test-seq --model data/dignet-stream-views.pt \
 	  --json data/dignet-stream-views-stream.json --threads $(JOBS)
+
+# Camera motion taken out of the crops, an experiment (docs/results.md, "A shaking camera, taken
+# out of the crops"): the shipped model fine-tuned with stage 4's recipe on stage 4's views of the
+# first 1,000 training clips made with --compensate-camera-motion
+# (experiments/camera-motion/dignet-views-train.json), to data/dignet-camera-motion.pt, then the test
+# split and the stream test. data/dignet-views-again.pt (the same recipe on the same views
+# without it, `make dignet-stream-views`' control) is its control.
+CAMERA_MOTION_BOXES := $(CNN_BOXES) --compensate-camera-motion
+dignet-camera-motion: build data/train-1000/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl \
+  data/test-seq/manifest.jsonl
+	$(BUILD)/app/digfleet preprocess --data data/train-1000 --out data/train-1000/cache-cnn-cm $(CAMERA_MOTION_BOXES)
+	for start in 0 10 21; do $(BUILD)/app/digfleet preprocess --data data/train-1000 \
+	  --out data/train-1000/cache-cnn-cm-v$$start --window-start $$start --window-frames 63 \
+	  $(CAMERA_MOTION_BOXES) || exit 1; done
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn-cm $(CAMERA_MOTION_BOXES)
+	$(BUILD)/app/digfleet train --data data/train-1000/cache-cnn-cm \
+	  $(foreach v,0 10 21,data/train-1000/cache-cnn-cm-v$(v)) --val data/val/cache-cnn-cm --init models/dignet.pt \
+	  --out data/dignet-camera-motion.pt --config experiments/camera-motion/dignet-views-train.json
+	$(BUILD)/app/digfleet eval --data data/test --model data/dignet-camera-motion.pt \
+	  --json data/dignet-camera-motion-test.json
+	$(BUILD)/app/digfleet eval-stream --data data/test-seq --model data/dignet-camera-motion.pt \
+	  --json data/dignet-camera-motion-stream.json --threads $(JOBS)
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.

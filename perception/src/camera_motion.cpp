@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "digfleet/perception/tracker.hpp"
 
@@ -43,6 +44,28 @@ double aligned_correlation(const cv::Mat& from, const cv::Mat& to, cv::Point2d s
   return spreads > 0 ? weighted_a.dot(b) / spreads : 0.0;
 }
 
+// The shift of one image to the other (measurement pixels), or nothing when it is not trusted.
+std::optional<cv::Point2d> region_shift(const cv::Mat& from, const cv::Mat& to,
+                                        const CameraMotionConfig& config, double limit) {
+  // An image without texture (a spread under a thousandth of the grey range) has nothing to
+  // align.
+  for (const cv::Mat* image : {&from, &to}) {
+    cv::Scalar mean, spread;
+    cv::meanStdDev(*image, mean, spread);
+    if (spread[0] < 1e-3) return std::nullopt;
+  }
+  // A Hann window keeps the frame's edges (a replicated border, a cut) from dominating.
+  thread_local cv::Mat hann;
+  if (hann.size() != from.size()) cv::createHanningWindow(hann, from.size(), CV_32F);
+  double response = 0;
+  const cv::Point2d shift = cv::phaseCorrelate(from, to, hann, &response);
+  if (!(response >= config.min_response)) return std::nullopt;
+  if (!std::isfinite(shift.x) || !std::isfinite(shift.y) || std::hypot(shift.x, shift.y) > limit)
+    return std::nullopt;
+  if (!(aligned_correlation(from, to, shift, hann) >= config.min_correlation)) return std::nullopt;
+  return shift;
+}
+
 }  // namespace
 
 cv::Point2d scene_shift(const cv::Mat& from_image, const cv::Mat& to_image,
@@ -50,26 +73,11 @@ cv::Point2d scene_shift(const cv::Mat& from_image, const cv::Mat& to_image,
   if (from_image.empty() || from_image.size() != to_image.size() || from_image.cols < 8 ||
       from_image.rows < 8)
     return {0, 0};
-  // A frame without texture (a spread under a thousandth of the grey range) has nothing to align.
-  for (const cv::Mat* image : {&from_image, &to_image}) {
-    cv::Scalar mean, spread;
-    cv::meanStdDev(*image, mean, spread);
-    if (spread[0] < 1e-3) return {0, 0};
-  }
-  // A Hann window keeps the frame's edges (a replicated border, a cut) from dominating.
-  thread_local cv::Mat hann;
-  if (hann.size() != from_image.size()) cv::createHanningWindow(hann, from_image.size(), CV_32F);
-  double response = 0;
-  const cv::Point2d shift = cv::phaseCorrelate(from_image, to_image, hann, &response);
-  if (!(response >= config.min_response)) return {0, 0};
-  if (!(aligned_correlation(from_image, to_image, shift, hann) >= config.min_correlation))
-    return {0, 0};
   const double scale = std::clamp(config.scale, 0.05, 1.0);
-  const cv::Point2d full(shift.x / scale, shift.y / scale);
-  const double limit = config.max_shift_fraction * from_image.cols / scale;
-  if (!std::isfinite(full.x) || !std::isfinite(full.y) || std::hypot(full.x, full.y) > limit)
-    return {0, 0};
-  return full;
+  const double limit = config.max_shift_fraction * from_image.cols;  // measurement pixels
+  const auto shift = region_shift(from_image, to_image, config, limit);
+  if (!shift) return {0, 0};
+  return {shift->x / scale, shift->y / scale};
 }
 
 std::vector<cv::Point2d> chain_shifts(std::span<const cv::Point2d> shifts) {
@@ -96,7 +104,15 @@ std::vector<cv::Point2d> window_offsets(std::span<const cv::Point2d> shifts,
   for (std::size_t k = 1; k < shifts.size(); ++k)
     squares += shifts[k].x * shifts[k].x + shifts[k].y * shifts[k].y;
   const double rms = shifts.size() > 1 ? std::sqrt(squares / double(shifts.size() - 1)) : 0.0;
-  if (rms < config.min_shake_px) return std::vector<cv::Point2d>(shifts.size(), {0, 0});
+  cv::Point2d net(0, 0);
+  double path = 0;
+  for (std::size_t k = 1; k < shifts.size(); ++k) {
+    net += shifts[k];
+    path += std::hypot(shifts[k].x, shifts[k].y);
+  }
+  const bool shaking =
+      rms >= config.min_shake_px && std::hypot(net.x, net.y) <= config.max_drift_ratio * path;
+  if (!shaking) return std::vector<cv::Point2d>(shifts.size(), {0, 0});
   return chain_shifts(shifts);
 }
 

@@ -97,7 +97,8 @@ TEST(ChainShifts, SumsEachFramesShiftFromTheOneBefore) {
 TEST(CameraOffsets, FollowAShakingCameraOverAWindow) {
   const CameraMotionConfig config;
   const cv::Mat scene = generated_scene();
-  const std::vector<cv::Point2d> truth = {{0, 0}, {1.2, -0.6}, {2.5, 0.4}, {0.8, 1.9}, {-1, 0}};
+  const std::vector<cv::Point2d> truth = {{0, 0},     {1.2, -0.6}, {2.5, 0.4},
+                                          {0.8, 1.9}, {-1, 0},     {0.3, -1.2}};
   std::vector<cv::Mat> window;
   for (const auto& offset : truth) window.push_back(moved(scene, offset.x, offset.y));
   const auto offsets = camera_offsets(window, config);
@@ -115,10 +116,15 @@ TEST(WindowOffsets, ChainAShakingWindowsShiftsAndLeaveAStillOneAlone) {
   config.min_shake_px = 0.5;
   const std::vector<cv::Point2d> shaking = {{0, 0}, {1, 0}, {0, -1}, {-1, 0}};  // rms 1
   EXPECT_EQ(window_offsets(shaking, config), chain_shifts(shaking));
-  const std::vector<cv::Point2d> still = {{0, 0}, {0.3, 0}, {0, -0.3}, {0.3, 0.3}};  // rms 0.35
+  const std::vector<cv::Point2d> still = {{0, 0}, {0.3, 0}, {0, -0.3}, {-0.3, 0.3}};  // rms 0.35
   EXPECT_EQ(window_offsets(still, config), std::vector<cv::Point2d>(4, cv::Point2d(0, 0)));
+  // Shifts as large, all one way: a pan, or something large moving across the view.
+  const std::vector<cv::Point2d> drifting = {{0, 0}, {1, 0}, {1, 0.2}, {0.8, -0.1}};
+  EXPECT_EQ(window_offsets(drifting, config), std::vector<cv::Point2d>(4, cv::Point2d(0, 0)));
   config.min_shake_px = 0;
   EXPECT_EQ(window_offsets(still, config), chain_shifts(still));
+  config.max_drift_ratio = 1;
+  EXPECT_EQ(window_offsets(drifting, config), chain_shifts(drifting));
 }
 
 TEST(ShiftBoxes, MovesEachFramesBoxByItsOffsetAndKeepsMissingOnes) {

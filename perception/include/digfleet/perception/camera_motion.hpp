@@ -37,6 +37,11 @@ struct CameraMotionConfig {
   // noise, compression and what moves in the scene read 0.1-0.2 pixels a frame (a few, 0.8) and,
   // chained over 84 frames, walk 5-9 pixels away; its shake reads 1-2.6 pixels a frame.
   double min_shake_px = 1.0;
+  // Nor one whose shifts add up to more than this fraction of the path they trace: a shake goes
+  // back and forth (the generator's add up to 0.46 of their path at most, most under 0.1), where
+  // a pan, or phase correlation following a person who walks across close by, goes one way
+  // (0.65-0.95 on the generator's still clips that read over 1 pixel a frame).
+  double max_drift_ratio = 0.5;
 };
 
 // A frame as the measurement uses it: grey, floating point, `config.scale` of its size.
@@ -58,7 +63,7 @@ std::vector<cv::Point2d> scene_shifts(const std::vector<cv::Mat>& frames,
                                       const CameraMotionConfig& config);
 
 // A window's offsets from its frames' shifts: chain_shifts(), or all (0, 0) when the window's
-// camera stood still (CameraMotionConfig::min_shake_px). (pure)
+// camera did not shake (CameraMotionConfig::min_shake_px, max_drift_ratio). (pure)
 std::vector<cv::Point2d> window_offsets(std::span<const cv::Point2d> shifts,
                                         const CameraMotionConfig& config);
 
