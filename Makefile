@@ -221,9 +221,11 @@ dignet-stream-views: build data/train-1000/manifest.jsonl data/train-cut/manifes
 # Camera motion taken out of the crops, an experiment (docs/results.md, "A shaking camera, taken
 # out of the crops"): the shipped model fine-tuned with stage 4's recipe on stage 4's views of the
 # first 1,000 training clips made with --compensate-camera-motion
-# (experiments/camera-motion/dignet-views-train.json), to data/dignet-camera-motion.pt, then the test
-# split and the stream test. data/dignet-views-again.pt (the same recipe on the same views
-# without it, `make dignet-stream-views`' control) is its control.
+# (models/dignet-camera-motion-train.json), to data/dignet-camera-motion.pt, then the test
+# split and the stream test. Its control is the same recipe on the same views without it, the
+# control of "Windows cut from commands" (digfleet train --data data/train-1000/cache-cnn and its
+# three -v caches --val data/val/cache-cnn --init models/dignet.pt --config
+# models/dignet-views-train.json: 57.2 % on the test split).
 CAMERA_MOTION_BOXES := $(CNN_BOXES) --compensate-camera-motion
 dignet-camera-motion: build data/train-1000/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl \
   data/test-seq/manifest.jsonl
@@ -234,7 +236,7 @@ dignet-camera-motion: build data/train-1000/manifest.jsonl data/val/manifest.jso
 	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn-cm $(CAMERA_MOTION_BOXES)
 	$(BUILD)/app/digfleet train --data data/train-1000/cache-cnn-cm \
 	  $(foreach v,0 10 21,data/train-1000/cache-cnn-cm-v$(v)) --val data/val/cache-cnn-cm --init models/dignet.pt \
-	  --out data/dignet-camera-motion.pt --config experiments/camera-motion/dignet-views-train.json
+	  --out data/dignet-camera-motion.pt --config models/dignet-camera-motion-train.json
 	$(BUILD)/app/digfleet eval --data data/test --model data/dignet-camera-motion.pt \
 	  --json data/dignet-camera-motion-test.json
 	$(BUILD)/app/digfleet eval-stream --data data/test-seq --model data/dignet-camera-motion.pt \

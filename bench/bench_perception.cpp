@@ -3,7 +3,8 @@
 // tracker; a cold window starts candidate tracks, BM_FrontEndCnn/N), and crops + DIS flow + depth.
 // The *Tracked runs are windows of a stream whose person
 // was seen in the window before (the streaming front end carries the box), which spares the
-// whole-frame search of the first frame. Run: build/bench/bench_perception
+// whole-frame search of the first frame. BM_SceneShift/S is the camera's motion measured for one
+// frame at S % of its size. Run: build/bench/bench_perception
 
 #include <benchmark/benchmark.h>
 
@@ -262,6 +263,20 @@ BENCHMARK(BM_StreamingFrontEndCnn)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20)
     ->UseRealTime();
+
+// The camera's motion measured for one frame as a stream measures it (against the frame before;
+// camera_motion.hpp), on one core, at the shipped measurement scale and at full size.
+void BM_SceneShift(benchmark::State& state) {
+  use_one_core();
+  perception::CameraMotionConfig config;
+  config.scale = static_cast<double>(state.range(0)) / 100.0;
+  const cv::Mat from = perception::camera_motion_image(window()[10], config);
+  for (auto _ : state) {
+    const cv::Mat to = perception::camera_motion_image(window()[11], config);
+    benchmark::DoNotOptimize(perception::scene_shift(from, to, config));
+  }
+}
+BENCHMARK(BM_SceneShift)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_FrontEndHog(benchmark::State& state) {
   auto detector = perception::make_hog_detector();

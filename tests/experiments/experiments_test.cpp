@@ -357,23 +357,6 @@ void expect_each_stage_is(const fs::path& derived, const fs::path& base,
   }
 }
 
-// The camera-motion fine-tune (`make dignet-camera-motion`) is stage 4's recipe on crops with
-// the camera's motion taken out, and nothing else; the Makefile runs it.
-TEST(ShippedExperimentConfigurations, TheCameraMotionFineTuneIsStageFourOnCompensatedCrops) {
-  const fs::path source = DIGFLEET_SOURCE_DIR;
-  const auto stage4 = perception::load_train_config(source / "models/dignet-views-train.json");
-  const auto tune =
-      perception::load_train_config(source / "experiments/camera-motion/dignet-views-train.json");
-  ASSERT_TRUE(stage4.ok()) << stage4.error().message;
-  ASSERT_TRUE(tune.ok()) << tune.error().message;
-  perception::TrainConfig expected = *stage4;
-  expected.model.compensate_camera_motion = true;
-  EXPECT_EQ(perception::train_config_to_json(*tune), perception::train_config_to_json(expected));
-  EXPECT_NE(
-      source_text("Makefile").find("--config experiments/camera-motion/dignet-views-train.json"),
-      std::string::npos);
-}
-
 // The curriculum on the new stage 1 (`make dignet DIGNET_CONFIGS=experiments/curriculum-x2
 // DIGNET_NEAR_TRAIN=near-train-x2`): each stage is the shipped stage with DADA's ray step starting
 // at 0.125, and its stage 1 is the near-range run measured at 85.6 % (near-range-stage1-ray-step-

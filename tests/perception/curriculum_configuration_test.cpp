@@ -82,5 +82,19 @@ TEST(CurriculumConfiguration, EveryStageDescribesTheShippedModel) {
   }
 }
 
+// The camera-motion stage (`make dignet-camera-motion`) is stage 4's recipe on crops with the
+// camera's motion taken out, and nothing else; the Makefile runs it with that file.
+TEST(CurriculumConfiguration, TheCameraMotionStageIsStageFourOnCompensatedCrops) {
+  const auto stage4 = load_train_config(kSource + "models/dignet-views-train.json");
+  const auto tune = load_train_config(kSource + "models/dignet-camera-motion-train.json");
+  ASSERT_TRUE(stage4.ok()) << stage4.error().message;
+  ASSERT_TRUE(tune.ok()) << tune.error().message;
+  TrainConfig expected = *stage4;
+  expected.model.compensate_camera_motion = true;
+  EXPECT_EQ(train_config_to_json(*tune), train_config_to_json(expected));
+  EXPECT_NE(read_text(kSource + "Makefile").find("--config models/dignet-camera-motion-train.json"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace digfleet::perception
