@@ -51,7 +51,8 @@ struct EvalArguments {
   bool per_frame_boxes = false;  // crops at each frame's tracked box, not steadied over the window
   int candidate_tracks = perception::AcquisitionConfig{}.candidate_tracks;
   std::optional<perception::FlowPreset> flow_preset;  // nothing: the model's
-  std::optional<bool> compensate_camera_motion;       // nothing: the model's
+  // Shaking windows compensated, whatever the model learnt (RecognizerConfig's default).
+  bool compensate_camera_motion = perception::RecognizerConfig{}.compensate_camera_motion;
   bool quiet = false;
 };
 
@@ -230,7 +231,7 @@ int run_eval(EvalArguments& a) {
   front_end.steady_boxes = !a.per_frame_boxes;
   front_end.search.acquisition.candidate_tracks = a.candidate_tracks;
   if (a.flow_preset) front_end.tensor.flow_preset = *a.flow_preset;
-  if (a.compensate_camera_motion) front_end.camera_motion.compensate = *a.compensate_camera_motion;
+  front_end.camera_motion.compensate = a.compensate_camera_motion;
 
   const int workers = std::max(1, std::min<int>(a.threads, static_cast<int>(entries.size())));
   perception::set_inference_threads(workers > 1 ? 1 : 2);

@@ -327,8 +327,7 @@ int run_eval_stream(EvalStreamArguments& a) {
       {"average_windows", a.average_windows.front()},
       {"segmenter", sweep.front()},
       {"stop_enter_windows", a.segmenter.stop_enter_windows},
-      {"compensate_camera_motion",
-       a.recognizer.compensate_camera_motion.value_or(model->config().compensate_camera_motion)},
+      {"compensate_camera_motion", a.recognizer.compensate_camera_motion},
       {"seconds", seconds},
       {"frames_per_second", seconds > 0 ? static_cast<double>(frames) / seconds : 0.0},
       {"runs", first.run_list}};

@@ -49,20 +49,20 @@ inline void add_flow_preset_option(CLI::App* cmd, std::optional<perception::Flow
 
 // preprocess: the cache's crops with the camera's motion taken out (a model trained on the cache
 // records it).
-inline void add_camera_motion_option(CLI::App* cmd, bool& compensate) {
+inline void add_camera_motion_flag(CLI::App* cmd, bool& compensate) {
   cmd->add_flag("--compensate-camera-motion", compensate,
                 "Take the camera's motion (shake) out of the crops and the flow: the boxes' "
                 "steady line in the scene's coordinates, each flow partner cropped where the scene "
                 "moved; a model trained on the cache records it (model.compensate_camera_motion)");
 }
 
-// eval, eval-stream and recognize: otherwise than the model learnt
-// (model.compensate_camera_motion).
-inline void add_camera_motion_option(CLI::App* cmd, std::optional<bool>& compensate) {
+// eval, eval-stream and recognize: on by default, whatever the model learnt
+// (perception::RecognizerConfig::compensate_camera_motion).
+inline void add_camera_motion_option(CLI::App* cmd, bool& compensate) {
   cmd->add_option("--compensate-camera-motion", compensate,
-                  "on or off: take the camera's motion (shake) out of the crops and the flow "
-                  "(default: as the model learnt, model.compensate_camera_motion; off for the "
-                  "shipped model)");
+                  "on or off: take a shaking camera's motion out of the crops and the flow; a "
+                  "window that does not shake is the same either way")
+      ->default_str(compensate ? "on" : "off");
 }
 
 }  // namespace digfleet::app

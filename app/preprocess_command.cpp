@@ -123,7 +123,7 @@ Action add_preprocess_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   add_flow_preset_option(cmd, args->options.front_end.tensor.flow_preset);
-  add_camera_motion_option(cmd, args->options.front_end.camera_motion.compensate);
+  add_camera_motion_flag(cmd, args->options.front_end.camera_motion.compensate);
   cmd->add_flag("--quiet", args->quiet, "No progress output");
   return [args] { return run_preprocess(*args); };
 }

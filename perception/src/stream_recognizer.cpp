@@ -20,8 +20,7 @@ StreamRecognizer::StreamRecognizer(std::shared_ptr<const GestureModel> model,
     : model_(std::move(model)), config_(config), averager_(config.average_windows) {
   config_.streaming.front_end = front_end_for(model_->config(), config_.streaming.front_end);
   if (config_.flow_preset) config_.streaming.front_end.tensor.flow_preset = *config_.flow_preset;
-  if (config_.compensate_camera_motion)
-    config_.streaming.front_end.camera_motion.compensate = *config_.compensate_camera_motion;
+  config_.streaming.front_end.camera_motion.compensate = config_.compensate_camera_motion;
   front_end_ = std::make_unique<StreamingFrontEnd>(std::move(detector), config_.streaming);
 }
 

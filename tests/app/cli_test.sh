@@ -89,14 +89,16 @@ expect preprocess_fast_flow 0 'cached clips came from another manifest, front en
 grep -q '"flow_preset":"fast"' "$work/win/cache-view/cache.json" || { echo "FAIL preprocess --flow-preset fast not in cache.json"; failures=$((failures + 1)); }
 expect eval_unknown_flow_preset 105 '--flow-preset: slow not in \{ultrafast,fast,medium\}' -- "$digfleet" eval --data "$work/win" --flow-preset slow
 expect recognize_unknown_flow_preset 105 '--flow-preset: slow not in' -- "$digfleet" recognize --video "$work/none.avi" --flow-preset slow
-# The camera's motion taken out of the crops: recorded by a cache, by eval's JSON; a value that
-# is not on or off is named.
+# The camera's motion taken out of the crops: recorded by a cache, by eval's JSON (on unless told
+# off); a value that is not on or off is named.
 expect preprocess_compensated 0 'preprocess: 2 clips \(2 written' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-steadied" --compensate-camera-motion --threads 1
 grep -q '"compensate_camera_motion":true' "$work/win/cache-steadied/cache.json" || { echo "FAIL preprocess --compensate-camera-motion not in cache.json"; failures=$((failures + 1)); }
 grep -q 'compensate_camera_motion' "$work/win/cache-view/cache.json" && { echo "FAIL a cache made without --compensate-camera-motion records it"; failures=$((failures + 1)); }
 expect eval_compensated 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --views 1 --compensate-camera-motion on --quiet --json "$work/steadied.json"
 python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["compensate_camera_motion"] is True, r' "$work/steadied.json" || { echo "FAIL eval --compensate-camera-motion on not in its JSON"; failures=$((failures + 1)); }
-python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["compensate_camera_motion"] is False, r' "$work/mirror.json" || { echo "FAIL eval without --compensate-camera-motion records it on"; failures=$((failures + 1)); }
+python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["compensate_camera_motion"] is True, r' "$work/mirror.json" || { echo "FAIL eval compensates shaking windows unless told not to"; failures=$((failures + 1)); }
+expect eval_not_compensated 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --views 1 --compensate-camera-motion off --quiet --json "$work/unsteadied.json"
+python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["compensate_camera_motion"] is True, r' "$work/unsteadied.json" || { echo "FAIL eval --compensate-camera-motion off not in its JSON"; failures=$((failures + 1)); }
 expect eval_compensate_maybe 104 'Could not convert: --compensate-camera-motion = maybe' -- "$digfleet" eval --data "$work/win" --compensate-camera-motion maybe
 # eval-stream: a generated command of three gestures through the streaming recognizer and the
 # token segmenter, scored against the manifest's segments.

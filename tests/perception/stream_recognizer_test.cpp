@@ -90,11 +90,13 @@ TEST(StreamRecognizer, ComputesFlowWithTheModelsPresetUnlessTheConfigurationName
   ultrafast.flow_preset = FlowPreset::kUltrafast;
   EXPECT_EQ(StreamRecognizer(model, detector, ultrafast).front_end_config().tensor.flow_preset,
             FlowPreset::kUltrafast);
-  EXPECT_FALSE(StreamRecognizer(model, detector).front_end_config().camera_motion.compensate);
-  RecognizerConfig compensated;
-  compensated.compensate_camera_motion = true;
-  EXPECT_TRUE(
-      StreamRecognizer(model, detector, compensated).front_end_config().camera_motion.compensate);
+  // A shaking camera's motion is taken out whatever the model learnt, unless told not to.
+  EXPECT_FALSE(config.compensate_camera_motion);
+  EXPECT_TRUE(StreamRecognizer(model, detector).front_end_config().camera_motion.compensate);
+  RecognizerConfig never;
+  never.compensate_camera_motion = false;
+  EXPECT_FALSE(
+      StreamRecognizer(model, detector, never).front_end_config().camera_motion.compensate);
 }
 
 ClassProbabilities one_hot(int c) {

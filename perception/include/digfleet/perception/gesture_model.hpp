@@ -71,7 +71,8 @@ struct ModelConfig {
   // (ClipTensorConfig::flow_preset); a front end that feeds the model computes flow with it.
   FlowPreset flow_preset = FlowPreset::kMedium;
   // Whether the model's training caches had the camera's motion taken out of their crops
-  // (CameraMotionConfig::compensate); a front end that feeds the model does the same.
+  // (CameraMotionConfig::compensate; front_end_for). The run-time front ends (the streaming
+  // recognizer, eval) take it out of shaking windows whatever this says, unless told not to.
   bool compensate_camera_motion = false;
 };
 

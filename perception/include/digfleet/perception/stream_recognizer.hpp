@@ -29,9 +29,11 @@ struct RecognizerConfig {
   int average_windows = 8;
   // The flow's DIS preset; nothing: the one the model learnt (model.flow_preset).
   std::optional<FlowPreset> flow_preset;
-  // Whether the camera's motion is taken out of the crops; nothing: as the model learnt
-  // (model.compensate_camera_motion).
-  std::optional<bool> compensate_camera_motion;
+  // A shaking window has the camera's motion taken out of its crops (camera_motion.hpp), whatever
+  // the model learnt: it took the shipped model, trained without, from 56.6 to 61.1 % on the test
+  // split, all of it on clips from a shaking camera (docs/results.md, "A shaking camera"); a
+  // window that does not shake gives the same tensor either way. false: never.
+  bool compensate_camera_motion = true;
 };
 
 // The front end's settings a model was trained on, from its configuration: r (model.frames), the
