@@ -98,7 +98,7 @@ expect eval_compensated 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win"
 python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["compensate_camera_motion"] is True, r' "$work/steadied.json" || { echo "FAIL eval --compensate-camera-motion on not in its JSON"; failures=$((failures + 1)); }
 python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["compensate_camera_motion"] is True, r' "$work/mirror.json" || { echo "FAIL eval compensates shaking windows unless told not to"; failures=$((failures + 1)); }
 expect eval_not_compensated 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --views 1 --compensate-camera-motion off --quiet --json "$work/unsteadied.json"
-python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["compensate_camera_motion"] is True, r' "$work/unsteadied.json" || { echo "FAIL eval --compensate-camera-motion off not in its JSON"; failures=$((failures + 1)); }
+python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["compensate_camera_motion"] is False, r' "$work/unsteadied.json" || { echo "FAIL eval --compensate-camera-motion off not in its JSON"; failures=$((failures + 1)); }
 expect eval_compensate_maybe 104 'Could not convert: --compensate-camera-motion = maybe' -- "$digfleet" eval --data "$work/win" --compensate-camera-motion maybe
 # eval-stream: a generated command of three gestures through the streaming recognizer and the
 # token segmenter, scored against the manifest's segments.
@@ -109,7 +109,7 @@ import json, sys
 r = json.load(open(sys.argv[1]))
 clip = json.loads(open(sys.argv[2]).readline())
 assert r["videos"] == 1 and r["sequences"] == 1 and r["expected_tokens"] == 3, r
-assert r["compensate_camera_motion"] is False, r
+assert r["compensate_camera_motion"] is True, r
 run = r["runs"][0]
 assert run["expected_tokens"] == [s["label"] for s in clip["segments"]], (run, clip["segments"])
 recognized = [t["label"] for t in run["recognized"]]
