@@ -5,15 +5,13 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-#include "centre_detector.hpp"
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/perception/tracker.hpp"
 #include "digfleet/synth/clip.hpp"
+#include "stream_windows.hpp"
 
 namespace digfleet::perception {
 namespace {
-
-using testing_support::CountingCentreDetector;
 
 // A frame with texture everywhere (smoothed noise, stretched to the full range), as a scene is.
 cv::Mat textured_frame(int seed, cv::Size size = {320, 240}) {
@@ -205,30 +203,12 @@ TEST(CameraMotion, TakesAGeneratedCamerasShakeOutOfTheFlow) {
 }
 
 TEST(CameraMotion, AStreamGivesTheTensorsOfItsWindowsBuiltOneByOne) {
-  const auto [frames, boxes] = standing_clip(true);
   StreamingConfig config;
   config.window_frames = 20;
   config.stride = 6;
   config.crop_reuse_tolerance_px = 0;  // reused only for the identical square
   config.front_end.camera_motion.compensate = true;
-  StreamingFrontEnd stream(std::make_shared<CountingCentreDetector>(), config);
-  CountingCentreDetector detector;
-  WindowMemory memory;
-  int windows = 0;
-  for (int i = 0; i < static_cast<int>(frames.size()); ++i) {
-    auto out = stream.push(frames[static_cast<std::size_t>(i)], i / 21.0);
-    if (!out) continue;
-    ++windows;
-    const std::vector<cv::Mat> window(frames.begin() + (i + 1 - config.window_frames),
-                                      frames.begin() + (i + 1));
-    memory.first_frame = i + 1 - config.window_frames;
-    memory.camera_offsets.clear();  // measured from the window alone
-    const auto alone = window_to_tensor(window, detector, AppearanceMotionEmbedder(),
-                                        config.front_end, nullptr, &memory);
-    ASSERT_TRUE(out->tensor.ok() && alone.ok());
-    EXPECT_EQ(out->tensor->data, alone->data) << "window ending at frame " << i;
-  }
-  EXPECT_EQ(windows, 3);
+  EXPECT_EQ(testing_support::expect_stream_gives_its_windows(standing_clip(true).first, config), 3);
 }
 
 }  // namespace

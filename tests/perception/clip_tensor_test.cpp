@@ -10,6 +10,7 @@
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/synth/clip.hpp"
 #include "placed_detector.hpp"
+#include "stream_windows.hpp"
 
 namespace digfleet::perception {
 namespace {
@@ -455,24 +456,7 @@ TEST(FrontEnd, StreamingGivesTheTensorsOfItsWindowsBuiltOneByOne) {
   config.window_frames = 24;
   config.stride = 5;
   config.crop_reuse_tolerance_px = 0;  // reused only for the identical square
-  StreamingFrontEnd stream(std::make_shared<CountingCentreDetector>(), config);
-  CountingCentreDetector detector;
-  WindowMemory memory;
-  int windows = 0;
-  for (int i = 0; i < static_cast<int>(frames.size()); ++i) {
-    auto out = stream.push(frames[static_cast<std::size_t>(i)], i / 21.0);
-    if (!out) continue;
-    ++windows;
-    const std::vector<cv::Mat> window(frames.begin() + (i + 1 - config.window_frames),
-                                      frames.begin() + (i + 1));
-    memory.first_frame = i + 1 - config.window_frames;
-    const auto alone = window_to_tensor(window, detector, AppearanceMotionEmbedder(),
-                                        config.front_end, nullptr, &memory);
-    ASSERT_TRUE(out->tensor.ok() && alone.ok());
-    EXPECT_EQ(out->tensor->data, alone->data) << "window ending at frame " << i;
-    EXPECT_EQ(out->tensor->distance_m, alone->distance_m);
-  }
-  EXPECT_EQ(windows, 3);
+  EXPECT_EQ(testing_support::expect_stream_gives_its_windows(frames, config), 3);
 }
 
 }  // namespace
