@@ -8,6 +8,7 @@
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/perception/tracker.hpp"
 #include "digfleet/synth/clip.hpp"
+#include "rendered_clip.hpp"
 #include "stream_windows.hpp"
 
 namespace digfleet::perception {
@@ -169,16 +170,8 @@ std::pair<std::vector<cv::Mat>, std::vector<std::optional<cv::Rect2d>>> standing
   auto plan = synth::plan_clip(r, nullptr);
   EXPECT_TRUE(plan.ok());
   plan->conditions.camera_shake = shake;
-  std::vector<cv::Mat> window;
-  std::vector<std::optional<cv::Rect2d>> boxes;
-  (void)synth::render_clip(*plan, [&](int, const synth::RenderedFrame& f) {
-    window.push_back(f.image.clone());
-    const auto& b = f.boxes[0];
-    boxes.push_back(b.visible ? std::optional<cv::Rect2d>(cv::Rect2d(b.x, b.y, b.width, b.height))
-                              : std::nullopt);
-    return Status::success();
-  });
-  return {window, boxes};
+  auto clip = testing_support::render_with_boxes(*plan);
+  return {std::move(clip.frames), std::move(clip.boxes)};
 }
 
 TEST(CameraMotion, TakesAGeneratedCamerasShakeOutOfTheFlow) {

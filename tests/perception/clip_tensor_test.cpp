@@ -10,6 +10,7 @@
 #include "digfleet/perception/front_end.hpp"
 #include "digfleet/synth/clip.hpp"
 #include "placed_detector.hpp"
+#include "rendered_clip.hpp"
 #include "stream_windows.hpp"
 
 namespace digfleet::perception {
@@ -84,15 +85,7 @@ TEST(ClipTensor, HasTheShapeChannelsAndStatisticsDiGNetExpects) {
   r.distance_m = 8.0;
   r.frames = 40;
   auto plan = synth::plan_clip(r, nullptr);
-  std::vector<cv::Mat> window;
-  std::vector<std::optional<cv::Rect2d>> boxes;
-  (void)synth::render_clip(*plan, [&](int, const synth::RenderedFrame& f) {
-    window.push_back(f.image.clone());
-    const auto& b = f.boxes[0];
-    boxes.push_back(b.visible ? std::optional<cv::Rect2d>(cv::Rect2d(b.x, b.y, b.width, b.height))
-                              : std::nullopt);
-    return Status::success();
-  });
+  const auto [window, boxes] = testing_support::render_with_boxes(*plan);
   const std::vector<int> representative = {0, 5, 10, 15, 20, 25, 30, 39};
   auto tensor = build_clip_tensor(window, representative, boxes);
   ASSERT_TRUE(tensor.ok()) << tensor.error().message;
