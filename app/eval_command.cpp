@@ -53,6 +53,9 @@ struct EvalArguments {
   std::optional<perception::FlowPreset> flow_preset;  // nothing: the model's
   // Shaking windows compensated, whatever the model learnt (RecognizerConfig's default).
   bool compensate_camera_motion = perception::RecognizerConfig{}.compensate_camera_motion;
+  // The views after the whole clip start at the person its window tracked and reuse the frames
+  // it searched, as a stream's windows follow each other (off: each view searches afresh).
+  bool views_follow_whole = false;
   bool quiet = false;
 };
 
@@ -98,15 +101,10 @@ Result<Prepared> classify_window(const std::vector<cv::Mat>& window,
                                  const perception::FrontEndConfig& front_end,
                                  const perception::GestureModel& model,
                                  const perception::InferenceOptions& inference,
-                                 std::vector<cv::Point2d> camera_offsets) {
-  if (camera_offsets.empty())
-    return classify_tensor(perception::window_to_tensor(window, detector, embedder, front_end),
-                           model, inference);
-  perception::WindowMemory measured;  // the clip's measured offsets, nothing else carried
-  measured.camera_offsets = std::move(camera_offsets);
+                                 perception::WindowMemory& memory) {
   return classify_tensor(
-      perception::window_to_tensor(window, detector, embedder, front_end, nullptr, &measured),
-      model, inference);
+      perception::window_to_tensor(window, detector, embedder, front_end, nullptr, &memory), model,
+      inference);
 }
 
 // The same classification with the generator's boxes in place of detection and tracking: the
@@ -275,6 +273,7 @@ int run_eval(EvalArguments& a) {
       const auto started = std::chrono::steady_clock::now();
       const auto boxes = a.truth_boxes ? perception::manifest_boxes(e, window.size())
                                        : std::vector<std::optional<cv::Rect2d>>{};
+      perception::WindowMemory clip_memory;  // --views-follow-whole: carried across the views
       // The camera's motion is measured once for the clip; each window chains its slice.
       const auto shifts = front_end.camera_motion.compensate
                               ? perception::scene_shifts(window, front_end.camera_motion)
@@ -287,9 +286,15 @@ int run_eval(EvalArguments& a) {
                            : perception::window_offsets(
                                  std::span<const cv::Point2d>(shifts.data() + start, count),
                                  front_end.camera_motion);
-        if (!a.truth_boxes)
-          return classify_window(part, **detector, embedder, front_end, model, a.inference,
-                                 std::move(offsets));
+        if (!a.truth_boxes) {
+          // A view of its own starts from nothing; one that follows the whole clip starts at the
+          // person tracked before it and reuses the frames searched before it.
+          perception::WindowMemory own;
+          perception::WindowMemory& memory = a.views_follow_whole ? clip_memory : own;
+          memory.first_frame = static_cast<long>(start);
+          memory.camera_offsets = std::move(offsets);
+          return classify_window(part, **detector, embedder, front_end, model, a.inference, memory);
+        }
         const std::vector<std::optional<cv::Rect2d>> part_boxes(
             boxes.begin() + static_cast<long>(start),
             boxes.begin() + static_cast<long>(start + count));
@@ -382,6 +387,7 @@ int run_eval(EvalArguments& a) {
               {"candidate_tracks", a.truth_boxes ? 0 : a.candidate_tracks},
               {"views", a.views.views},
               {"view_frames", a.views.view_frames},
+              {"views_follow_whole", a.views_follow_whole},
               {"mirror", a.inference.mirror},
               {"flow_preset", perception::flow_preset_name(front_end.tensor.flow_preset)},
               {"compensate_camera_motion", front_end.camera_motion.compensate},
@@ -509,6 +515,11 @@ Action add_eval_command(CLI::App& app) {
   cmd->add_option("--view-frames", args->views.view_frames, "Frames per sub-window view")
       ->capture_default_str()
       ->check(CLI::Range(8, 10000));
+  cmd->add_option("--views-follow-whole", args->views_follow_whole,
+                  "on or off: the views after the whole clip start at the person its window "
+                  "tracked and reuse the frames it searched, as a stream's windows do (cheaper); "
+                  "off: each view searches from its first frame")
+      ->default_str(args->views_follow_whole ? "on" : "off");
   cmd->add_flag("--mirror", args->inference.mirror,
                 "Classify each window and its mirror image (move-left and move-right swapped) and "
                 "average the two");

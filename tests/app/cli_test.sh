@@ -99,6 +99,11 @@ python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["compen
 python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["compensate_camera_motion"] is True, r' "$work/mirror.json" || { echo "FAIL eval compensates shaking windows unless told not to"; failures=$((failures + 1)); }
 expect eval_not_compensated 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --views 1 --compensate-camera-motion off --quiet --json "$work/unsteadied.json"
 python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["compensate_camera_motion"] is False, r' "$work/unsteadied.json" || { echo "FAIL eval --compensate-camera-motion off not in its JSON"; failures=$((failures + 1)); }
+# A clip's views that follow its whole window's track: recorded by eval's JSON (off unless told).
+expect eval_views_follow_whole 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --threads 1 --gss-window 0 --views 3 --views-follow-whole on --quiet --json "$work/follow.json"
+python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["views_follow_whole"] is True and r["views"] == 3 and r["clips"] == 2, r' "$work/follow.json" || { echo "FAIL eval --views-follow-whole on not in its JSON"; failures=$((failures + 1)); }
+python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["views_follow_whole"] is False, r' "$work/mirror.json" || { echo "FAIL eval's views follow the whole clip unless told to"; failures=$((failures + 1)); }
+expect eval_views_follow_maybe 104 'Could not convert: --views-follow-whole = maybe' -- "$digfleet" eval --data "$work/win" --views-follow-whole maybe
 expect eval_compensate_maybe 104 'Could not convert: --compensate-camera-motion = maybe' -- "$digfleet" eval --data "$work/win" --compensate-camera-motion maybe
 # eval-stream: a generated command of three gestures through the streaming recognizer and the
 # token segmenter, scored against the manifest's segments.

@@ -5,6 +5,7 @@
 
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <string>
 
 #include "digfleet/perception/dataset_cache.hpp"
@@ -292,6 +293,58 @@ TEST(Augment, ScaleShrinksDepthAndGrowsFlow) {
   const auto out = model::augment_batch(clips, labels, a);
   EXPECT_NEAR(out[0][0][3][4][4].item<double>(), 1.2, 1e-5);
   EXPECT_NEAR(out[0][0][5][4][4].item<double>(), 0.5, 1e-5);
+}
+
+std::vector<int64_t> as_vector(const torch::Tensor& t) {
+  return {t.data_ptr<int64_t>(), t.data_ptr<int64_t>() + t.numel()};
+}
+
+TEST(Augment, SegmentFramesTakesEachSegmentsMiddleOrOneDrawnWithinIt) {
+  EXPECT_EQ(as_vector(model::segment_frames(24, 8, false)),
+            (std::vector<int64_t>{1, 4, 7, 10, 13, 16, 19, 22}));
+  // Segments of 10 frames in 4: [0, 2), [2, 5), [5, 7), [7, 10).
+  EXPECT_EQ(as_vector(model::segment_frames(10, 4, false)), (std::vector<int64_t>{0, 3, 5, 8}));
+  EXPECT_EQ(as_vector(model::segment_frames(8, 8, false)), as_vector(torch::arange(8)));
+  EXPECT_EQ(as_vector(model::segment_frames(8, 8, true)), as_vector(torch::arange(8)));
+  torch::manual_seed(3);
+  const std::vector<std::pair<int64_t, int64_t>> segments = {{0, 2}, {2, 5}, {5, 7}, {7, 10}};
+  std::set<int64_t> drawn;
+  for (int draw = 0; draw < 200; ++draw) {
+    const auto frames = as_vector(model::segment_frames(10, 4, true));
+    for (std::size_t k = 0; k < segments.size(); ++k) {
+      ASSERT_GE(frames[k], segments[k].first) << k;
+      ASSERT_LT(frames[k], segments[k].second) << k;
+    }
+    drawn.insert(frames.begin(), frames.end());
+  }
+  EXPECT_EQ(drawn.size(), 10U);  // every frame of every segment comes up
+}
+
+TEST(Augment, SampledFramesCutsEachClipOnItsOwn) {
+  // Two clips of 6 frames whose every value is the frame's number (clip 1's plus 100).
+  const auto numbers = torch::arange(6, torch::kFloat).view({1, 6, 1, 1, 1});
+  const auto clips = torch::cat({numbers, numbers + 100}).expand({2, 6, 6, 2, 2}).contiguous();
+  const auto middles = model::sampled_frames(clips, 3, false);
+  ASSERT_EQ(middles.sizes(), (torch::IntArrayRef{2, 3, 6, 2, 2}));
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(middles[0][k].min().item<float>(), 2.0F * k);
+    EXPECT_EQ(middles[1][k].max().item<float>(), 100.0F + 2.0F * k);
+  }
+  EXPECT_TRUE(torch::equal(model::sampled_frames(clips, 6, true), clips));
+  torch::manual_seed(4);
+  bool clips_differ = false;
+  for (int draw = 0; draw < 20; ++draw) {
+    const auto drawn = model::sampled_frames(clips, 3, true);
+    for (int k = 0; k < 3; ++k) {
+      const float first = drawn[0][k][0][0][0].item<float>();
+      const float second = drawn[1][k][0][0][0].item<float>() - 100.0F;
+      EXPECT_TRUE(first == 2.0F * k || first == 2.0F * k + 1) << first;
+      EXPECT_TRUE(second == 2.0F * k || second == 2.0F * k + 1) << second;
+      EXPECT_TRUE(torch::equal(drawn[0][k], drawn[0][k][0][0][0].expand({6, 2, 2})));
+      clips_differ = clips_differ || first != second;
+    }
+  }
+  EXPECT_TRUE(clips_differ);  // each clip draws its own frames
 }
 
 TEST(GestureModel, SaveAndLoadReproducesOutputsExactly) {
@@ -641,6 +694,50 @@ TEST(Training, RefusesCachesCompensatedOtherwiseThanTheModelAndRecordsWhatItLear
   EXPECT_FALSE(GestureModel::load(plain.out)->config().compensate_camera_motion);
 }
 
+// Caches of more frames than the model takes (here 8 for a 4-frame model): training draws 4 of
+// them, one from each pair, and validation takes each pair's first; fewer frames than the model
+// takes, or a set of caches with different numbers, is refused, naming the clip.
+TEST(Training, DrawsTheModelsFramesFromCachesThatHoldMore) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 15);
+  ASSERT_FALSE(data.empty());
+  CacheOptions cache;
+  cache.data = data;
+  cache.out = data / "cache-8";
+  cache.front_end.selection.frames = 8;
+  cache.front_end.tensor.crop.size_px = 32;
+  cache.threads = 2;
+  ASSERT_TRUE(build_cache(cache).ok());
+
+  TrainConfig config = tiny_train_config(2);
+  config.augment.enabled = true;
+  TrainRun run = tiny_train_run(dir, data);
+  run.train_caches = {data / "cache-8"};
+  run.val_caches = {data / "cache-8"};
+  const auto trained = train_model(config, run);
+  ASSERT_TRUE(trained.ok()) << trained.error().message;
+  EXPECT_EQ(trained->train_clips, 13);
+  EXPECT_EQ(trained->epochs.size(), 2U);
+  EXPECT_EQ(GestureModel::load(run.out)->config().frames, 4);
+
+  config.model.frames = 10;
+  const auto fewer = train_model(config, run);
+  ASSERT_FALSE(fewer.ok());
+  EXPECT_NE(fewer.error().message.find("8 frames of 32 px, the model takes 10 of 32 (or more "
+                                       "frames, to draw from)"),
+            std::string::npos)
+      << fewer.error().message;
+
+  config.model.frames = 4;
+  run.train_caches = {data / "cache-8", data / "cache"};
+  const auto mixed = train_model(config, run);
+  ASSERT_FALSE(mixed.ok());
+  EXPECT_NE(mixed.error().message.find("4 frames, the set's first clip 8: every clip must have "
+                                       "as many"),
+            std::string::npos)
+      << mixed.error().message;
+}
+
 // Frame selection is not architecture: a model fine-tuned from --init on caches selected with
 // another time weight learns those frames, and the model written says which weight it needs.
 TEST(Training, FineTuningMovesAModelToTheConfigurationsSelectionTimeWeight) {
@@ -704,6 +801,20 @@ TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {
 
 // A configuration that names a base is that base with its own keys merged over it: nested
 // objects key by key, a base of a base in turn, the path relative to the naming file.
+// Drawing frames from longer caches is on unless a configuration turns it off; only the off
+// is written, so that the configurations from before it read the same.
+TEST(TrainConfig, JitterFramesIsOnByDefaultAndWrittenOnlyWhenOff) {
+  TrainConfig config;
+  EXPECT_TRUE(config.augment.jitter_frames);
+  EXPECT_EQ(train_config_to_json(config).find("jitter_frames"), std::string::npos);
+  config.augment.jitter_frames = false;
+  const std::string off = train_config_to_json(config);
+  EXPECT_NE(off.find("\"jitter_frames\": false"), std::string::npos) << off;
+  const auto read = parse_train_config(off, "off.json");
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  EXPECT_FALSE(read->augment.jitter_frames);
+}
+
 TEST(TrainConfig, ABaseIsMergedUnderTheFilesOwnKeys) {
   TempDir dir;
   std::filesystem::create_directories(dir.path() / "runs");

@@ -25,6 +25,26 @@ torch::Tensor mirrored_scores(const torch::Tensor& scores) {
   return scores.index_select(1, order);
 }
 
+torch::Tensor segment_frames(int64_t available, int64_t wanted, bool random) {
+  auto frames = torch::empty({wanted}, torch::kLong);
+  for (int64_t k = 0; k < wanted; ++k) {
+    const int64_t first = k * available / wanted, end = (k + 1) * available / wanted;
+    frames[k] = random ? torch::randint(first, end, {1}, torch::kLong).item<int64_t>()
+                       : first + (end - first - 1) / 2;
+  }
+  return frames;
+}
+
+torch::Tensor sampled_frames(const torch::Tensor& clips, int64_t wanted, bool random) {
+  const int64_t available = clips.size(1);
+  if (available == wanted) return clips;
+  if (!random) return clips.index_select(1, segment_frames(available, wanted, false));
+  std::vector<torch::Tensor> sampled;
+  for (int64_t b = 0; b < clips.size(0); ++b)
+    sampled.push_back(clips[b].index_select(0, segment_frames(available, wanted, true)));
+  return torch::stack(sampled);
+}
+
 torch::Tensor augment_batch(const torch::Tensor& clips, torch::Tensor& labels,
                             const AugmentConfig& config) {
   if (!config.enabled) return clips;

@@ -13,6 +13,17 @@ namespace digfleet::perception::model {
 inline constexpr int kMoveRight = 3;
 inline constexpr int kMoveLeft = 4;
 
+// The frames a model of `wanted` frames takes from a clip of `available` (at least `wanted`):
+// `available` cut into `wanted` equal segments (segment k is frames floor(k available / wanted)
+// up to floor((k + 1) available / wanted)), one frame from each, in order: drawn at random within
+// its segment when `random` (TSN's segment sampling, with torch's global generator), its middle
+// (the lower of two) otherwise. Every frame in order when the two are equal.
+torch::Tensor segment_frames(int64_t available, int64_t wanted, bool random);
+
+// Clips (B, T, ...) cut to `wanted` frames, each clip's frames drawn on its own when `random`
+// (segment_frames()).
+torch::Tensor sampled_frames(const torch::Tensor& clips, int64_t wanted, bool random);
+
 // Returns the augmented clips; flips the labels in place where the clip was flipped.
 torch::Tensor augment_batch(const torch::Tensor& clips, torch::Tensor& labels,
                             const AugmentConfig& config);

@@ -144,8 +144,11 @@ Status check_cache_front_end(const fs::path& folder, const ModelConfig& config) 
   return Status::success();
 }
 
+// The caches' clips as one set. Clips with more frames than the model takes (all the same
+// number) are kept whole when `keep_extra_frames`, for training to draw from (AugmentConfig::
+// jitter_frames), and cut to each segment's middle frame otherwise.
 Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelConfig& config,
-                            const ClipSelection& selection) {
+                            const ClipSelection& selection, bool keep_extra_frames) {
   std::vector<fs::path> all_files;
   std::vector<int> all_labels;
   for (const fs::path& folder : folders) {
@@ -177,27 +180,41 @@ Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelCon
   if (files.empty()) return Error{"no clips in the given caches"};
   ClipSet set;
   const int64_t n = static_cast<int64_t>(files.size());
-  set.clips = torch::empty({n, config.frames, ClipTensor::kChannels, config.size, config.size},
-                           torch::kHalf);
   set.labels = torch::empty({n}, torch::kLong);
   set.distance = torch::empty({n});
   set.flow = torch::empty({n});
+  int cached_frames = 0;  // the first clip's; every clip of the set must have as many
   for (int64_t i = 0; i < n; ++i) {
     auto clip = read_cached_clip(files[static_cast<std::size_t>(i)]);
     if (!clip) return clip.error();
-    if (clip->tensor.frames != config.frames || clip->tensor.size != config.size) {
+    if (i == 0) {
+      cached_frames = clip->tensor.frames;
+      const int kept = keep_extra_frames ? std::max(cached_frames, config.frames) : config.frames;
+      set.clips =
+          torch::empty({n, kept, ClipTensor::kChannels, config.size, config.size}, torch::kHalf);
+    }
+    if (clip->tensor.frames < config.frames || clip->tensor.size != config.size) {
       return Error{files[static_cast<std::size_t>(i)].string() + ": " +
                    std::to_string(clip->tensor.frames) + " frames of " +
                    std::to_string(clip->tensor.size) + " px, the model takes " +
-                   std::to_string(config.frames) + " of " + std::to_string(config.size)};
+                   std::to_string(config.frames) + " of " + std::to_string(config.size) +
+                   " (or more frames, to draw from)"};
+    }
+    if (clip->tensor.frames != cached_frames) {
+      return Error{files[static_cast<std::size_t>(i)].string() + ": " +
+                   std::to_string(clip->tensor.frames) + " frames, the set's first clip " +
+                   std::to_string(cached_frames) + ": every clip must have as many"};
     }
     if (clip->label_id < 0 || clip->label_id >= kClassCount) {
       return Error{files[static_cast<std::size_t>(i)].string() + ": label " +
                    std::to_string(clip->label_id) + " out of range"};
     }
+    const auto frames = torch::from_blob(
+        clip->tensor.data.data(), {cached_frames, ClipTensor::kChannels, config.size, config.size});
     set.clips[i].copy_(
-        torch::from_blob(clip->tensor.data.data(),
-                         {config.frames, ClipTensor::kChannels, config.size, config.size})
+        (keep_extra_frames
+             ? frames
+             : frames.index_select(0, model::segment_frames(cached_frames, config.frames, false)))
             .to(torch::kHalf));
     set.labels[i] = clip->label_id;
     set.distance[i] = static_cast<float>(clip->distance_m);
@@ -374,7 +391,8 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
               {"max_shift", field("max_shift", a.max_shift, where)},
               {"brightness", field("brightness", a.brightness, where)},
               {"contrast", field("contrast", a.contrast, where)},
-              {"noise_sigma", field("noise_sigma", a.noise_sigma, where)}});
+              {"noise_sigma", field("noise_sigma", a.noise_sigma, where)},
+              {"jitter_frames", field("jitter_frames", a.jitter_frames, where)}});
        }},
   };
   if (Status s = read_section(j, w, fields); !s) return s.error();
@@ -398,34 +416,36 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
 
 std::string train_config_to_json(const TrainConfig& c) {
   const AugmentConfig& a = c.augment;
-  const json j = {{"model", json::parse(model_config_to_json(c.model))},
-                  {"loss", c.loss},
-                  {"margin", margin_json(c.margin)},
-                  {"learn_margin", c.learn_margin},
-                  {"margin_warmup_epochs", c.margin_warmup_epochs},
-                  {"optimizer", c.optimizer},
-                  {"learning_rate", c.learning_rate},
-                  {"min_learning_rate", c.min_learning_rate},
-                  {"warmup_steps", c.warmup_steps},
-                  {"weight_decay", c.weight_decay},
-                  {"beta1", c.beta1},
-                  {"beta2", c.beta2},
-                  {"epochs", c.epochs},
-                  {"batch_size", c.batch_size},
-                  {"patience", c.patience},
-                  {"keep", c.keep},
-                  {"seed", c.seed},
-                  {"threads", c.threads},
-                  {"augment",
-                   {{"enabled", a.enabled},
-                    {"flip_probability", a.flip_probability},
-                    {"max_rotation_deg", a.max_rotation_deg},
-                    {"min_scale", a.min_scale},
-                    {"max_scale", a.max_scale},
-                    {"max_shift", a.max_shift},
-                    {"brightness", a.brightness},
-                    {"contrast", a.contrast},
-                    {"noise_sigma", a.noise_sigma}}}};
+  json j = {{"model", json::parse(model_config_to_json(c.model))},
+            {"loss", c.loss},
+            {"margin", margin_json(c.margin)},
+            {"learn_margin", c.learn_margin},
+            {"margin_warmup_epochs", c.margin_warmup_epochs},
+            {"optimizer", c.optimizer},
+            {"learning_rate", c.learning_rate},
+            {"min_learning_rate", c.min_learning_rate},
+            {"warmup_steps", c.warmup_steps},
+            {"weight_decay", c.weight_decay},
+            {"beta1", c.beta1},
+            {"beta2", c.beta2},
+            {"epochs", c.epochs},
+            {"batch_size", c.batch_size},
+            {"patience", c.patience},
+            {"keep", c.keep},
+            {"seed", c.seed},
+            {"threads", c.threads},
+            {"augment",
+             {{"enabled", a.enabled},
+              {"flip_probability", a.flip_probability},
+              {"max_rotation_deg", a.max_rotation_deg},
+              {"min_scale", a.min_scale},
+              {"max_scale", a.max_scale},
+              {"max_shift", a.max_shift},
+              {"brightness", a.brightness},
+              {"contrast", a.contrast},
+              {"noise_sigma", a.noise_sigma}}}};
+  // Written when off only, so that the configurations and checkpoints from before it read the same.
+  if (!a.jitter_frames) j["augment"]["jitter_frames"] = false;
   return j.dump(2);
 }
 
@@ -433,9 +453,9 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
   const auto started = std::chrono::steady_clock::now();
   try {
     torch::set_num_threads(std::max(1, config.threads));
-    auto train = load_caches(run.train_caches, config.model, run.train_selection);
+    auto train = load_caches(run.train_caches, config.model, run.train_selection, true);
     if (!train) return Error{"--data: " + train.error().message};
-    auto val = load_caches(run.val_caches, config.model, run.val_selection);
+    auto val = load_caches(run.val_caches, config.model, run.val_selection, false);
     if (!val) return Error{"--val: " + val.error().message};
 
     auto created = GestureModel::create(config.model, config.seed);
@@ -555,7 +575,9 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
         const int64_t start = b * config.batch_size;
         const auto index = order.narrow(0, start, std::min<int64_t>(config.batch_size, n - start));
         auto labels = train->labels.index_select(0, index);
-        auto clips = train->clips.index_select(0, index).to(torch::kFloat);
+        auto clips = model::sampled_frames(train->clips.index_select(0, index).to(torch::kFloat),
+                                           config.model.frames,
+                                           config.augment.enabled && config.augment.jitter_frames);
         clips = model::augment_batch(clips, labels, config.augment);
         const auto cosine = net->forward(clips).cosine;
         torch::Tensor loss;

@@ -35,6 +35,11 @@ struct AugmentConfig {
   double brightness = 0.25;   // added to the standardized RGB, uniform in +-
   double contrast = 0.25;     // RGB multiplied by 1 + uniform in +-
   double noise_sigma = 0.05;  // Gaussian noise on the standardized RGB
+  // Training caches with more frames than the model takes (preprocess --frames): the frames cut
+  // into the model's number of equal segments and one drawn at random from each, anew each time
+  // a clip is seen (TSN's segment sampling); each segment's middle frame when off (and always for
+  // validation).
+  bool jitter_frames = true;
 };
 
 struct TrainConfig {
