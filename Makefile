@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-ultrafast experiments experiments-near experiments-near-stage1
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-jitter-frames dignet-ultrafast experiments experiments-near experiments-near-stage1
 
 all: build
 
@@ -241,6 +241,31 @@ dignet-camera-motion: build data/train-1000/manifest.jsonl data/val/manifest.jso
 	  --json data/dignet-camera-motion-test.json
 	$(BUILD)/app/digfleet eval-stream --data data/test-seq --model data/dignet-camera-motion.pt \
 	  --json data/dignet-camera-motion-stream.json --threads $(JOBS)
+
+# Frames drawn at random in training, an experiment (docs/results.md, "A clip's views"): the first
+# 1,000 training clips and their three views cached with 24 representative frames (compensated, as
+# dignet-camera-motion's), from which train draws the model's 8 each time it sees a clip
+# (augment.jitter_frames). From the shipped model: 12 epochs on the whole clips
+# (experiments/jitter-frames/whole-clips.json) with its control on the 8-frame cache, and stage 4's
+# recipe on the four views (models/dignet-camera-motion-train.json, to data/dignet-jitter-views.pt,
+# against dignet-camera-motion's 58.9 %), then the test split.
+JITTER_BOXES := $(CAMERA_MOTION_BOXES) --frames 24
+dignet-jitter-frames: build data/train-1000/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl
+	$(BUILD)/app/digfleet preprocess --data data/train-1000 --out data/train-1000/cache-cnn-cm $(CAMERA_MOTION_BOXES)
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn-cm $(CAMERA_MOTION_BOXES)
+	$(BUILD)/app/digfleet preprocess --data data/train-1000 --out data/train-1000/cache-cnn-cm-f24 $(JITTER_BOXES)
+	for start in 0 10 21; do $(BUILD)/app/digfleet preprocess --data data/train-1000 \
+	  --out data/train-1000/cache-cnn-cm-f24-v$$start --window-start $$start --window-frames 63 \
+	  $(JITTER_BOXES) || exit 1; done
+	$(BUILD)/app/digfleet train --data data/train-1000/cache-cnn-cm-f24 --val data/val/cache-cnn-cm \
+	  --init models/dignet.pt --out data/dignet-jitter-whole.pt --config experiments/jitter-frames/whole-clips.json
+	$(BUILD)/app/digfleet train --data data/train-1000/cache-cnn-cm --val data/val/cache-cnn-cm \
+	  --init models/dignet.pt --out data/dignet-jitter-control.pt --config experiments/jitter-frames/whole-clips.json
+	$(BUILD)/app/digfleet train --data data/train-1000/cache-cnn-cm-f24 \
+	  $(foreach v,0 10 21,data/train-1000/cache-cnn-cm-f24-v$(v)) --val data/val/cache-cnn-cm --init models/dignet.pt \
+	  --out data/dignet-jitter-views.pt --config models/dignet-camera-motion-train.json
+	$(BUILD)/app/digfleet eval --data data/test --model data/dignet-jitter-views.pt \
+	  --json data/dignet-jitter-views-test.json
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.
