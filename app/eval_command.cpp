@@ -53,8 +53,9 @@ struct EvalArguments {
   std::optional<perception::FlowPreset> flow_preset;  // nothing: the model's
   // Shaking windows compensated, whatever the model learnt (RecognizerConfig's default).
   bool compensate_camera_motion = perception::RecognizerConfig{}.compensate_camera_motion;
-  // The views after the whole clip start at the person its window tracked and reuse the frames
-  // it searched, as a stream's windows follow each other (off: each view searches afresh).
+  // The windows after the whole clip (its views, and the GSS windows) start at the person its
+  // window tracked and reuse the frames searched before them, as a stream's windows follow each
+  // other (off: each window searches afresh).
   bool views_follow_whole = false;
   bool quiet = false;
 };
@@ -516,9 +517,9 @@ Action add_eval_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(8, 10000));
   cmd->add_option("--views-follow-whole", args->views_follow_whole,
-                  "on or off: the views after the whole clip start at the person its window "
-                  "tracked and reuse the frames it searched, as a stream's windows do (cheaper); "
-                  "off: each view searches from its first frame")
+                  "on or off: the views (and GSS windows) after the whole clip start at the "
+                  "person its window tracked and reuse the frames searched before them, as a "
+                  "stream's windows do (cheaper); off: each searches from its first frame")
       ->default_str(args->views_follow_whole ? "on" : "off");
   cmd->add_flag("--mirror", args->inference.mirror,
                 "Classify each window and its mirror image (move-left and move-right swapped) and "
