@@ -184,14 +184,17 @@ Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelCon
   set.distance = torch::empty({n});
   set.flow = torch::empty({n});
   int cached_frames = 0;  // the first clip's; every clip of the set must have as many
+  torch::Tensor kept;     // the frames each clip keeps: all, or each segment's middle one
   for (int64_t i = 0; i < n; ++i) {
     auto clip = read_cached_clip(files[static_cast<std::size_t>(i)]);
     if (!clip) return clip.error();
     if (i == 0) {
       cached_frames = clip->tensor.frames;
-      const int kept = keep_extra_frames ? std::max(cached_frames, config.frames) : config.frames;
-      set.clips =
-          torch::empty({n, kept, ClipTensor::kChannels, config.size, config.size}, torch::kHalf);
+      kept = keep_extra_frames || cached_frames <= config.frames
+                 ? torch::arange(cached_frames, torch::kLong)
+                 : model::segment_frames(cached_frames, config.frames, false);
+      set.clips = torch::empty({n, kept.size(0), ClipTensor::kChannels, config.size, config.size},
+                               torch::kHalf);
     }
     if (clip->tensor.frames < config.frames || clip->tensor.size != config.size) {
       return Error{files[static_cast<std::size_t>(i)].string() + ": " +
@@ -211,11 +214,7 @@ Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelCon
     }
     const auto frames = torch::from_blob(
         clip->tensor.data.data(), {cached_frames, ClipTensor::kChannels, config.size, config.size});
-    set.clips[i].copy_(
-        (keep_extra_frames
-             ? frames
-             : frames.index_select(0, model::segment_frames(cached_frames, config.frames, false)))
-            .to(torch::kHalf));
+    set.clips[i].copy_(frames.index_select(0, kept).to(torch::kHalf));
     set.labels[i] = clip->label_id;
     set.distance[i] = static_cast<float>(clip->distance_m);
     set.flow[i] = static_cast<float>(clip->tensor.mean_flow_px);
