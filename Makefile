@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-jitter-frames dignet-ultrafast experiments experiments-near experiments-near-stage1
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-jitter-frames dignet-jitter-stage2 dignet-ultrafast experiments experiments-near experiments-near-stage1
 
 all: build
 
@@ -266,6 +266,29 @@ dignet-jitter-frames: build data/train-1000/manifest.jsonl data/val/manifest.jso
 	  --out data/dignet-jitter-views.pt --config models/dignet-camera-motion-train.json
 	$(BUILD)/app/digfleet eval --data data/test --model data/dignet-jitter-views.pt \
 	  --json data/dignet-jitter-views-test.json
+
+# Frames drawn at random in stage 2, an experiment (docs/results.md, "Frames drawn at random in
+# stage 2"): the curriculum of `make dignet` from the shipped stage 1 (models/dignet-near.pt), with
+# stage 2's 5,000 clips cached with 24 representative frames, from which train draws the model's 8
+# each time it sees a clip (augment.jitter_frames, on by default; the validation cache keeps 8),
+# then stages 3 and 4 as shipped, to data/dignet-jitter2.pt, and the test split.
+dignet-jitter-stage2: build data/train/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-steady-f24 --frames 24 $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet train --data data/train/cache-steady-f24 --val data/val/cache-steady \
+	  --init models/dignet-near.pt --out data/dignet-jitter2-all.pt --config models/dignet-train.json
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn $(CNN_BOXES)
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn $(CNN_BOXES)
+	$(BUILD)/app/digfleet train --data data/train/cache-cnn --val data/val/cache-cnn \
+	  --init data/dignet-jitter2-all.pt --out data/dignet-jitter2-stage3.pt --config models/dignet-detector-train.json
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn-2000 --max-clips 2000 $(CNN_BOXES)
+	for start in 0 10 21; do $(BUILD)/app/digfleet preprocess --data data/train \
+	  --out data/train/cache-cnn-2000-v$$start --max-clips 2000 --window-start $$start --window-frames 63 \
+	  $(CNN_BOXES) || exit 1; done
+	$(BUILD)/app/digfleet train --data data/train/cache-cnn-2000 $(foreach v,0 10 21,data/train/cache-cnn-2000-v$(v)) \
+	  --val data/val/cache-cnn --init data/dignet-jitter2-stage3.pt --out data/dignet-jitter2.pt \
+	  --config models/dignet-views-train.json
+	$(BUILD)/app/digfleet eval --data data/test --model data/dignet-jitter2.pt --json data/dignet-jitter2-test.json
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.

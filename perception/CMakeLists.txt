@@ -30,6 +30,7 @@ add_library(digfleet_perception
   src/model/rstdal.cpp
   src/model/lion.cpp
   src/model/augment.cpp
+  src/model/weight_average.cpp
   src/model/gesture_model.cpp
   src/model/tagged_archive.cpp
   src/model/training.cpp

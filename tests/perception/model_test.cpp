@@ -17,6 +17,7 @@
 #include "model/lion.hpp"
 #include "model/model_impl.hpp"
 #include "model/rstdal.hpp"
+#include "model/weight_average.hpp"
 #include "random_clip.hpp"
 #include "test_support.hpp"
 #include "tiny_model.hpp"
@@ -347,6 +348,36 @@ TEST(Augment, SampledFramesCutsEachClipOnItsOwn) {
   EXPECT_TRUE(clips_differ);  // each clip draws its own frames
 }
 
+TEST(WeightAverage, DecayWarmsUpFromOneTenthToTheConfiguredValue) {
+  EXPECT_DOUBLE_EQ(model::average_decay_at(0.999, 0), 0.1);
+  EXPECT_DOUBLE_EQ(model::average_decay_at(0.999, 8), 0.5);
+  EXPECT_DOUBLE_EQ(model::average_decay_at(0.999, 90), 0.91);
+  EXPECT_DOUBLE_EQ(model::average_decay_at(0.999, 100000), 0.999);
+  EXPECT_DOUBLE_EQ(model::average_decay_at(0.5, 100), 0.5);
+}
+
+TEST(WeightAverage, UpdateMovesFloatingTensorsByOneMinusDecayAndCopiesIntegerOnes) {
+  std::vector<torch::Tensor> average = {torch::tensor({1.0F, 2.0F}),
+                                        torch::tensor({5}, torch::kLong)};
+  const std::vector<torch::Tensor> current = {torch::tensor({3.0F, 6.0F}),
+                                              torch::tensor({7}, torch::kLong)};
+  model::update_average(average, current, 0.75);
+  EXPECT_TRUE(torch::equal(average[0], torch::tensor({1.5F, 3.0F}))) << average[0];
+  EXPECT_TRUE(torch::equal(average[1], torch::tensor({7}, torch::kLong)));
+  EXPECT_TRUE(torch::equal(current[0], torch::tensor({3.0F, 6.0F})));  // left as it was
+}
+
+TEST(WeightAverage, TensorsAreTheModulesParametersThenBuffersSharingItsStorage) {
+  torch::nn::BatchNorm1d norm(3);
+  auto tensors = model::averaged_tensors(*norm);
+  ASSERT_EQ(tensors.size(), 5U);  // weight, bias; running mean, running var, batches tracked
+  auto copies = model::cloned(tensors);
+  copies[0].fill_(4.0F);
+  EXPECT_TRUE(torch::equal(norm->weight, torch::ones({3})));  // a clone is its own storage
+  model::copy_into(tensors, copies);
+  EXPECT_TRUE(torch::equal(norm->weight, torch::full({3}, 4.0F)));
+}
+
 TEST(GestureModel, SaveAndLoadReproducesOutputsExactly) {
   TempDir dir;
   auto model = GestureModel::create(tiny_config(), 9);
@@ -584,6 +615,56 @@ TEST(Training, AResumedRunRepeatsTheUninterruptedRunExactly) {
   EXPECT_EQ(again->best_val_loss, uninterrupted->best_val_loss);
 }
 
+// Averaged weights: a checkpoint carries the average, so a resumed run repeats the uninterrupted
+// one; the network trains on its own weights, so a vanishing decay changes no training loss and
+// validates (nearly) the network itself, while a real one validates something else.
+TEST(Training, WeightAveragingResumesExactlyAndLeavesTheTrainingItselfAlone) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 15);
+  ASSERT_FALSE(data.empty());
+  TrainConfig plain = tiny_train_config(4);
+  plain.augment.enabled = true;
+  TrainConfig averaged = plain;
+  averaged.weight_average_decay = 0.9;
+
+  TrainRun whole = tiny_train_run(dir, data);
+  const std::filesystem::path checkpoint = whole.out.string() + ".ckpt";
+  const std::filesystem::path after_two = dir.path() / "after-two.ckpt";
+  whole.progress = [&](const TrainProgress& p) {
+    if (p.epoch == 3 && p.batch == 1) std::filesystem::copy_file(checkpoint, after_two);
+  };
+  const auto uninterrupted = train_model(averaged, whole);
+  ASSERT_TRUE(uninterrupted.ok()) << uninterrupted.error().message;
+  TrainRun resumed = tiny_train_run(dir, data);
+  resumed.out = dir.path() / "resumed.pt";
+  resumed.resume = true;
+  std::filesystem::copy_file(after_two, resumed.out.string() + ".ckpt");
+  const auto again = train_model(averaged, resumed);
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  ASSERT_EQ(again->epochs.size(), 4U);
+  for (std::size_t e = 2; e < 4; ++e) {
+    EXPECT_EQ(again->epochs[e].train_loss, uninterrupted->epochs[e].train_loss);
+    EXPECT_EQ(again->epochs[e].val_loss, uninterrupted->epochs[e].val_loss) << "epoch " << e + 1;
+  }
+
+  TrainRun plain_run = tiny_train_run(dir, data);
+  plain_run.out = dir.path() / "plain.pt";
+  const auto own = train_model(plain, plain_run);
+  ASSERT_TRUE(own.ok()) << own.error().message;
+  TrainConfig vanishing = plain;
+  vanishing.weight_average_decay = 1e-12;
+  TrainRun vanishing_run = tiny_train_run(dir, data);
+  vanishing_run.out = dir.path() / "vanishing.pt";
+  const auto near_own = train_model(vanishing, vanishing_run);
+  ASSERT_TRUE(near_own.ok()) << near_own.error().message;
+  for (std::size_t e = 0; e < 4; ++e) {
+    EXPECT_EQ(near_own->epochs[e].train_loss, own->epochs[e].train_loss) << "epoch " << e + 1;
+    EXPECT_EQ(uninterrupted->epochs[e].train_loss, own->epochs[e].train_loss);
+    EXPECT_NEAR(near_own->epochs[e].val_loss, own->epochs[e].val_loss, 1e-4);
+    EXPECT_NE(uninterrupted->epochs[e].val_loss, own->epochs[e].val_loss) << "epoch " << e + 1;
+  }
+}
+
 // keep = "val-accuracy": the kept model is the epoch of the highest validation accuracy (ties
 // to the lower loss), whatever the loss did.
 TEST(Training, KeepingByValidationAccuracyKeepsTheMostAccurateEpoch) {
@@ -799,8 +880,6 @@ TEST(TrainConfig, UnknownKeysAndBadValuesAreNamed) {
   EXPECT_FALSE(c->model.use_stg);
 }
 
-// A configuration that names a base is that base with its own keys merged over it: nested
-// objects key by key, a base of a base in turn, the path relative to the naming file.
 // Drawing frames from longer caches is on unless a configuration turns it off; only the off
 // is written, so that the configurations from before it read the same.
 TEST(TrainConfig, JitterFramesIsOnByDefaultAndWrittenOnlyWhenOff) {
@@ -815,6 +894,23 @@ TEST(TrainConfig, JitterFramesIsOnByDefaultAndWrittenOnlyWhenOff) {
   EXPECT_FALSE(read->augment.jitter_frames);
 }
 
+// Weight averaging is off by default and written only when on; a decay of 1 or more is refused.
+TEST(TrainConfig, WeightAverageIsOffByDefaultWrittenOnlyWhenOnAndBelowOne) {
+  TrainConfig config;
+  EXPECT_EQ(config.weight_average_decay, 0.0);
+  EXPECT_EQ(train_config_to_json(config).find("weight_average_decay"), std::string::npos);
+  config.weight_average_decay = 0.999;
+  const auto read = parse_train_config(train_config_to_json(config), "on.json");
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  EXPECT_EQ(read->weight_average_decay, 0.999);
+  const auto refused = parse_train_config(R"({"weight_average_decay": 1})", "one.json");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message,
+            "one.json: weight_average_decay must be at least 0 (off) and below 1, is 1.000000");
+}
+
+// A configuration that names a base is that base with its own keys merged over it: nested
+// objects key by key, a base of a base in turn, the path relative to the naming file.
 TEST(TrainConfig, ABaseIsMergedUnderTheFilesOwnKeys) {
   TempDir dir;
   std::filesystem::create_directories(dir.path() / "runs");

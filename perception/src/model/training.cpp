@@ -16,6 +16,7 @@
 #include "model/model_impl.hpp"
 #include "model/rstdal.hpp"
 #include "model/tagged_archive.hpp"
+#include "model/weight_average.hpp"
 
 namespace digfleet::perception {
 namespace fs = std::filesystem;
@@ -355,6 +356,7 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
       {"batch_size", field("batch_size", c.batch_size, w)},
       {"patience", field("patience", c.patience, w)},
       {"keep", field("keep", c.keep, w)},
+      {"weight_average_decay", field("weight_average_decay", c.weight_average_decay, w)},
       {"seed", field("seed", c.seed, w)},
       {"threads", field("threads", c.threads, w)},
       {"model",
@@ -407,6 +409,10 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
   if (c.epochs < 1 || c.batch_size < 1 || c.learning_rate <= 0 || c.threads < 1) {
     return Error{w + ": epochs, batch_size, learning_rate and threads must be positive"};
   }
+  if (!(c.weight_average_decay >= 0 && c.weight_average_decay < 1)) {
+    return Error{w + ": weight_average_decay must be at least 0 (off) and below 1, is " +
+                 std::to_string(c.weight_average_decay)};
+  }
   if (c.margin.mu <= 0 || c.margin.rho0_m <= 0 || c.margin.lambda <= 0) {
     return Error{w + ": margin.mu, margin.rho0_m and margin.lambda must be positive"};
   }
@@ -445,6 +451,7 @@ std::string train_config_to_json(const TrainConfig& c) {
               {"noise_sigma", a.noise_sigma}}}};
   // Written when off only, so that the configurations and checkpoints from before it read the same.
   if (!a.jitter_frames) j["augment"]["jitter_frames"] = false;
+  if (c.weight_average_decay > 0) j["weight_average_decay"] = c.weight_average_decay;
   return j.dump(2);
 }
 
@@ -509,6 +516,11 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       }
     }
     torch::optim::Optimizer& optimizer = *optimizer_owner;
+    // The network's own tensors (sharing its storage) and, when averaging, their average.
+    const bool averaging = config.weight_average_decay > 0;
+    std::vector<torch::Tensor> network = model::averaged_tensors(*net);
+    std::vector<torch::Tensor> average;
+    if (averaging) average = model::cloned(network);
 
     const fs::path checkpoint =
         run.checkpoint.empty() ? fs::path(run.out.string() + ".ckpt") : run.checkpoint;
@@ -531,6 +543,13 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       net->load(net_archive);
       optimizer.load(optimizer_archive);
       loss_fn->load(loss_archive);
+      if (averaging) {
+        torch::serialize::InputArchive average_archive;
+        archive.read("average", average_archive);
+        for (std::size_t i = 0; i < average.size(); ++i) {
+          average_archive.read(std::to_string(i), average[i], /*is_buffer=*/true);
+        }
+      }
       c10::IValue state_text;
       archive.read("state", state_text);
       const json state = json::parse(state_text.toStringRef());
@@ -598,6 +617,10 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
         groups_now[0].options().set_lr(lr);
         if (groups_now.size() > 1) groups_now[1].options().set_lr(lr * 0.1);
         optimizer.step();
+        if (averaging) {
+          model::update_average(average, network,
+                                model::average_decay_at(config.weight_average_decay, step));
+        }
         const int64_t count = index.size(0);
         loss_sum += loss.item<double>() * double(count);
         correct += (cosine.argmax(1) == labels).sum().item<int64_t>();
@@ -606,6 +629,13 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
           run.progress({epoch, config.epochs, static_cast<int>(b + 1), static_cast<int>(batches),
                         loss_sum / double(seen), double(correct) / double(seen)});
         }
+      }
+      // Validated, and saved when better, with the averaged weights in the network; the
+      // network's own are back before the checkpoint.
+      std::vector<torch::Tensor> own;
+      if (averaging) {
+        own = model::cloned(network);
+        model::copy_into(network, average);
       }
       const Evaluation v = evaluate(net, *val, config.model.cosine_scale);
       EpochReport e;
@@ -625,6 +655,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
         report.best_epoch = epoch;
         if (Status s = gesture_model.save(run.out); !s) return s.error();
       }
+      if (averaging) model::copy_into(network, own);
       if (v.loss < lowest_val_loss) {
         lowest_val_loss = v.loss;
         bad_epochs = 0;
@@ -655,6 +686,13 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       archive.write("net", net_archive);
       archive.write("optimizer", optimizer_archive);
       archive.write("loss", loss_archive);
+      if (averaging) {
+        torch::serialize::OutputArchive average_archive;
+        for (std::size_t i = 0; i < average.size(); ++i) {
+          average_archive.write(std::to_string(i), average[i], /*is_buffer=*/true);
+        }
+        archive.write("average", average_archive);
+      }
       archive.write("state", c10::IValue(state.dump()));
       const fs::path partial = checkpoint.string() + ".partial";
       archive.save_to(partial.string());

@@ -63,6 +63,10 @@ struct TrainConfig {
   // to the lower loss). The cosine logits grow confident as training goes on, so the loss can
   // rise on the clips still wrong while the accuracy climbs; early stopping stays on the loss.
   std::string keep = "val-loss";
+  // Polyak averaging: above 0 (0.999, say), validation and the saved model use an exponential
+  // moving average of the weights, this much of it kept at each step (warmed up from
+  // (1 + step) / (10 + step)), while training goes on with the network's own; 0 is off.
+  double weight_average_decay = 0;
   AugmentConfig augment;
   std::uint64_t seed = 1;
   int threads = 2;
