@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-jitter-frames dignet-jitter-stage2 dignet-ultrafast experiments experiments-near experiments-near-stage1
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-jitter-frames dignet-jitter-stage2 dignet-weight-average dignet-ultrafast experiments experiments-near experiments-near-stage1
 
 all: build
 
@@ -267,28 +267,38 @@ dignet-jitter-frames: build data/train-1000/manifest.jsonl data/val/manifest.jso
 	$(BUILD)/app/digfleet eval --data data/test --model data/dignet-jitter-views.pt \
 	  --json data/dignet-jitter-views-test.json
 
-# Frames drawn at random in stage 2, an experiment (docs/results.md, "Frames drawn at random in
-# stage 2"): the curriculum of `make dignet` from the shipped stage 1 (models/dignet-near.pt), with
-# stage 2's 5,000 clips cached with 24 representative frames, from which train draws the model's 8
-# each time it sees a clip (augment.jitter_frames, on by default; the validation cache keeps 8),
-# then stages 3 and 4 as shipped, to data/dignet-jitter2.pt, and the test split.
-dignet-jitter-stage2: build data/train/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl
+# Frames drawn at random in stage 2, an experiment (docs/results.md, "Stage 2 with frames drawn at
+# random, and averaged weights"): stage 2 of `make dignet` from the shipped stage 1
+# (models/dignet-near.pt) on its 5,000 clips cached with 24 representative frames, from which train
+# draws the model's 8 each time it sees a clip (augment.jitter_frames; the validation cache keeps
+# 8), to data/dignet-jitter2-all.pt: 57.0 % on validation against the shipped stage 2's 58.2 %.
+dignet-jitter-stage2: build data/train/manifest.jsonl data/val/manifest.jsonl
 	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-steady-f24 --frames 24 $(CACHE_OPTIONS)
 	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady $(CACHE_OPTIONS)
 	$(BUILD)/app/digfleet train --data data/train/cache-steady-f24 --val data/val/cache-steady \
 	  --init models/dignet-near.pt --out data/dignet-jitter2-all.pt --config models/dignet-train.json
+
+# Averaged weights, an experiment (the same section): stages 2 to 4 of `make dignet` from the
+# shipped stage 1, each validating and keeping an exponential moving average of its weights
+# (weight_average_decay 0.999 in stage 2, 0.998 in the shorter stages 3 and 4;
+# experiments/weight-average/), to data/dignet-avg.pt, and the test split through the pipeline.
+dignet-weight-average: build data/train/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-steady $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet train --data data/train/cache-steady --val data/val/cache-steady \
+	  --init models/dignet-near.pt --out data/dignet-avg-all.pt --config experiments/weight-average/stage2.json
 	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn $(CNN_BOXES)
 	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn $(CNN_BOXES)
-	$(BUILD)/app/digfleet train --data data/train/cache-cnn --val data/val/cache-cnn \
-	  --init data/dignet-jitter2-all.pt --out data/dignet-jitter2-stage3.pt --config models/dignet-detector-train.json
+	$(BUILD)/app/digfleet train --data data/train/cache-cnn --val data/val/cache-cnn --init data/dignet-avg-all.pt \
+	  --out data/dignet-avg-stage3.pt --config experiments/weight-average/detector-train.json
 	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn-2000 --max-clips 2000 $(CNN_BOXES)
 	for start in 0 10 21; do $(BUILD)/app/digfleet preprocess --data data/train \
 	  --out data/train/cache-cnn-2000-v$$start --max-clips 2000 --window-start $$start --window-frames 63 \
 	  $(CNN_BOXES) || exit 1; done
 	$(BUILD)/app/digfleet train --data data/train/cache-cnn-2000 $(foreach v,0 10 21,data/train/cache-cnn-2000-v$(v)) \
-	  --val data/val/cache-cnn --init data/dignet-jitter2-stage3.pt --out data/dignet-jitter2.pt \
-	  --config models/dignet-views-train.json
-	$(BUILD)/app/digfleet eval --data data/test --model data/dignet-jitter2.pt --json data/dignet-jitter2-test.json
+	  --val data/val/cache-cnn --init data/dignet-avg-stage3.pt --out data/dignet-avg.pt \
+	  --config experiments/weight-average/views-train.json
+	$(BUILD)/app/digfleet eval --data data/test --model data/dignet-avg.pt --json data/dignet-avg-test.json
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.
