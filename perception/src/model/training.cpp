@@ -593,9 +593,10 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
         const int64_t start = b * config.batch_size;
         const auto index = order.narrow(0, start, std::min<int64_t>(config.batch_size, n - start));
         auto labels = train->labels.index_select(0, index);
-        auto clips = model::sampled_frames(train->clips.index_select(0, index).to(torch::kFloat),
-                                           config.model.frames,
-                                           config.augment.enabled && config.augment.jitter_frames);
+        // The model's frames are drawn before the half-precision clips are widened to float.
+        auto clips = model::sampled_frames(train->clips.index_select(0, index), config.model.frames,
+                                           config.augment.enabled && config.augment.jitter_frames)
+                         .to(torch::kFloat);
         clips = model::augment_batch(clips, labels, config.augment);
         const auto cosine = net->forward(clips).cosine;
         torch::Tensor loss;
