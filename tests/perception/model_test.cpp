@@ -575,6 +575,30 @@ TEST(Training, AdamWControlFitsTheTinyDatasetAndResumes) {
       "--init " + run.out.string() + ": its architecture differs from the configuration's model");
 }
 
+// Trains `config` on the tiny cache twice: once through, copying the checkpoint of epoch 2 aside,
+// and once resumed from that copy; returns the two reports.
+struct ResumedRuns {
+  Result<TrainReport> uninterrupted;
+  Result<TrainReport> resumed;
+};
+ResumedRuns train_and_resume_after_epoch_two(const TrainConfig& config, const TempDir& dir,
+                                             const std::filesystem::path& data) {
+  TrainRun whole = tiny_train_run(dir, data);
+  const std::filesystem::path checkpoint = whole.out.string() + ".ckpt";
+  const std::filesystem::path after_two = dir.path() / "after-two.ckpt";
+  whole.progress = [&](const TrainProgress& p) {
+    // At epoch 3's first batch the checkpoint on disk is still epoch 2's.
+    if (p.epoch == 3 && p.batch == 1) std::filesystem::copy_file(checkpoint, after_two);
+  };
+  auto uninterrupted = train_model(config, whole);
+  if (!uninterrupted.ok()) return {uninterrupted, uninterrupted};
+  TrainRun resumed = tiny_train_run(dir, data);
+  resumed.out = dir.path() / "resumed.pt";
+  resumed.resume = true;
+  std::filesystem::copy_file(after_two, resumed.out.string() + ".ckpt");
+  return {uninterrupted, train_model(config, resumed)};
+}
+
 // A run interrupted after an epoch and resumed from that epoch's checkpoint is the run that was
 // not interrupted: each later epoch's losses and accuracies are the same to the last bit (the
 // checkpoint holds the optimizer's and the margin's state, and every epoch is seeded by its
@@ -586,22 +610,9 @@ TEST(Training, AResumedRunRepeatsTheUninterruptedRunExactly) {
   TrainConfig config = tiny_train_config(4);
   config.augment.enabled = true;  // its random draws must resume too
 
-  TrainRun whole = tiny_train_run(dir, data);
-  const std::filesystem::path checkpoint = whole.out.string() + ".ckpt";
-  const std::filesystem::path after_two = dir.path() / "after-two.ckpt";
-  whole.progress = [&](const TrainProgress& p) {
-    // At epoch 3's first batch the checkpoint on disk is still epoch 2's.
-    if (p.epoch == 3 && p.batch == 1) std::filesystem::copy_file(checkpoint, after_two);
-  };
-  const auto uninterrupted = train_model(config, whole);
+  const auto [uninterrupted, again] = train_and_resume_after_epoch_two(config, dir, data);
   ASSERT_TRUE(uninterrupted.ok()) << uninterrupted.error().message;
-  ASSERT_TRUE(std::filesystem::exists(after_two));
-
-  TrainRun resumed = tiny_train_run(dir, data);
-  resumed.out = dir.path() / "resumed.pt";
-  resumed.resume = true;
-  std::filesystem::copy_file(after_two, resumed.out.string() + ".ckpt");
-  const auto again = train_model(config, resumed);
+  ASSERT_TRUE(std::filesystem::exists(dir.path() / "after-two.ckpt"));
   ASSERT_TRUE(again.ok()) << again.error().message;
   ASSERT_EQ(again->epochs.size(), 4U);
   for (std::size_t e = 2; e < 4; ++e) {
@@ -627,19 +638,8 @@ TEST(Training, WeightAveragingResumesExactlyAndLeavesTheTrainingItselfAlone) {
   TrainConfig averaged = plain;
   averaged.weight_average_decay = 0.9;
 
-  TrainRun whole = tiny_train_run(dir, data);
-  const std::filesystem::path checkpoint = whole.out.string() + ".ckpt";
-  const std::filesystem::path after_two = dir.path() / "after-two.ckpt";
-  whole.progress = [&](const TrainProgress& p) {
-    if (p.epoch == 3 && p.batch == 1) std::filesystem::copy_file(checkpoint, after_two);
-  };
-  const auto uninterrupted = train_model(averaged, whole);
+  const auto [uninterrupted, again] = train_and_resume_after_epoch_two(averaged, dir, data);
   ASSERT_TRUE(uninterrupted.ok()) << uninterrupted.error().message;
-  TrainRun resumed = tiny_train_run(dir, data);
-  resumed.out = dir.path() / "resumed.pt";
-  resumed.resume = true;
-  std::filesystem::copy_file(after_two, resumed.out.string() + ".ckpt");
-  const auto again = train_model(averaged, resumed);
   ASSERT_TRUE(again.ok()) << again.error().message;
   ASSERT_EQ(again->epochs.size(), 4U);
   for (std::size_t e = 2; e < 4; ++e) {
