@@ -32,3 +32,11 @@ target_include_directories(bench_training PRIVATE ${CMAKE_SOURCE_DIR}/perception
 target_include_directories(bench_training SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_compile_definitions(bench_training PRIVATE DIGFLEET_SHIPPED_MODEL="${DIGFLEET_SHIPPED_MODEL}"
                                                  DIGFLEET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The accuracy the generator's ground-truth poses allow (an upper bound for issue 4, not a speed).
+add_executable(bench_pose_ceiling pose_ceiling.cpp)
+target_link_libraries(bench_pose_ceiling PRIVATE digfleet_synth CLI11::CLI11 nlohmann_json::nlohmann_json
+                                                 ${TORCH_LIBRARIES})
+target_include_directories(bench_pose_ceiling SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+target_compile_definitions(bench_pose_ceiling PRIVATE
+  DIGFLEET_DEFAULT_MOCAP_DIR="${DIGFLEET_SHARED_DIR}/data/mocap/cmu")

@@ -10,6 +10,7 @@ add_library(digfleet_synth
   src/body_geometry.cpp
   src/renderer.cpp
   src/clip.cpp
+  src/frame_pose.cpp
   src/dataset.cpp
   src/mjpeg_avi.cpp
 )

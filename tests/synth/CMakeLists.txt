@@ -6,6 +6,7 @@ add_executable(test_synth
   renderer_test.cpp
   clip_test.cpp
   dataset_test.cpp
+  frame_pose_test.cpp
 )
 target_link_libraries(test_synth PRIVATE digfleet_synth GTest::gtest_main opencv_videoio opencv_imgproc opencv_imgcodecs
                                          nlohmann_json::nlohmann_json)

@@ -53,7 +53,9 @@ std::string video_name(Split split, int index) {
   return name;
 }
 
-ClipRequest request_for(const DatasetOptions& o, int index) {
+}  // namespace
+
+ClipRequest dataset_clip_request(const DatasetOptions& o, int index) {
   ClipRequest r;
   r.seed = o.seed;
   r.index = index;
@@ -73,6 +75,8 @@ ClipRequest request_for(const DatasetOptions& o, int index) {
   r.frames = o.frames;
   return r;
 }
+
+namespace {
 
 json manifest_entry(const ClipPlan& plan, const std::string& video,
                     const std::vector<PersonBox>& boxes) {
@@ -204,7 +208,7 @@ Result<DatasetSummary> write_dataset(const DatasetOptions& o, const ProgressCall
   std::vector<ClipPlan> plans;
   plans.reserve(o.clips);
   for (int i = 0; i < o.clips; ++i) {
-    auto plan = plan_clip(request_for(o, i), mocap ? &*mocap : nullptr);
+    auto plan = plan_clip(dataset_clip_request(o, i), mocap ? &*mocap : nullptr);
     if (!plan) return plan.error();
     plans.push_back(std::move(plan).value());
   }

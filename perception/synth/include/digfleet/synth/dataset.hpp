@@ -37,6 +37,10 @@ struct DatasetOptions {
 // Checks options before anything is written; the error names the flag at fault.
 Status validate_dataset_options(const DatasetOptions& options);
 
+// The request behind clip `index` of a dataset written with these options: planning it again
+// gives the clip that was written. Pure.
+ClipRequest dataset_clip_request(const DatasetOptions& options, int index);
+
 struct DatasetSummary {
   int clips = 0;
   long long frames = 0;
