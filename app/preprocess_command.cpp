@@ -124,6 +124,9 @@ Action add_preprocess_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   add_flow_preset_option(cmd, args->options.front_end.tensor.flow_preset);
   add_camera_motion_flag(cmd, args->options.front_end.camera_motion.compensate);
+  cmd->add_flag("--poses", args->options.poses,
+                "Map the dataset's ground-truth poses (DATA/poses.f32) into the crops, for pose "
+                "supervision in training");
   cmd->add_flag("--quiet", args->quiet, "No progress output");
   return [args] { return run_preprocess(*args); };
 }

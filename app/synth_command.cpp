@@ -22,6 +22,7 @@ struct SynthArguments {
   std::string mocap = DIGFLEET_DEFAULT_MOCAP_DIR;
   bool no_mocap = false;
   bool quiet = false;
+  bool poses_only = false;
 };
 
 template <typename T, typename Parse>
@@ -85,6 +86,15 @@ int run_synth(SynthArguments& a) {
     } else {
       spdlog::warn("mocap folder {} not found: null walking clips use a procedural gait", a.mocap);
     }
+  }
+  if (a.poses_only) {
+    // A dataset written before the generator wrote its poses: the videos stay as they are.
+    if (Status status = synth::write_dataset_poses(o); !status) {
+      std::cerr << "digfleet synth: --poses-only: " << status.error().message << '\n';
+      return 1;
+    }
+    if (!a.quiet) spdlog::info("wrote {}", (o.out / "poses.f32").string());
+    return 0;
   }
   if (Status status = synth::validate_dataset_options(o); !status) {
     std::cerr << "digfleet synth: " << status.error().message << '\n';
@@ -167,6 +177,9 @@ Action add_synth_command(CLI::App& app) {
                   "Also write a contact sheet PNG: every class at 3, 10, 20, 30 m");
   cmd->add_flag("--force", o.force, "Write into a non-empty output folder");
   cmd->add_flag("--quiet", args->quiet, "No progress output");
+  cmd->add_flag("--poses-only", args->poses_only,
+                "Write only the ground-truth poses (poses.f32) of the dataset already in --out, "
+                "planned from the same options");
   return [args] { return run_synth(*args); };
 }
 

@@ -160,6 +160,7 @@ int run_train(TrainArguments& a) {
          {"seconds", e.seconds},
          {"margin",
           {{"mu", e.margin.mu}, {"rho0_m", e.margin.rho0_m}, {"lambda", e.margin.lambda}}}});
+    if (e.train_pose_error > 0) epochs.back()["train_pose_error"] = e.train_pose_error;
   }
   char host[256] = {};
   gethostname(host, sizeof(host) - 1);

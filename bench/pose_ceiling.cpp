@@ -30,7 +30,6 @@
 namespace {
 
 using namespace digfleet;
-using synth::kPoseKeypointCount;
 
 constexpr int kClasses = synth::kGestureCount;
 constexpr int kHandShapes = 6;  // synth::HandShape's values
@@ -94,20 +93,10 @@ PoseSet plan_poses(const SplitSpec& spec, const synth::MocapLibrary* mocap) {
   return set;
 }
 
-// A mirrored image swaps the body's sides: keypoint k becomes mirrored_keypoint[k].
+// A mirrored image swaps the body's sides: keypoint k becomes mirrored_keypoint(k).
 std::vector<std::int64_t> mirrored_keypoint_order() {
-  using namespace synth;
   std::vector<std::int64_t> order(kPoseKeypointCount);
-  for (int k = 0; k < kPoseKeypointCount; ++k) order[k] = k;
-  const std::array<std::pair<int, int>, 8> pairs = {{{kShoulderL, kShoulderR},
-                                                     {kElbowL, kElbowR},
-                                                     {kWristL, kWristR},
-                                                     {kHipL, kHipR},
-                                                     {kKneeL, kKneeR},
-                                                     {kAnkleL, kAnkleR},
-                                                     {kToeL, kToeR},
-                                                     {kJointCount, kJointCount + 1}}};
-  for (const auto& [a, b] : pairs) order[a] = b, order[b] = a;
+  for (int k = 0; k < kPoseKeypointCount; ++k) order[k] = mirrored_keypoint(k);
   return order;
 }
 
@@ -151,7 +140,7 @@ torch::Tensor features(const PoseSet& set, const torch::Tensor& index, const Fea
     // The paper's scale augmentation on the box, and mirrored images (half of them).
     height = height * (0.9 + 0.2 * torch::rand({batch, 1}, generator));
   }
-  const auto pelvis = keypoints.select(2, synth::kPelvis);  // [B, n, 2]
+  const auto pelvis = keypoints.select(2, kPosePelvis);  // [B, n, 2]
   const auto unit = height.unsqueeze(-1);
   torch::Tensor body = (keypoints - pelvis.unsqueeze(2)) / unit.unsqueeze(-1);
   torch::Tensor path = (pelvis - pelvis.select(1, 0).unsqueeze(1)) / unit;

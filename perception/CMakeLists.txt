@@ -31,6 +31,7 @@ add_library(digfleet_perception
   src/model/lion.cpp
   src/model/augment.cpp
   src/model/weight_average.cpp
+  src/model/pose_head.cpp
   src/model/gesture_model.cpp
   src/model/tagged_archive.cpp
   src/model/training.cpp

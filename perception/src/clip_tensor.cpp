@@ -143,6 +143,8 @@ Result<ClipTensor> build_clip_tensor(const std::vector<cv::Mat>& window,
                              (static_cast<double>(flow_side) / S);  // flow px -> crop px / frame
     const cv::Rect2d square =
         extended_square(filled[static_cast<std::size_t>(i)], config.crop.user_to_image_ratio);
+    tensor.window_frames.push_back(i);
+    tensor.squares.push_back(square);
     cv::Mat crop, flow;
     const long frame_number = first_frame + i, partner_number = first_frame + j;
     CropMemory::Entry* known = nullptr;

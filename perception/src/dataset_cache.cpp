@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "digfleet/core/fnv1a.hpp"
+#include "digfleet/core/pose_tracks.hpp"
 #include "digfleet/perception/video_source.hpp"
 
 namespace digfleet::perception {
@@ -18,7 +19,10 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr char kMagic[4] = {'D', 'G', 'F', 'C'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 1;  // a tensor; caches without poses keep this version
+// A tensor and the keypoints in its crops: version 1's header, a uint32 keypoint count, the
+// tensor, then float32 keypoints [frame][keypoint][x, y].
+constexpr std::uint32_t kVersionWithKeypoints = 2;
 
 struct Header {
   char magic[4];
@@ -31,10 +35,16 @@ std::size_t payload_bytes(const Header& h) {
   return static_cast<std::size_t>(h.frames) * h.channels * h.size * h.size * sizeof(std::uint16_t);
 }
 
-Status write_clip(const fs::path& file, const ClipTensor& t, int label_id, double distance_m) {
+std::size_t keypoint_bytes(const Header& h, std::uint32_t keypoints) {
+  return static_cast<std::size_t>(h.frames) * keypoints * 2 * sizeof(float);
+}
+
+// `keypoints`: [frame][keypoint][x, y] for `keypoint_count` keypoints, or empty.
+Status write_clip(const fs::path& file, const ClipTensor& t, int label_id, double distance_m,
+                  std::uint32_t keypoint_count = 0, const std::vector<float>& keypoints = {}) {
   Header h{};
   std::memcpy(h.magic, kMagic, 4);
-  h.version = kVersion;
+  h.version = keypoint_count > 0 ? kVersionWithKeypoints : kVersion;
   h.frames = static_cast<std::uint32_t>(t.frames);
   h.channels = ClipTensor::kChannels;
   h.size = static_cast<std::uint32_t>(t.size);
@@ -49,8 +59,13 @@ Status write_clip(const fs::path& file, const ClipTensor& t, int label_id, doubl
   {
     std::ofstream out(partial, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(&h), sizeof(h));
+    if (keypoint_count > 0) {
+      out.write(reinterpret_cast<const char*>(&keypoint_count), sizeof(keypoint_count));
+    }
     out.write(reinterpret_cast<const char*>(half.data),
               static_cast<std::streamsize>(payload_bytes(h)));
+    out.write(reinterpret_cast<const char*>(keypoints.data()),
+              static_cast<std::streamsize>(keypoints.size() * sizeof(float)));
     if (!out) return Error{partial.string() + ": write failed"};
   }
   std::error_code ec;
@@ -59,13 +74,22 @@ Status write_clip(const fs::path& file, const ClipTensor& t, int label_id, doubl
   return Status::success();
 }
 
-bool complete(const fs::path& file) {
+// A whole cached clip of the kind this cache makes (with keypoints or without).
+bool complete(const fs::path& file, bool with_keypoints) {
   std::ifstream in(file, std::ios::binary);
   Header h{};
   if (!in.read(reinterpret_cast<char*>(&h), sizeof(h))) return false;
+  std::uint32_t keypoints = 0;
+  if (with_keypoints && !in.read(reinterpret_cast<char*>(&keypoints), sizeof(keypoints))) {
+    return false;
+  }
   std::error_code ec;
-  return std::memcmp(h.magic, kMagic, 4) == 0 && h.version == kVersion &&
-         fs::file_size(file, ec) == sizeof(Header) + payload_bytes(h);
+  const std::size_t expected = with_keypoints ? sizeof(Header) + sizeof(keypoints) +
+                                                    payload_bytes(h) + keypoint_bytes(h, keypoints)
+                                              : sizeof(Header) + payload_bytes(h);
+  return std::memcmp(h.magic, kMagic, 4) == 0 &&
+         h.version == (with_keypoints ? kVersionWithKeypoints : kVersion) &&
+         fs::file_size(file, ec) == expected;
 }
 
 }  // namespace
@@ -77,9 +101,15 @@ Result<CachedClip> read_cached_clip(const fs::path& file) {
   if (!in.read(reinterpret_cast<char*>(&h), sizeof(h)) || std::memcmp(h.magic, kMagic, 4) != 0) {
     return Error{file.string() + ": not a DiG-Fleet cached clip"};
   }
-  if (h.version != kVersion)
+  if (h.version != kVersion && h.version != kVersionWithKeypoints)
     return Error{file.string() + ": cache version " + std::to_string(h.version) + " is not " +
-                 std::to_string(kVersion)};
+                 std::to_string(kVersion) + " or " + std::to_string(kVersionWithKeypoints)};
+  std::uint32_t keypoint_count = 0;
+  if (h.version == kVersionWithKeypoints &&
+      (!in.read(reinterpret_cast<char*>(&keypoint_count), sizeof(keypoint_count)) ||
+       keypoint_count == 0 || keypoint_count > 1000)) {
+    return Error{file.string() + ": implausible keypoint count in the header"};
+  }
   if (h.channels != ClipTensor::kChannels || h.frames == 0 || h.size == 0 || h.frames > 1024 ||
       h.size > 1024) {
     return Error{file.string() + ": implausible tensor shape in the header"};
@@ -89,9 +119,17 @@ Result<CachedClip> read_cached_clip(const fs::path& file) {
                static_cast<std::streamsize>(payload_bytes(h)))) {
     return Error{file.string() + ": truncated cached clip"};
   }
+  CachedClip clip;
+  if (keypoint_count > 0) {
+    clip.keypoint_count = static_cast<int>(keypoint_count);
+    clip.keypoints.resize(keypoint_bytes(h, keypoint_count) / sizeof(float));
+    if (!in.read(reinterpret_cast<char*>(clip.keypoints.data()),
+                 static_cast<std::streamsize>(keypoint_bytes(h, keypoint_count)))) {
+      return Error{file.string() + ": truncated cached clip"};
+    }
+  }
   cv::Mat values;
   half.convertTo(values, CV_32F);
-  CachedClip clip;
   clip.tensor.frames = static_cast<int>(h.frames);
   clip.tensor.size = static_cast<int>(h.size);
   clip.tensor.data.assign(values.begin<float>(), values.end<float>());
@@ -100,6 +138,15 @@ Result<CachedClip> read_cached_clip(const fs::path& file) {
   clip.label_id = h.label_id;
   clip.distance_m = h.distance_m;
   return clip;
+}
+
+std::vector<float> keypoints_in_crop(const float* xy, int count, const cv::Rect2d& square) {
+  std::vector<float> out(static_cast<std::size_t>(count) * 2);
+  for (int k = 0; k < count; ++k) {
+    out[2 * k] = static_cast<float>(2 * (xy[2 * k] - square.x) / square.width - 1);
+    out[2 * k + 1] = static_cast<float>(2 * (xy[2 * k + 1] - square.y) / square.height - 1);
+  }
+  return out;
 }
 
 std::vector<std::optional<cv::Rect2d>> manifest_boxes(const json& entry, std::size_t frames) {
@@ -157,6 +204,8 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
     // Only caches that name the detector's model and settings carry this key.
     if (!options.detector_setup.empty()) j["detector_setup"] = options.detector_setup;
   }
+  // Only caches with the poses in their crops carry this key.
+  if (options.poses) j["poses"] = true;
   if (options.window_start != 0 || options.window_frames != 0) {
     // Only sub-window caches carry these keys: whole-clip caches keep their earlier record.
     j["window_start"] = options.window_start;
@@ -199,6 +248,22 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
       return Error{manifest_path.string() + ":" + std::to_string(number) +
                    ": needs video, label_id, distance_m and boxes"};
     }
+  }
+  std::optional<PoseTracks> poses;
+  if (options.poses) {
+    auto tracks = read_pose_tracks(options.data / "poses.f32");
+    if (!tracks) {
+      return Error{"--poses: " + tracks.error().message +
+                   " (digfleet synth --poses-only writes it for a dataset made before it did)"};
+    }
+    const int clips =
+        options.max_clips > 0 ? std::min(tracks->clips, options.max_clips) : tracks->clips;
+    if (clips != static_cast<int>(entries.size())) {
+      return Error{"--poses: " + (options.data / "poses.f32").string() + ": " +
+                   std::to_string(tracks->clips) + " clips, the manifest " +
+                   std::to_string(entries.size())};
+    }
+    poses = std::move(tracks).value();
   }
   const fs::path out = options.out.empty() ? options.data / "cache" : options.out;
   std::error_code ec;
@@ -262,7 +327,7 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
       };
       fs::path nobody_marker = file;
       nobody_marker.replace_extension(".nobody");
-      if (complete(file) || fs::exists(nobody_marker)) {
+      if (complete(file, poses.has_value()) || fs::exists(nobody_marker)) {
         ++reused;
       } else {
         auto source = open_video_file(options.data / e["video"].get<std::string>());
@@ -307,8 +372,23 @@ Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgres
           continue;
         }
         if (!tensor) return fail(e["video"].get<std::string>() + ": " + tensor.error().message);
+        std::vector<float> keypoints;
+        if (poses) {
+          for (int t = 0; t < tensor->frames; ++t) {
+            const int f = options.window_start + tensor->window_frames[static_cast<std::size_t>(t)];
+            if (f >= poses->frames) {
+              return fail((options.data / "poses.f32").string() + ": clip " + std::to_string(i) +
+                          " has no pose for frame " + std::to_string(f));
+            }
+            const auto crop =
+                keypoints_in_crop(&poses->xy[poses->offset(i, f, 0)], poses->keypoints,
+                                  tensor->squares[static_cast<std::size_t>(t)]);
+            keypoints.insert(keypoints.end(), crop.begin(), crop.end());
+          }
+        }
         if (Status s =
-                write_clip(file, *tensor, e["label_id"].get<int>(), e["distance_m"].get<double>());
+                write_clip(file, *tensor, e["label_id"].get<int>(), e["distance_m"].get<double>(),
+                           poses ? static_cast<std::uint32_t>(poses->keypoints) : 0, keypoints);
             !s) {
           return fail(s.error().message);
         }

@@ -460,6 +460,7 @@ TEST(FrontEnd, StreamingGivesTheTensorsOfItsWindowsBuiltOneByOne) {
 
 #include <nlohmann/json.hpp>
 
+#include "digfleet/core/pose_tracks.hpp"
 #include "digfleet/perception/dataset_cache.hpp"
 #include "test_support.hpp"
 
@@ -721,6 +722,67 @@ TEST(DatasetCache, RejectsTruncatedAndForeignFiles) {
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.error().message,
             "--data " + (dir.path() / "nowhere").string() + ": no manifest.jsonl");
+}
+
+TEST(DatasetCache, KeypointsInACropRunFromMinusOneAtItsLeftAndTopEdgeToOneAtTheOthers) {
+  const float xy[6] = {60, 70, 10, 20, 110, 145};
+  const auto crop = keypoints_in_crop(xy, 3, cv::Rect2d(10, 20, 100, 100));
+  EXPECT_EQ(crop, (std::vector<float>{0, 0, -1, -1, 1, 1.5f}));
+}
+
+TEST(DatasetCache, WithPosesEachFrameCarriesTheKeypointsInItsCropAndTheSameTensor) {
+  testing_support::TempDir dir;
+  const auto data = testing_support::write_clips(dir.path(), 2, 16, 320, 240);
+  CacheOptions plain;
+  plain.data = data;
+  plain.out = dir.path() / "plain";
+  ASSERT_TRUE(build_cache(plain).ok());
+  CacheOptions with_poses = plain;
+  with_poses.out = dir.path() / "poses";
+  with_poses.poses = true;
+  auto built = build_cache(with_poses);
+  ASSERT_TRUE(built.ok()) << built.error().message;
+  for (const char* name : {"000000.dgc", "000001.dgc"}) {
+    auto clip = read_cached_clip(with_poses.out / name);
+    auto without = read_cached_clip(plain.out / name);
+    ASSERT_TRUE(clip.ok() && without.ok());
+    EXPECT_EQ(clip->tensor.data, without->tensor.data);
+    EXPECT_EQ(without->keypoint_count, 0);
+    EXPECT_TRUE(without->keypoints.empty());
+    ASSERT_EQ(clip->keypoint_count, kPoseKeypointCount);
+    ASSERT_EQ(clip->keypoints.size(), 8u * kPoseKeypointCount * 2);
+    for (int t = 0; t < 8; ++t) {
+      const float* frame = &clip->keypoints[static_cast<std::size_t>(t) * kPoseKeypointCount * 2];
+      // The person stands inside the square, the head above the pelvis, near its middle column.
+      for (int k = 0; k < 2 * kPoseKeypointCount; ++k) {
+        EXPECT_GT(frame[k], -1.0f) << name << " frame " << t << " value " << k;
+        EXPECT_LT(frame[k], 1.0f) << name << " frame " << t << " value " << k;
+      }
+      EXPECT_LT(frame[2 * kPoseHead + 1], frame[2 * kPosePelvis + 1]);
+      EXPECT_LT(std::abs(frame[2 * kPosePelvis]), 0.3f);
+    }
+  }
+  // A cache made without them is redone once they are asked for.
+  CacheOptions later = plain;
+  later.poses = true;
+  auto redone = build_cache(later);
+  ASSERT_TRUE(redone.ok());
+  EXPECT_EQ(redone->discarded, 2);
+}
+
+TEST(DatasetCache, PosesAskedForWithoutAPoseFileAreAnErrorNamingIt) {
+  testing_support::TempDir dir;
+  const auto data = testing_support::write_clips(dir.path(), 1, 16, 320, 240);
+  std::filesystem::remove(data / "poses.f32");
+  CacheOptions options;
+  options.data = data;
+  options.poses = true;
+  auto built = build_cache(options);
+  ASSERT_FALSE(built.ok());
+  EXPECT_EQ(built.error().message,
+            "--poses: " + (data / "poses.f32").string() +
+                ": cannot open pose tracks (digfleet synth --poses-only writes it for a dataset "
+                "made before it did)");
 }
 
 }  // namespace

@@ -5,9 +5,11 @@
 
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <set>
 #include <string>
 
+#include "digfleet/core/pose_tracks.hpp"
 #include "digfleet/perception/dataset_cache.hpp"
 #include "digfleet/perception/gesture_model.hpp"
 #include "digfleet/perception/training.hpp"
@@ -16,6 +18,7 @@
 #include "model/inference_conv.hpp"
 #include "model/lion.hpp"
 #include "model/model_impl.hpp"
+#include "model/pose_head.hpp"
 #include "model/rstdal.hpp"
 #include "model/weight_average.hpp"
 #include "random_clip.hpp"
@@ -296,6 +299,94 @@ TEST(Augment, ScaleShrinksDepthAndGrowsFlow) {
   EXPECT_NEAR(out[0][0][5][4][4].item<double>(), 0.5, 1e-5);
 }
 
+TEST(PoseHead, SoftArgmaxIsTheCentreOfAPeakedHeatmapsCell) {
+  auto heatmaps = torch::zeros({1, 2, 3, 8, 8});
+  heatmaps[0][0][1][2][5] = 100.0F;  // keypoint 0, frame 1: row 2, column 5
+  heatmaps[0][1][2][7][0] = 100.0F;  // keypoint 1, frame 2: row 7, column 0
+  const auto xy = model::soft_argmax(heatmaps);
+  ASSERT_EQ(xy.sizes(), (std::vector<int64_t>{1, 3, 2, 2}));
+  EXPECT_NEAR(xy[0][1][0][0].item<double>(), 11.0 / 8 - 1, 1e-6);
+  EXPECT_NEAR(xy[0][1][0][1].item<double>(), 5.0 / 8 - 1, 1e-6);
+  EXPECT_NEAR(xy[0][2][1][0].item<double>(), 1.0 / 8 - 1, 1e-6);
+  EXPECT_NEAR(xy[0][2][1][1].item<double>(), 15.0 / 8 - 1, 1e-6);
+  EXPECT_NEAR(xy[0][0][0][0].item<double>(), 0.0, 1e-6);  // a flat heatmap: the middle
+}
+
+TEST(PoseHead, LossIsTheMeanErrorOverTheKnownKeypointsInsideTheCrop) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const auto truth =
+      torch::tensor({0.5F, 0.5F, nan, nan, 1.5F, 0.0F, -1.0F, 1.0F}).view({1, 1, 4, 2});
+  const auto predicted =
+      torch::tensor({0.3F, 0.6F, 0.0F, 0.0F, 0.0F, 0.0F, -0.5F, 1.0F}).view({1, 1, 4, 2});
+  // Keypoints 0 and 3 count: (0.2 + 0.1 + 0.5 + 0) / 4 coordinates.
+  EXPECT_NEAR(model::pose_loss(predicted, truth).item<double>(), 0.2, 1e-6);
+  EXPECT_EQ(model::pose_loss(predicted, torch::full_like(truth, nan)).item<double>(), 0.0);
+}
+
+TEST(PoseHead, GivesEachFramesKeypointsAndItsGradientReachesTheFeatures) {
+  torch::manual_seed(4);
+  model::PoseHead head(8, kPoseKeypointCount);
+  const auto features = torch::randn({2, 8, 4, 6, 6}, torch::requires_grad());
+  const auto keypoints = head->forward(features);
+  ASSERT_EQ(keypoints.sizes(), (std::vector<int64_t>{2, 4, kPoseKeypointCount, 2}));
+  EXPECT_LE(keypoints.abs().max().item<double>(), 1.0);
+  model::pose_loss(keypoints, torch::zeros_like(keypoints)).backward();
+  ASSERT_TRUE(features.grad().defined());
+  EXPECT_GT(features.grad().abs().sum().item<double>(), 0.0);
+}
+
+// A bright spot drawn at a keypoint is found, after the warp, where the warped keypoint says; a
+// flipped clip's left wrist is found where its right one is said to be.
+TEST(Augment, KeypointsMoveWithThePixelsAndSwapSidesWhenFlipped) {
+  const int size = 64;
+  AugmentConfig a;
+  a.max_rotation_deg = 15;
+  a.min_scale = 0.8;
+  a.max_scale = 1.2;
+  a.max_shift = 0.15;
+  a.brightness = a.contrast = a.noise_sigma = 0;
+  int flipped = 0;
+  for (int seed = 0; seed < 8; ++seed) {
+    auto keypoints = torch::zeros({1, 1, kPoseKeypointCount, 2});
+    keypoints[0][0][kPoseWristL][0] = 0.3F;
+    keypoints[0][0][kPoseWristL][1] = -0.2F;
+    keypoints[0][0][kPoseWristR][0] = -0.5F;
+    const auto grid = (torch::arange(size, torch::kFloat) * 2 + 1) / size - 1;
+    const auto gy = grid.view({size, 1}), gx = grid.view({1, size});
+    auto clips = torch::zeros({1, 1, 6, size, size});
+    clips[0][0][0] = torch::exp(-((gx - 0.3).square() + (gy + 0.2).square()) / (2 * 0.03 * 0.03));
+    auto labels = torch::tensor({model::kMoveRight}, torch::kLong);
+    torch::manual_seed(seed);
+    const auto out = model::augment_batch(clips, labels, a, &keypoints);
+    const bool flip = labels[0].item<int64_t>() == model::kMoveLeft;
+    flipped += flip ? 1 : 0;
+    const auto spot = out[0][0][0];
+    const double mass = spot.sum().item<double>();
+    const double x = (spot * gx).sum().item<double>() / mass;
+    const double y = (spot * gy).sum().item<double>() / mass;
+    const auto said = keypoints[0][0][flip ? kPoseWristR : kPoseWristL];
+    EXPECT_NEAR(said[0].item<double>(), x, 0.01) << "seed " << seed;
+    EXPECT_NEAR(said[1].item<double>(), y, 0.01) << "seed " << seed;
+  }
+  EXPECT_GT(flipped, 0);
+  EXPECT_LT(flipped, 8);
+}
+
+TEST(Augment, KeypointsLeaveTheClipsAndLabelsAsTheyAreWithout) {
+  torch::manual_seed(9);
+  const auto clips = torch::randn({3, 2, 6, 16, 16});
+  AugmentConfig a;
+  auto labels = torch::tensor({3, 4, 5}, torch::kLong);
+  auto labels_too = labels.clone();
+  auto keypoints = torch::rand({3, 2, kPoseKeypointCount, 2});
+  torch::manual_seed(10);
+  const auto with = model::augment_batch(clips, labels, a, &keypoints);
+  torch::manual_seed(10);
+  const auto without = model::augment_batch(clips, labels_too, a);
+  EXPECT_TRUE(torch::equal(with, without));
+  EXPECT_TRUE(torch::equal(labels, labels_too));
+}
+
 std::vector<int64_t> as_vector(const torch::Tensor& t) {
   return {t.data_ptr<int64_t>(), t.data_ptr<int64_t>() + t.numel()};
 }
@@ -464,7 +555,8 @@ TEST(GestureModel, RejectsClipsOfTheWrongShape) {
 // A tiny model learns 13 generated clips (one per class) by heart: loss falls, accuracy 100 %.
 // 13 clean clips (one per class) at 4-8 m, 160x120, cached as 4 frames of 32 px: the data of the
 // training tests. Returns the dataset folder (empty after a failed assertion).
-std::filesystem::path write_tiny_cached_dataset(const TempDir& dir, std::uint64_t seed) {
+std::filesystem::path write_tiny_cached_dataset(const TempDir& dir, std::uint64_t seed,
+                                                bool poses = false) {
   const synth::DatasetOptions o =
       testing_support::clean_near_dataset(dir.path() / "data", 13, seed);
   if (auto written = synth::write_dataset(o); !written) {
@@ -476,6 +568,7 @@ std::filesystem::path write_tiny_cached_dataset(const TempDir& dir, std::uint64_
   cache.front_end.selection.frames = 4;
   cache.front_end.tensor.crop.size_px = 32;
   cache.threads = 2;
+  cache.poses = poses;
   if (auto built = build_cache(cache); !built) {
     ADD_FAILURE() << built.error().message;
     return {};
@@ -663,6 +756,47 @@ TEST(Training, WeightAveragingResumesExactlyAndLeavesTheTrainingItselfAlone) {
     EXPECT_NEAR(near_own->epochs[e].val_loss, own->epochs[e].val_loss, 1e-4);
     EXPECT_NE(uninterrupted->epochs[e].val_loss, own->epochs[e].val_loss) << "epoch " << e + 1;
   }
+}
+
+// Pose supervision: the pose head's error falls as it trains, a resumed run repeats the
+// uninterrupted one (the checkpoint holds the head), and the model file is the plain model's
+// architecture (the head is not in it).
+TEST(Training, PoseSupervisionLearnsTheKeypointsResumesExactlyAndKeepsTheHeadOutOfTheModel) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 16, /*poses=*/true);
+  ASSERT_FALSE(data.empty());
+  TrainConfig config = tiny_train_config(4);
+  config.augment.enabled = true;
+  config.pose_loss_weight = 1.0;
+  const auto [uninterrupted, again] = train_and_resume_after_epoch_two(config, dir, data);
+  ASSERT_TRUE(uninterrupted.ok()) << uninterrupted.error().message;
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  ASSERT_EQ(again->epochs.size(), 4U);
+  EXPECT_GT(uninterrupted->epochs.front().train_pose_error, 0.0);
+  EXPECT_LT(uninterrupted->epochs.back().train_pose_error,
+            uninterrupted->epochs.front().train_pose_error);
+  for (std::size_t e = 2; e < 4; ++e) {
+    EXPECT_EQ(again->epochs[e].train_loss, uninterrupted->epochs[e].train_loss);
+    EXPECT_EQ(again->epochs[e].train_pose_error, uninterrupted->epochs[e].train_pose_error);
+    EXPECT_EQ(again->epochs[e].val_loss, uninterrupted->epochs[e].val_loss) << "epoch " << e + 1;
+  }
+  const auto model = GestureModel::load(dir.path() / "tiny.pt");
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  EXPECT_EQ(model_config_to_json(model->config()), model_config_to_json(config.model));
+}
+
+TEST(Training, PoseSupervisionRefusesCachesWithoutPoses) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 17);
+  ASSERT_FALSE(data.empty());
+  TrainConfig config = tiny_train_config(1);
+  config.pose_loss_weight = 1.0;
+  const auto refused = train_model(config, tiny_train_run(dir, data));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message,
+            "--data: " + (data / "cache" / "000000.dgc").string() +
+                ": no keypoints in the cached clip (pose_loss_weight needs caches made with "
+                "digfleet preprocess --poses)");
 }
 
 // keep = "val-accuracy": the kept model is the epoch of the highest validation accuracy (ties
@@ -907,6 +1041,27 @@ TEST(TrainConfig, WeightAverageIsOffByDefaultWrittenOnlyWhenOnAndBelowOne) {
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.error().message,
             "one.json: weight_average_decay must be at least 0 (off) and below 1, is 1.000000");
+}
+
+// Pose supervision is off by default and written only when on; it needs DiG-Net's features.
+TEST(TrainConfig, PoseLossIsOffByDefaultWrittenOnlyWhenOnAndNeedsDigNet) {
+  TrainConfig config;
+  EXPECT_EQ(config.pose_loss_weight, 0.0);
+  EXPECT_EQ(train_config_to_json(config).find("pose_loss_weight"), std::string::npos);
+  config.pose_loss_weight = 0.5;
+  const auto read = parse_train_config(train_config_to_json(config), "on.json");
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  EXPECT_EQ(read->pose_loss_weight, 0.5);
+  const auto negative = parse_train_config(R"({"pose_loss_weight": -1})", "neg.json");
+  ASSERT_FALSE(negative.ok());
+  EXPECT_EQ(negative.error().message,
+            "neg.json: pose_loss_weight must be in [0, 100] (0: off), is -1.000000");
+  const auto baseline =
+      parse_train_config(R"({"pose_loss_weight": 1, "model": {"architecture": "i3d"}})", "b.json");
+  ASSERT_FALSE(baseline.ok());
+  EXPECT_EQ(baseline.error().message,
+            "b.json: pose_loss_weight needs model.architecture \"dignet\" (the pose head reads "
+            "DiG-Net's features), is \"i3d\"");
 }
 
 // A configuration that names a base is that base with its own keys merged over it: nested

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -103,6 +104,67 @@ TEST(DatasetClipRequest, PlansTheClipThatTheDatasetWrote) {
     ++index;
   }
   EXPECT_EQ(index, 4);
+}
+
+DatasetOptions tiny_dataset(const std::filesystem::path& out) {
+  DatasetOptions o;
+  o.out = out;
+  o.clips = 3;
+  o.seed = 31;
+  o.frames = 5;
+  o.intrinsics.width_px = 160;
+  o.intrinsics.height_px = 120;
+  return o;
+}
+
+TEST(DatasetPoses, TheDatasetsPoseTracksAreItsClipsFramePoses) {
+  testing_support::TempDir dir;
+  const DatasetOptions o = tiny_dataset(dir.path() / "set");
+  ASSERT_TRUE(write_dataset(o).ok());
+  auto tracks = read_pose_tracks(o.out / "poses.f32");
+  ASSERT_TRUE(tracks.ok()) << tracks.error().message;
+  ASSERT_EQ(tracks->clips, 3);
+  ASSERT_EQ(tracks->frames, 5);
+  auto plan = plan_clip(dataset_clip_request(o, 2), nullptr);
+  ASSERT_TRUE(plan.ok());
+  const FramePose pose = clip_frame_pose(*plan, 4);
+  for (int k = 0; k < kPoseKeypointCount; ++k) {
+    EXPECT_EQ(tracks->xy[tracks->offset(2, 4, k)], static_cast<float>(pose.keypoints_px[k].x()));
+    EXPECT_EQ(tracks->xy[tracks->offset(2, 4, k) + 1],
+              static_cast<float>(pose.keypoints_px[k].y()));
+  }
+}
+
+TEST(DatasetPoses, WrittenAgainForTheSameOptionsTheyAreTheSameBytes) {
+  testing_support::TempDir dir;
+  const DatasetOptions o = tiny_dataset(dir.path() / "set");
+  ASSERT_TRUE(write_dataset(o).ok());
+  std::filesystem::rename(o.out / "poses.f32", dir.path() / "first.f32");
+  ASSERT_TRUE(write_dataset_poses(o).ok());
+  auto first = read_pose_tracks(dir.path() / "first.f32");
+  auto again = read_pose_tracks(o.out / "poses.f32");
+  ASSERT_TRUE(first.ok() && again.ok());
+  ASSERT_EQ(first->xy.size(), again->xy.size());
+  EXPECT_EQ(std::memcmp(first->xy.data(), again->xy.data(), first->xy.size() * sizeof(float)), 0);
+}
+
+TEST(DatasetPoses, OptionsThatPlanOtherClipsThanTheManifestsAreAnErrorNamingTheLine) {
+  testing_support::TempDir dir;
+  DatasetOptions o = tiny_dataset(dir.path() / "set");
+  ASSERT_TRUE(write_dataset(o).ok());
+  o.seed = 32;
+  const Status status = write_dataset_poses(o);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.error().message.find((o.out / "manifest.jsonl").string() +
+                                        ":1: the clip is "
+                                        "not the one these options plan"),
+            std::string::npos)
+      << status.error().message;
+  o.seed = 31;
+  o.clips = 4;
+  const Status count = write_dataset_poses(o);
+  ASSERT_FALSE(count.ok());
+  EXPECT_EQ(count.error().message, (o.out / "manifest.jsonl").string() + ": 3 clips, --clips 4");
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "model/augment.hpp"
 
+#include "model/pose_head.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -46,7 +48,7 @@ torch::Tensor sampled_frames(const torch::Tensor& clips, int64_t wanted, bool ra
 }
 
 torch::Tensor augment_batch(const torch::Tensor& clips, torch::Tensor& labels,
-                            const AugmentConfig& config) {
+                            const AugmentConfig& config, torch::Tensor* keypoints) {
   if (!config.enabled) return clips;
   const int64_t batch = clips.size(0);
   const int64_t frames = clips.size(1);
@@ -74,6 +76,9 @@ torch::Tensor augment_batch(const torch::Tensor& clips, torch::Tensor& labels,
       {torch::stack({mirror * cos / scale, -mirror * sin / scale, mirror * shift.select(1, 0)}, 1),
        torch::stack({sin / scale, cos / scale, shift.select(1, 1)}, 1)},
       1);  // (B, 2, 3)
+  if (keypoints != nullptr && keypoints->defined()) {
+    *keypoints = warped_keypoints(*keypoints, theta, flip);
+  }
   const auto planar = clips.reshape({batch, frames * 6, size, size});
   const auto grid = F::affine_grid(theta, {batch, frames * 6, size, size}, false);
   auto x = F::grid_sample(planar, grid,

@@ -24,9 +24,11 @@ torch::Tensor segment_frames(int64_t available, int64_t wanted, bool random);
 // (segment_frames()).
 torch::Tensor sampled_frames(const torch::Tensor& clips, int64_t wanted, bool random);
 
-// Returns the augmented clips; flips the labels in place where the clip was flipped.
+// Returns the augmented clips; flips the labels in place where the clip was flipped. Keypoints
+// (B, T, K, 2) in the crops' coordinates, when given, move with the pixels (warped_keypoints()),
+// from the same random draws: a batch is augmented alike with or without them.
 torch::Tensor augment_batch(const torch::Tensor& clips, torch::Tensor& labels,
-                            const AugmentConfig& config);
+                            const AugmentConfig& config, torch::Tensor* keypoints = nullptr);
 
 // The label a horizontally mirrored clip has (move-left <-> move-right). Pure.
 torch::Tensor mirrored_labels(const torch::Tensor& labels);

@@ -17,6 +17,9 @@ namespace digfleet::perception::model {
 struct ClassifierOutput {
   torch::Tensor embedding;  // (B, E), unit norm
   torch::Tensor cosine;     // (B, m): <e, theta_j> with unit prototypes
+  // DiG-Net's features after its DADA blocks (B, C0, T, S', S'), where training's pose head reads
+  // the keypoints (pose_head.hpp); undefined for the baselines.
+  torch::Tensor features;
 };
 
 class ClassifierImpl : public torch::nn::Module {

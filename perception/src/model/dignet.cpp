@@ -327,7 +327,9 @@ DigNetOutput DigNetImpl::forward(const torch::Tensor& clip) {
     }
   }
   const auto pooled = tokens.mean(1);  // eq. 4
-  return cosine_output(embed_(dropout_(pooled)), prototypes_);
+  DigNetOutput out = cosine_output(embed_(dropout_(pooled)), prototypes_);
+  out.features = features;
+  return out;
 }
 
 }  // namespace digfleet::perception::model

@@ -14,6 +14,7 @@
 #include "model/augment.hpp"
 #include "model/lion.hpp"
 #include "model/model_impl.hpp"
+#include "model/pose_head.hpp"
 #include "model/rstdal.hpp"
 #include "model/tagged_archive.hpp"
 #include "model/weight_average.hpp"
@@ -90,10 +91,11 @@ std::vector<int> select_clips(const std::vector<int>& labels, const ClipSelectio
 namespace {
 
 struct ClipSet {
-  torch::Tensor clips;     // (N, T, 6, S, S) float16
-  torch::Tensor labels;    // (N) int64
-  torch::Tensor distance;  // (N) float, ground truth (m)
-  torch::Tensor flow;      // (N) float, xi (px)
+  torch::Tensor clips;      // (N, T, 6, S, S) float16
+  torch::Tensor labels;     // (N) int64
+  torch::Tensor distance;   // (N) float, ground truth (m)
+  torch::Tensor flow;       // (N) float, xi (px)
+  torch::Tensor keypoints;  // (N, T, K, 2) float, in the crops (CachedClip); with poses only
   int64_t size() const { return labels.defined() ? labels.size(0) : 0; }
 };
 
@@ -149,7 +151,8 @@ Status check_cache_front_end(const fs::path& folder, const ModelConfig& config) 
 // number) are kept whole when `keep_extra_frames`, for training to draw from (AugmentConfig::
 // jitter_frames), and cut to each segment's middle frame otherwise.
 Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelConfig& config,
-                            const ClipSelection& selection, bool keep_extra_frames) {
+                            const ClipSelection& selection, bool keep_extra_frames,
+                            bool with_keypoints = false) {
   std::vector<fs::path> all_files;
   std::vector<int> all_labels;
   for (const fs::path& folder : folders) {
@@ -216,6 +219,26 @@ Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelCon
     const auto frames = torch::from_blob(
         clip->tensor.data.data(), {cached_frames, ClipTensor::kChannels, config.size, config.size});
     set.clips[i].copy_(frames.index_select(0, kept).to(torch::kHalf));
+    if (with_keypoints) {
+      const std::string& file = files[static_cast<std::size_t>(i)].string();
+      if (clip->keypoint_count == 0) {
+        return Error{file +
+                     ": no keypoints in the cached clip (pose_loss_weight needs caches "
+                     "made with digfleet preprocess --poses)"};
+      }
+      if (cached_frames != config.frames) {
+        return Error{file + ": " + std::to_string(cached_frames) + " frames; pose_loss_weight " +
+                     "needs caches of model.frames (" + std::to_string(config.frames) + ")"};
+      }
+      if (i == 0) {
+        set.keypoints = torch::empty({n, cached_frames, clip->keypoint_count, 2}, torch::kFloat);
+      } else if (clip->keypoint_count != set.keypoints.size(2)) {
+        return Error{file + ": " + std::to_string(clip->keypoint_count) +
+                     " keypoints, the set's first clip " + std::to_string(set.keypoints.size(2))};
+      }
+      set.keypoints[i].copy_(
+          torch::from_blob(clip->keypoints.data(), {cached_frames, clip->keypoint_count, 2}));
+    }
     set.labels[i] = clip->label_id;
     set.distance[i] = static_cast<float>(clip->distance_m);
     set.flow[i] = static_cast<float>(clip->tensor.mean_flow_px);
@@ -275,6 +298,13 @@ json epoch_json(const EpochReport& e) {
           {"margin", margin_json(e.margin)}};
 }
 
+// Written with pose supervision only, so that the reports from before it read the same.
+json epoch_json_of(const EpochReport& e) {
+  json j = epoch_json(e);
+  if (e.train_pose_error > 0) j["train_pose_error"] = e.train_pose_error;
+  return j;
+}
+
 EpochReport epoch_from_json(const json& j) {
   EpochReport e;
   e.epoch = j.at("epoch");
@@ -284,6 +314,7 @@ EpochReport epoch_from_json(const json& j) {
   e.val_accuracy = j.at("val_accuracy");
   e.learning_rate = j.at("learning_rate");
   e.seconds = j.at("seconds");
+  e.train_pose_error = j.value("train_pose_error", 0.0);
   const json& m = j.at("margin");
   e.margin = {m.at("mu"),     m.at("rho0_m"), m.at("lambda"),
               m.at("gamma1"), m.at("gamma2"), m.at("gamma3")};
@@ -357,6 +388,7 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
       {"patience", field("patience", c.patience, w)},
       {"keep", field("keep", c.keep, w)},
       {"weight_average_decay", field("weight_average_decay", c.weight_average_decay, w)},
+      {"pose_loss_weight", field("pose_loss_weight", c.pose_loss_weight, w)},
       {"seed", field("seed", c.seed, w)},
       {"threads", field("threads", c.threads, w)},
       {"model",
@@ -413,6 +445,14 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
     return Error{w + ": weight_average_decay must be at least 0 (off) and below 1, is " +
                  std::to_string(c.weight_average_decay)};
   }
+  if (!(c.pose_loss_weight >= 0 && c.pose_loss_weight <= 100)) {
+    return Error{w + ": pose_loss_weight must be in [0, 100] (0: off), is " +
+                 std::to_string(c.pose_loss_weight)};
+  }
+  if (c.pose_loss_weight > 0 && c.model.architecture != "dignet") {
+    return Error{w + ": pose_loss_weight needs model.architecture \"dignet\" (the pose head " +
+                 "reads DiG-Net's features), is \"" + c.model.architecture + "\""};
+  }
   if (c.margin.mu <= 0 || c.margin.rho0_m <= 0 || c.margin.lambda <= 0) {
     return Error{w + ": margin.mu, margin.rho0_m and margin.lambda must be positive"};
   }
@@ -452,6 +492,7 @@ std::string train_config_to_json(const TrainConfig& c) {
   // Written when off only, so that the configurations and checkpoints from before it read the same.
   if (!a.jitter_frames) j["augment"]["jitter_frames"] = false;
   if (c.weight_average_decay > 0) j["weight_average_decay"] = c.weight_average_decay;
+  if (c.pose_loss_weight > 0) j["pose_loss_weight"] = c.pose_loss_weight;
   return j.dump(2);
 }
 
@@ -459,7 +500,8 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
   const auto started = std::chrono::steady_clock::now();
   try {
     torch::set_num_threads(std::max(1, config.threads));
-    auto train = load_caches(run.train_caches, config.model, run.train_selection, true);
+    const bool posed = config.pose_loss_weight > 0;
+    auto train = load_caches(run.train_caches, config.model, run.train_selection, true, posed);
     if (!train) return Error{"--data: " + train.error().message};
     auto val = load_caches(run.val_caches, config.model, run.val_selection, false);
     if (!val) return Error{"--val: " + val.error().message};
@@ -487,8 +529,16 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
     model::RstdalLoss loss_fn(config.margin, config.model.cosine_scale,
                               rstdal && config.learn_margin);
     // The margin's own parameters learn ten times slower than the network.
+    // Pose supervision's head learns with the network (its first parameter group).
+    model::PoseHead pose_head = nullptr;
+    std::vector<torch::Tensor> learned = net->parameters();
+    if (posed) {
+      pose_head =
+          model::PoseHead(config.model.stem_channels, static_cast<int>(train->keypoints.size(2)));
+      for (const auto& p : pose_head->parameters()) learned.push_back(p);
+    }
     std::vector<torch::optim::OptimizerParamGroup> groups;
-    groups.emplace_back(net->parameters());
+    groups.emplace_back(learned);
     std::vector<torch::Tensor> margin_params;
     for (const auto& p : loss_fn->parameters()) {
       if (p.requires_grad()) margin_params.push_back(p);
@@ -543,6 +593,11 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       net->load(net_archive);
       optimizer.load(optimizer_archive);
       loss_fn->load(loss_archive);
+      if (posed) {
+        torch::serialize::InputArchive pose_archive;
+        archive.read("pose_head", pose_archive);
+        pose_head->load(pose_archive);
+      }
       if (averaging) {
         torch::serialize::InputArchive average_archive;
         archive.read("average", average_archive);
@@ -586,7 +641,8 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       torch::manual_seed(config.seed * 1000003ULL + static_cast<std::uint64_t>(epoch));
       const auto order = torch::randperm(n, torch::kLong);
       net->train();
-      double loss_sum = 0;
+      if (posed) pose_head->train();
+      double loss_sum = 0, pose_error_sum = 0;
       int64_t correct = 0, seen = 0;
       double lr = config.learning_rate;
       for (int64_t b = 0; b < batches; ++b) {
@@ -597,8 +653,11 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
         auto clips = model::sampled_frames(train->clips.index_select(0, index), config.model.frames,
                                            config.augment.enabled && config.augment.jitter_frames)
                          .to(torch::kFloat);
-        clips = model::augment_batch(clips, labels, config.augment);
-        const auto cosine = net->forward(clips).cosine;
+        torch::Tensor keypoints;
+        if (posed) keypoints = train->keypoints.index_select(0, index);
+        clips = model::augment_batch(clips, labels, config.augment, &keypoints);
+        const model::ClassifierOutput out = net->forward(clips);
+        const auto& cosine = out.cosine;
         torch::Tensor loss;
         if (rstdal) {
           const double progress = double(epoch - 1) + double(b) / double(batches);
@@ -609,6 +668,11 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
                                   train->flow.index_select(0, index), weight);
         } else {
           loss = model::cosine_cross_entropy(cosine, labels, config.model.cosine_scale);
+        }
+        if (posed) {
+          const auto pose_error = model::pose_loss(pose_head->forward(out.features), keypoints);
+          loss = loss + config.pose_loss_weight * pose_error;
+          pose_error_sum += pose_error.item<double>() * double(index.size(0));
         }
         optimizer.zero_grad();
         loss.backward();
@@ -643,6 +707,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       e.epoch = epoch;
       e.train_loss = loss_sum / double(seen);
       e.train_accuracy = double(correct) / double(seen);
+      e.train_pose_error = pose_error_sum / double(seen);
       e.val_loss = v.loss;
       e.val_accuracy = v.accuracy;
       e.learning_rate = lr;
@@ -679,7 +744,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
            earlier_seconds +
                std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()},
           {"epochs", json::array()}};
-      for (const EpochReport& r : report.epochs) state["epochs"].push_back(epoch_json(r));
+      for (const EpochReport& r : report.epochs) state["epochs"].push_back(epoch_json_of(r));
       torch::serialize::OutputArchive archive, net_archive, optimizer_archive, loss_archive;
       net->save(net_archive);
       optimizer.save(optimizer_archive);
@@ -687,6 +752,11 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       archive.write("net", net_archive);
       archive.write("optimizer", optimizer_archive);
       archive.write("loss", loss_archive);
+      if (posed) {
+        torch::serialize::OutputArchive pose_archive;
+        pose_head->save(pose_archive);
+        archive.write("pose_head", pose_archive);
+      }
       if (averaging) {
         torch::serialize::OutputArchive average_archive;
         for (std::size_t i = 0; i < average.size(); ++i) {

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
+#include "digfleet/synth/frame_pose.hpp"
 #include "mjpeg_avi.hpp"
 
 namespace digfleet::synth {
@@ -222,6 +223,8 @@ Result<DatasetSummary> write_dataset(const DatasetOptions& o, const ProgressCall
     ec.clear();
     fs::remove(o.out / "manifest.jsonl", ec);
     ec.clear();
+    fs::remove(o.out / "poses.f32", ec);
+    ec.clear();
   }
   fs::create_directories(o.out / "clips", ec);
   if (ec) return Error{"--out " + o.out.string() + ": cannot create folder: " + ec.message()};
@@ -289,6 +292,8 @@ Result<DatasetSummary> write_dataset(const DatasetOptions& o, const ProgressCall
   }
   fs::rename(partial, manifest, ec);
   if (ec) return Error{manifest.string() + ": " + ec.message()};
+  if (Status poses = write_pose_tracks(o.out / "poses.f32", plans_pose_tracks(plans)); !poses)
+    return poses.error();
 
   DatasetSummary summary;
   summary.clips = static_cast<int>(plans.size());
@@ -298,6 +303,46 @@ Result<DatasetSummary> write_dataset(const DatasetOptions& o, const ProgressCall
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   summary.manifest = manifest;
   return summary;
+}
+
+Status write_dataset_poses(const DatasetOptions& o) {
+  std::optional<MocapLibrary> mocap;
+  if (!o.mocap_dir.empty()) {
+    auto library = MocapLibrary::load(o.mocap_dir);
+    if (!library) return Error{"--mocap: " + library.error().message};
+    mocap = std::move(library).value();
+  }
+  const fs::path manifest_path = o.out / "manifest.jsonl";
+  std::ifstream manifest(manifest_path);
+  if (!manifest) return Error{"--out " + o.out.string() + ": no manifest.jsonl"};
+  std::vector<ClipPlan> plans;
+  std::string line;
+  while (std::getline(manifest, line)) {
+    if (line.empty()) continue;
+    const int i = static_cast<int>(plans.size());
+    const std::string where = manifest_path.string() + ":" + std::to_string(i + 1);
+    auto plan = plan_clip(dataset_clip_request(o, i), mocap ? &*mocap : nullptr);
+    if (!plan) return Error{where + ": " + plan.error().message};
+    try {
+      const json entry = json::parse(line);
+      if (entry.at("label").get<std::string>() != plan->label ||
+          entry.at("performer").get<int>() != plan->actor.traits.id) {
+        return Error{where + ": the clip is not the one these options plan (" +
+                     entry.at("label").get<std::string>() + " by performer " +
+                     std::to_string(entry.at("performer").get<int>()) + ", planned " + plan->label +
+                     " by performer " + std::to_string(plan->actor.traits.id) +
+                     "): give the --seed, --split, --clips and distances it was written with"};
+      }
+    } catch (const json::exception& e) {
+      return Error{where + ": " + e.what()};
+    }
+    plans.push_back(std::move(plan).value());
+  }
+  if (static_cast<int>(plans.size()) != o.clips) {
+    return Error{manifest_path.string() + ": " + std::to_string(plans.size()) + " clips, --clips " +
+                 std::to_string(o.clips)};
+  }
+  return write_pose_tracks(o.out / "poses.f32", plans_pose_tracks(plans));
 }
 
 Status write_preview(const fs::path& png, const PreviewOptions& options) {

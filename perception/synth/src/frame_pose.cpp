@@ -1,5 +1,7 @@
 #include "digfleet/synth/frame_pose.hpp"
 
+#include <algorithm>
+
 #include "body_geometry.hpp"
 #include "digfleet/synth/camera.hpp"
 
@@ -26,6 +28,24 @@ FramePose clip_frame_pose(const ClipPlan& plan, int frame_index) {
   out.person_height_px =
       pinhole_height_px(camera.focal_px(), actor.skeleton.height_m, pelvis_depth_m);
   return out;
+}
+
+PoseTracks plans_pose_tracks(const std::vector<ClipPlan>& plans) {
+  int frames = 0;
+  for (const ClipPlan& plan : plans) frames = std::max(frames, plan.frames);
+  PoseTracks tracks = PoseTracks::absent(static_cast<int>(plans.size()), frames);
+  for (int c = 0; c < tracks.clips; ++c) {
+    const ClipPlan& plan = plans[static_cast<std::size_t>(c)];
+    for (int f = 0; f < plan.frames; ++f) {
+      const FramePose pose = clip_frame_pose(plan, f);
+      for (int k = 0; k < kPoseKeypointCount; ++k) {
+        const std::size_t at = tracks.offset(c, f, k);
+        tracks.xy[at] = static_cast<float>(pose.keypoints_px[k].x());
+        tracks.xy[at + 1] = static_cast<float>(pose.keypoints_px[k].y());
+      }
+    }
+  }
+  return tracks;
 }
 
 }  // namespace digfleet::synth

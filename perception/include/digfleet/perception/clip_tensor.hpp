@@ -77,6 +77,10 @@ struct ClipTensor {
   std::vector<float> data;  // [t][c][y][x]
   double distance_m = 0;    // median over the frames
   double mean_flow_px = 0;  // xi: mean flow magnitude in the crops
+  // Where each tensor frame came from: its frame's index in the window, and the square cropped
+  // from it (frame pixels). The training cache maps ground-truth poses into the crops with them.
+  std::vector<int> window_frames;
+  std::vector<cv::Rect2d> squares;
   float& at(int t, int c, int y, int x) {
     return data[((static_cast<std::size_t>(t) * kChannels + c) * size + y) * size + x];
   }

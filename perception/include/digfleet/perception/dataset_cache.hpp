@@ -38,6 +38,9 @@ struct CacheOptions {
   // Only the manifest's first clips (0: all); the cache is the one a manifest of just those
   // lines would give.
   int max_clips = 0;
+  // Map the dataset's ground-truth poses (DATA/poses.f32, written by `digfleet synth`) into each
+  // clip's crops, for pose supervision in training (TrainConfig::pose_loss_weight).
+  bool poses = false;
   int threads = 1;
 };
 
@@ -56,7 +59,16 @@ struct CachedClip {
   ClipTensor tensor;
   int label_id = -1;
   double distance_m = 0;  // ground truth from the manifest
+  // With CacheOptions::poses: the performer's keypoints (core's PoseKeypoint) in each tensor
+  // frame's crop, [frame][keypoint][x, y], -1 at the crop's left or top edge and +1 at its right
+  // or bottom edge (grid_sample's coordinates), NaN where unknown. Empty otherwise.
+  int keypoint_count = 0;
+  std::vector<float> keypoints;
 };
+
+// The keypoints of a tensor frame in its crop's coordinates (CachedClip::keypoints) from the
+// window frame's pose track, `xy` holding x, y for `count` keypoints in frame pixels. Pure.
+std::vector<float> keypoints_in_crop(const float* xy, int count, const cv::Rect2d& square);
 
 // What a cache's tensors depend on (the manifest's text, the box source and every front-end
 // setting), as the JSON `build_cache` keeps in CACHE/cache.json. A cache whose record differs is

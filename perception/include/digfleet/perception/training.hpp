@@ -67,6 +67,11 @@ struct TrainConfig {
   // moving average of the weights, this much of it kept at each step (warmed up from
   // (1 + step) / (10 + step)), while training goes on with the network's own; 0 is off.
   double weight_average_decay = 0;
+  // Pose supervision: above 0, a head that reads the performer's keypoints off DiG-Net's features
+  // is trained beside the classifier, its mean L1 error (in crop half-widths) weighed by this in
+  // the loss. Needs caches made with `digfleet preprocess --poses` of model.frames frames; the
+  // head is dropped with the training (the model file does not hold it). 0 is off.
+  double pose_loss_weight = 0;
   AugmentConfig augment;
   std::uint64_t seed = 1;
   int threads = 2;
@@ -89,6 +94,9 @@ struct EpochReport {
   double learning_rate = 0;  // at the end of the epoch
   double seconds = 0;
   MarginParameters margin;  // learned values after the epoch
+  // With pose supervision: the pose head's mean L1 error over the epoch's training batches (crop
+  // half-widths: 0.1 is 3.2 pixels of a 64-pixel crop); 0 without.
+  double train_pose_error = 0;
 };
 
 struct TrainReport {

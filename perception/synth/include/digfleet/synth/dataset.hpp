@@ -53,6 +53,12 @@ using ProgressCallback = std::function<void(int done, int total)>;
 Result<DatasetSummary> write_dataset(const DatasetOptions& options,
                                      const ProgressCallback& progress = {});
 
+// The dataset's pose tracks (poses.f32 in options.out: every clip's ground-truth 2-D keypoints,
+// frame_pose.hpp), planned again from the options; the manifest already there must be theirs
+// (as many lines, the same labels and performers), else an error names the first line that
+// differs. write_dataset() writes them too; this adds them to a dataset written before it did.
+Status write_dataset_poses(const DatasetOptions& options);
+
 // A contact sheet: every class (rows) at several distances (columns), each cell the full frame
 // with an enlarged crop of the person at native pixels, so a person can look at it.
 struct PreviewOptions {

@@ -1,0 +1,56 @@
+#include "model/pose_head.hpp"
+
+#include "digfleet/core/pose_tracks.hpp"
+
+namespace digfleet::perception::model {
+
+torch::Tensor soft_argmax(const torch::Tensor& heatmaps) {
+  const auto b = heatmaps.size(0), k = heatmaps.size(1), t = heatmaps.size(2);
+  const auto h = heatmaps.size(3), w = heatmaps.size(4);
+  const auto weights = heatmaps.reshape({b, k, t, h * w}).softmax(-1).view({b, k, t, h, w});
+  const auto opts = heatmaps.options();
+  const auto xs = (torch::arange(w, opts) * 2 + 1) / double(w) - 1;  // cell centres
+  const auto ys = (torch::arange(h, opts) * 2 + 1) / double(h) - 1;
+  const auto x = (weights.sum(3) * xs).sum(-1);  // (B, K, T)
+  const auto y = (weights.sum(4) * ys).sum(-1);
+  return torch::stack({x, y}, -1).permute({0, 2, 1, 3});  // (B, T, K, 2)
+}
+
+torch::Tensor pose_loss(const torch::Tensor& predicted, const torch::Tensor& truth) {
+  const auto known =
+      (truth.isnan().logical_not() & (truth.abs() <= 1)).all(-1, /*keepdim=*/true).expand_as(truth);
+  const auto count = known.sum();
+  const auto error = (predicted - torch::nan_to_num(truth)).abs() * known;
+  return error.sum() / count.clamp_min(1);
+}
+
+PoseHeadImpl::PoseHeadImpl(int channels, int keypoints) {
+  namespace nn = torch::nn;
+  hidden_ = register_module(
+      "hidden",
+      nn::Conv3d(nn::Conv3dOptions(channels, channels, {1, 3, 3}).padding({0, 1, 1}).bias(false)));
+  norm_ = register_module("norm", nn::BatchNorm3d(channels));
+  heatmaps_ = register_module("heatmaps", nn::Conv3d(nn::Conv3dOptions(channels, keypoints, 1)));
+}
+
+torch::Tensor PoseHeadImpl::forward(const torch::Tensor& features) {
+  return soft_argmax(heatmaps_(torch::relu(norm_(hidden_(features)))));
+}
+
+torch::Tensor warped_keypoints(const torch::Tensor& keypoints, const torch::Tensor& theta,
+                               const torch::Tensor& flipped) {
+  // The warp sends output point p to input point q = L p + c (theta = [L | c]); a keypoint at q
+  // appears at p = L^-1 (q - c).
+  const auto linear = theta.narrow(2, 0, 2);                   // (B, 2, 2)
+  const auto offset = theta.select(2, 2).view({-1, 1, 1, 2});  // (B, 1, 1, 2)
+  const auto inverse = torch::linalg_inv(linear);              // (B, 2, 2)
+  const auto moved = torch::einsum("bij,btkj->btki", {inverse, keypoints - offset});
+  auto order = torch::empty({keypoints.size(2)}, torch::kLong);
+  for (int64_t k = 0; k < keypoints.size(2); ++k) {
+    order[k] = k < kPoseKeypointCount ? mirrored_keypoint(static_cast<int>(k)) : k;
+  }
+  const auto swapped = moved.index_select(2, order);
+  return torch::where(flipped.view({-1, 1, 1, 1}), swapped, moved);
+}
+
+}  // namespace digfleet::perception::model

@@ -1,0 +1,43 @@
+#pragma once
+// Pose supervision (TrainConfig::pose_loss_weight): a small head reads the performer's keypoints
+// off DiG-Net's features after the DADA blocks, one heatmap per keypoint and frame turned into
+// coordinates by a soft arg-max, and its L1 error joins the training loss. The generator knows
+// every joint in every frame (the pose oracle, docs/results.md, "What the generated gestures
+// allow"); the class label alone tells the network nothing about where the hands are. The head
+// lives in training only: the model file does not hold it and inference never runs it.
+// Private to digfleet_perception.
+
+#include <torch/torch.h>
+
+namespace digfleet::perception::model {
+
+// Expected (x, y) of each heatmap under its spatial softmax: heatmaps (B, K, T, h, w) ->
+// (B, T, K, 2) in grid_sample's coordinates (-1 at the left or top edge, +1 at the right or
+// bottom; cell j's centre at (2 j + 1) / w - 1). Pure.
+torch::Tensor soft_argmax(const torch::Tensor& heatmaps);
+
+// Mean absolute error over the coordinates whose keypoint is known (not NaN) and inside the crop
+// (|x| and |y| at most 1), of predicted and truth keypoints (B, T, K, 2); 0 when none is. Pure.
+torch::Tensor pose_loss(const torch::Tensor& predicted, const torch::Tensor& truth);
+
+class PoseHeadImpl : public torch::nn::Module {
+ public:
+  PoseHeadImpl(int channels, int keypoints);
+  // features (B, C, T, h, w) -> keypoints (B, T, K, 2), as soft_argmax().
+  torch::Tensor forward(const torch::Tensor& features);
+
+ private:
+  torch::nn::Conv3d hidden_ = nullptr;
+  torch::nn::BatchNorm3d norm_ = nullptr;
+  torch::nn::Conv3d heatmaps_ = nullptr;
+};
+TORCH_MODULE(PoseHead);
+
+// Keypoints (B, T, K, 2) of clips after augment_batch() warped them: each clip's points moved as
+// its pixels were (flip, rotation, scale, shift: theta (B, 2, 3) maps an output point p to the
+// input point theta (p, 1)), and a flipped clip's left and right keypoints swapped (`flipped`,
+// (B) bool). Pure.
+torch::Tensor warped_keypoints(const torch::Tensor& keypoints, const torch::Tensor& theta,
+                               const torch::Tensor& flipped);
+
+}  // namespace digfleet::perception::model
