@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-jitter-frames dignet-jitter-stage2 dignet-weight-average dignet-ultrafast experiments experiments-near experiments-near-stage1
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-jitter-frames dignet-jitter-stage2 dignet-weight-average dignet-pose-supervision dignet-ultrafast experiments experiments-near experiments-near-stage1
 
 all: build
 
@@ -299,6 +299,36 @@ dignet-weight-average: build data/train/manifest.jsonl data/val/manifest.jsonl d
 	  --val data/val/cache-cnn --init data/dignet-avg-stage3.pt --out data/dignet-avg.pt \
 	  --config experiments/weight-average/views-train.json
 	$(BUILD)/app/digfleet eval --data data/test --model data/dignet-avg.pt --json data/dignet-avg-test.json
+
+# Pose supervision, an experiment (docs/results.md, "Pose supervision"): the training and
+# validation clips' ground-truth poses (synth --poses-only: the datasets of `make dignet`, written
+# before the generator wrote poses), caches with them in the crops (preprocess --poses), stage 2
+# of `make dignet` from the shipped stage 1 with the pose head beside RSTDAL
+# (experiments/pose-supervision/stage2-pose-$(POSE_WEIGHT).json), then stages 3 and 4 with the
+# shipped configurations, and the test split.
+POSE_WEIGHT ?= 4
+dignet-pose-supervision: build data/train/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl
+	$(BUILD)/app/digfleet synth --out data/train --clips 5000 --seed 1001 --split train --poses-only
+	$(BUILD)/app/digfleet synth --out data/val --clips 500 --seed 1002 --split val --poses-only
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-steady-poses --poses $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-steady-poses --poses $(CACHE_OPTIONS)
+	$(BUILD)/app/digfleet train --data data/train/cache-steady-poses --val data/val/cache-steady-poses \
+	  --init models/dignet-near.pt --out data/dignet-pose$(POSE_WEIGHT)-all.pt \
+	  --config experiments/pose-supervision/stage2-pose-$(POSE_WEIGHT).json
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn $(CNN_BOXES)
+	$(BUILD)/app/digfleet preprocess --data data/val --out data/val/cache-cnn $(CNN_BOXES)
+	$(BUILD)/app/digfleet train --data data/train/cache-cnn --val data/val/cache-cnn \
+	  --init data/dignet-pose$(POSE_WEIGHT)-all.pt --out data/dignet-pose$(POSE_WEIGHT)-stage3.pt \
+	  --config models/dignet-detector-train.json
+	$(BUILD)/app/digfleet preprocess --data data/train --out data/train/cache-cnn-2000 --max-clips 2000 $(CNN_BOXES)
+	for start in 0 10 21; do $(BUILD)/app/digfleet preprocess --data data/train \
+	  --out data/train/cache-cnn-2000-v$$start --max-clips 2000 --window-start $$start --window-frames 63 \
+	  $(CNN_BOXES) || exit 1; done
+	$(BUILD)/app/digfleet train --data data/train/cache-cnn-2000 $(foreach v,0 10 21,data/train/cache-cnn-2000-v$(v)) \
+	  --val data/val/cache-cnn --init data/dignet-pose$(POSE_WEIGHT)-stage3.pt --out data/dignet-pose$(POSE_WEIGHT).pt \
+	  --config models/dignet-views-train.json
+	$(BUILD)/app/digfleet eval --data data/test --model data/dignet-pose$(POSE_WEIGHT).pt \
+	  --json data/dignet-pose$(POSE_WEIGHT)-test.json
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.

@@ -21,9 +21,14 @@ namespace {
 using testing_support::random_clip;
 using testing_support::TempDir;
 
-// An architecture name, or "dignet-deep" / "dignet-strided": DiG-Net with that stem, motion RGB
-// and a flow gain.
+// An architecture name, "dignet-deep" / "dignet-strided": DiG-Net with that stem, motion RGB
+// and a flow gain, or "dignet-pose-stream": DiG-Net with its pose stream.
 ModelConfig tiny_config(const std::string& variant) {
+  if (variant == "dignet-pose-stream") {
+    ModelConfig c = testing_support::tiny_model_config("dignet");
+    c.pose_stream = true;
+    return c;
+  }
   if (variant != "dignet-deep" && variant != "dignet-strided")
     return testing_support::tiny_model_config(variant);
   ModelConfig c = testing_support::tiny_model_config("dignet");
@@ -37,6 +42,7 @@ std::vector<const char*> variants() {
   std::vector<const char*> names(kArchitectures.begin(), kArchitectures.end());
   names.push_back("dignet-deep");
   names.push_back("dignet-strided");
+  names.push_back("dignet-pose-stream");
   return names;
 }
 

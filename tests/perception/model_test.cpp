@@ -799,6 +799,58 @@ TEST(Training, PoseSupervisionRefusesCachesWithoutPoses) {
                 "digfleet preprocess --poses)");
 }
 
+// The pose stream: a model with it starts from a model without one (every shared tensor taken,
+// the stream fresh), learns its keypoints through the model's own head, and is written with it.
+TEST(Training, APoseStreamJoinsAModelWithoutOneAndLearnsItsKeypoints) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 18, /*poses=*/true);
+  ASSERT_FALSE(data.empty());
+  TrainConfig plain = tiny_train_config(1);
+  TrainRun first = tiny_train_run(dir, data);
+  first.out = dir.path() / "plain.pt";
+  ASSERT_TRUE(train_model(plain, first).ok());
+
+  TrainConfig config = tiny_train_config(24);
+  config.model.pose_stream = true;
+  config.pose_loss_weight = 10.0;
+  TrainRun run = tiny_train_run(dir, data);
+  run.init = first.out;
+  run.out = dir.path() / "stream.pt";
+  const auto report = train_model(config, run);
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  // The soft arg-max starts at the crop's middle and moves off it slowly: 24 steps take 2 % off.
+  EXPECT_LT(report->epochs.back().train_pose_error, 0.98 * report->epochs.front().train_pose_error);
+  const auto model = GestureModel::load(run.out);
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  EXPECT_TRUE(model->config().pose_stream);
+  const auto out = model->impl().net->forward(torch::zeros({2, 4, 6, 32, 32}));
+  ASSERT_EQ(out.keypoints.sizes(), (std::vector<int64_t>{2, 4, kPoseKeypointCount, 2}));
+
+  // A model without the stream cannot start from one with it.
+  TrainRun back = tiny_train_run(dir, data);
+  back.init = run.out;
+  back.out = dir.path() / "back.pt";
+  const auto refused = train_model(plain, back);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message, "--init " + run.out.string() +
+                                         ": its architecture differs from the configuration's "
+                                         "model");
+}
+
+TEST(GestureModel, ThePoseStreamIsWrittenOnlyWhenOnAndNeedsDigNet) {
+  ModelConfig c = tiny_config();
+  EXPECT_EQ(model_config_to_json(c).find("pose_stream"), std::string::npos);
+  c.pose_stream = true;
+  const auto read = model_config_from_json(model_config_to_json(c), "m.json");
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  EXPECT_TRUE(read->pose_stream);
+  c.architecture = "x3d";
+  const auto refused = model_config_from_json(model_config_to_json(c), "m.json");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message,
+            "m.json: model.pose_stream needs model.architecture \"dignet\", is \"x3d\"");
+}
+
 // keep = "val-accuracy": the kept model is the epoch of the highest validation accuracy (ties
 // to the lower loss), whatever the loss did.
 TEST(Training, KeepingByValidationAccuracyKeepsTheMostAccurateEpoch) {

@@ -20,6 +20,9 @@ struct ClassifierOutput {
   // DiG-Net's features after its DADA blocks (B, C0, T, S', S'), where training's pose head reads
   // the keypoints (pose_head.hpp); undefined for the baselines.
   torch::Tensor features;
+  // With the pose stream (ModelConfig::pose_stream): the keypoints its pose head read, (B, T, K,
+  // 2) in the crops' coordinates; undefined otherwise.
+  torch::Tensor keypoints;
 };
 
 class ClassifierImpl : public torch::nn::Module {

@@ -1,5 +1,7 @@
 #include "model/dignet.hpp"
 
+#include "digfleet/core/pose_tracks.hpp"
+
 #include <cmath>
 
 namespace digfleet::perception::model {
@@ -292,6 +294,11 @@ DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
   positional_ = register_module("positional", torch::nn::Linear(options.laplacian_dims, c));
   dropout_ = register_module("dropout", torch::nn::Dropout(options.dropout));
   embed_ = register_module("embed", torch::nn::Linear(c, options.embedding));
+  if (options.pose_stream) {
+    pose_head_ = register_module("pose_head", PoseHead(c0, kPoseKeypointCount));
+    pose_stream_ = register_module("pose_stream", PoseStream(kPoseKeypointCount, options.embedding,
+                                                             options.classes, options.dropout));
+  }
   prototypes_ =
       register_parameter("prototypes", torch::randn({options.classes, options.embedding}));
 }
@@ -329,6 +336,10 @@ DigNetOutput DigNetImpl::forward(const torch::Tensor& clip) {
   const auto pooled = tokens.mean(1);  // eq. 4
   DigNetOutput out = cosine_output(embed_(dropout_(pooled)), prototypes_);
   out.features = features;
+  if (options_.pose_stream) {
+    out.keypoints = pose_head_->forward(features);
+    out.cosine = 0.5 * (out.cosine + pose_stream_->forward(out.keypoints).cosine);
+  }
   return out;
 }
 

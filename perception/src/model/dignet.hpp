@@ -11,6 +11,7 @@
 
 #include "model/classifier.hpp"
 #include "model/inference_conv.hpp"
+#include "model/pose_head.hpp"
 
 namespace digfleet::perception::model {
 
@@ -41,6 +42,9 @@ struct DigNetOptions {
   bool use_flow = true;     // false: flow channels zeroed at the input
   bool motion_rgb = false;  // true: RGB minus its mean over the frames
   double flow_gain = 1.0;   // the flow channels are multiplied by this at the input
+  // A second stream that reads the keypoints off the features after DADA and classifies their
+  // trajectories (pose_head.hpp); the two streams' cosines are averaged.
+  bool pose_stream = false;
 };
 
 // Contextual offset net + ray sampling + tap weights + attenuation correction (eqs. 1-3).
@@ -125,6 +129,8 @@ class DigNetImpl : public ClassifierImpl {
   torch::nn::Linear positional_ = nullptr;
   torch::nn::Dropout dropout_ = nullptr;
   torch::nn::Linear embed_ = nullptr;
+  PoseHead pose_head_ = nullptr;  // with the pose stream only
+  PoseStream pose_stream_ = nullptr;
   torch::Tensor prototypes_;          // (m, E) class prototypes theta
   torch::Tensor laplacian_encoding_;  // (N, laplacian_dims) buffer
   torch::Tensor graph_adjacency_;     // (N, N) buffer: spatio-temporal node adjacency

@@ -57,6 +57,7 @@ DigNetOptions to_options(const ModelConfig& c) {
   o.use_flow = c.use_flow;
   o.motion_rgb = c.motion_rgb;
   o.flow_gain = c.flow_gain;
+  o.pose_stream = c.pose_stream;
   return o;
 }
 
@@ -113,6 +114,7 @@ std::string model_config_to_json(const ModelConfig& c) {
   if (c.flow_preset != FlowPreset::kMedium) j["flow_preset"] = flow_preset_name(c.flow_preset);
   if (c.dada_ray_step != ModelConfig{}.dada_ray_step) j["dada_ray_step"] = c.dada_ray_step;
   if (c.compensate_camera_motion) j["compensate_camera_motion"] = true;
+  if (c.pose_stream) j["pose_stream"] = true;
   return j.dump();
 }
 
@@ -186,6 +188,8 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
         c.flow_preset = *preset;
       } else if (key == "compensate_camera_motion")
         c.compensate_camera_motion = value.get<bool>();
+      else if (key == "pose_stream")
+        c.pose_stream = value.get<bool>();
       else
         return Error{source + ": model: unknown key '" + key + "'"};
     }
@@ -195,6 +199,10 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
   if (!is_one_of(kArchitectures, c.architecture)) {
     return Error{source + ": model.architecture '" + c.architecture + "' is not one of " +
                  joined(kArchitectures)};
+  }
+  if (c.pose_stream && c.architecture != "dignet") {
+    return Error{source + ": model.pose_stream needs model.architecture \"dignet\", is \"" +
+                 c.architecture + "\""};
   }
   if (c.frames < 1 || c.frames > 128) return Error{source + ": model.frames must be in 1..128"};
   if (c.size < 16 || c.size > 512 || c.size % 8 != 0) {

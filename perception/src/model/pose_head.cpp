@@ -37,6 +37,29 @@ torch::Tensor PoseHeadImpl::forward(const torch::Tensor& features) {
   return soft_argmax(heatmaps_(torch::relu(norm_(hidden_(features)))));
 }
 
+PoseStreamImpl::PoseStreamImpl(int keypoints, int embedding, int classes, double dropout,
+                               int width) {
+  namespace nn = torch::nn;
+  layers_ = register_module("layers", nn::Sequential());
+  int in = 2 * keypoints + 2;
+  for (int i = 0; i < 3; ++i) {
+    layers_->push_back(nn::Conv1d(nn::Conv1dOptions(in, width, 3).padding(1).bias(false)));
+    layers_->push_back(nn::BatchNorm1d(width));
+    layers_->push_back(nn::ReLU());
+    in = width;
+  }
+  head_ = register_module("head", CosineHead(2 * width, embedding, classes, dropout));
+}
+
+ClassifierOutput PoseStreamImpl::forward(const torch::Tensor& keypoints) {
+  const auto pelvis = keypoints.select(2, kPosePelvis);  // (B, T, 2)
+  const auto body = (keypoints - pelvis.unsqueeze(2)).flatten(2);
+  const auto path = pelvis - pelvis.select(1, 0).unsqueeze(1);
+  const auto x = torch::cat({body, path}, 2).transpose(1, 2);  // (B, 2K + 2, T)
+  const auto h = layers_->forward(x);
+  return head_->forward(torch::cat({h.mean(2), std::get<0>(h.max(2))}, 1));
+}
+
 torch::Tensor warped_keypoints(const torch::Tensor& keypoints, const torch::Tensor& theta,
                                const torch::Tensor& flipped) {
   // The warp sends output point p to input point q = L p + c (theta = [L | c]); a keypoint at q

@@ -9,6 +9,8 @@
 
 #include <torch/torch.h>
 
+#include "model/baselines.hpp"
+
 namespace digfleet::perception::model {
 
 // Expected (x, y) of each heatmap under its spatial softmax: heatmaps (B, K, T, h, w) ->
@@ -32,6 +34,22 @@ class PoseHeadImpl : public torch::nn::Module {
   torch::nn::Conv3d heatmaps_ = nullptr;
 };
 TORCH_MODULE(PoseHead);
+
+// The pose stream (ModelConfig::pose_stream): classifies the trajectories of the keypoints the
+// pose head reads, as the pose oracle's network does (bench/pose_ceiling.cpp): the keypoints
+// relative to the pelvis and the pelvis's path from its first frame, three temporal convolutions
+// (3 frames wide, `width` channels), mean and max pooled over the frames, then a cosine head.
+class PoseStreamImpl : public torch::nn::Module {
+ public:
+  PoseStreamImpl(int keypoints, int embedding, int classes, double dropout, int width = 128);
+  // keypoints (B, T, K, 2) -> embedding and cosines to the stream's own prototypes.
+  ClassifierOutput forward(const torch::Tensor& keypoints);
+
+ private:
+  torch::nn::Sequential layers_ = nullptr;
+  CosineHead head_ = nullptr;
+};
+TORCH_MODULE(PoseStream);
 
 // Keypoints (B, T, K, 2) of clips after augment_batch() warped them: each clip's points moved as
 // its pixels were (flip, rotation, scale, shift: theta (B, 2, 3) maps an output point p to the

@@ -109,6 +109,20 @@ bool same_architecture(ModelConfig a, ModelConfig b) {
   return model_config_to_json(a) == model_config_to_json(b);
 }
 
+// Copies every parameter and buffer of `from` into the tensor of the same name in `to`; `to`'s
+// others keep their values.
+void copy_shared_tensors(const torch::nn::Module& from, torch::nn::Module& to) {
+  torch::NoGradGuard no_grad;
+  const auto parameters = from.named_parameters(true);
+  for (auto& p : to.named_parameters(true)) {
+    if (const auto* source = parameters.find(p.key())) p.value().copy_(*source);
+  }
+  const auto buffers = from.named_buffers(true);
+  for (auto& b : to.named_buffers(true)) {
+    if (const auto* source = buffers.find(b.key())) b.value().copy_(*source);
+  }
+}
+
 // A model learns the frames its caches' selection picked and the flow their preset computed, and
 // a front end feeds it frames picked with the model's selection_time_weight and flow computed
 // with its flow_preset: the two must agree. Caches without a record (made by hand, or before the
@@ -511,34 +525,43 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
     if (!run.init.empty()) {
       auto initial = GestureModel::load(run.init);
       if (!initial) return Error{"--init " + initial.error().message};
-      if (!same_architecture(initial->config(), config.model)) {
-        return Error{"--init " + run.init.string() +
-                     ": its architecture differs from the configuration's model"};
+      ModelConfig without_stream = config.model;
+      without_stream.pose_stream = false;
+      if (config.model.pose_stream && !initial->config().pose_stream &&
+          same_architecture(initial->config(), without_stream)) {
+        // A pose stream joins a model without one: every tensor of the model is taken, the pose
+        // head and stream start fresh, and the configuration's model is the one written.
+        copy_shared_tensors(*initial->impl().net, *created->impl().net);
+      } else {
+        if (!same_architecture(initial->config(), config.model)) {
+          return Error{"--init " + run.init.string() +
+                       ": its architecture differs from the configuration's model"};
+        }
+        // The frames, flow and crops a model sees are the configuration's: fine-tuning may move
+        // a model to another selection time weight, flow preset or camera-motion compensation,
+        // and the model written records it.
+        initial->impl().config.selection_time_weight = config.model.selection_time_weight;
+        initial->impl().config.flow_preset = config.model.flow_preset;
+        initial->impl().config.compensate_camera_motion = config.model.compensate_camera_motion;
+        created = std::move(initial);
       }
-      // The frames, flow and crops a model sees are the configuration's: fine-tuning may move a
-      // model to another selection time weight, flow preset or camera-motion compensation, and
-      // the model written records it.
-      initial->impl().config.selection_time_weight = config.model.selection_time_weight;
-      initial->impl().config.flow_preset = config.model.flow_preset;
-      initial->impl().config.compensate_camera_motion = config.model.compensate_camera_motion;
-      created = std::move(initial);
     }
     GestureModel& gesture_model = *created;
     model::Classifier& net = gesture_model.impl().net;
     const bool rstdal = config.loss == "rstdal";
     model::RstdalLoss loss_fn(config.margin, config.model.cosine_scale,
                               rstdal && config.learn_margin);
-    // The margin's own parameters learn ten times slower than the network.
     // Pose supervision's head learns with the network (its first parameter group).
     model::PoseHead pose_head = nullptr;
     std::vector<torch::Tensor> learned = net->parameters();
-    if (posed) {
+    if (posed && !config.model.pose_stream) {
       pose_head =
           model::PoseHead(config.model.stem_channels, static_cast<int>(train->keypoints.size(2)));
       for (const auto& p : pose_head->parameters()) learned.push_back(p);
     }
     std::vector<torch::optim::OptimizerParamGroup> groups;
     groups.emplace_back(learned);
+    // The margin's own parameters learn ten times slower than the network.
     std::vector<torch::Tensor> margin_params;
     for (const auto& p : loss_fn->parameters()) {
       if (p.requires_grad()) margin_params.push_back(p);
@@ -593,7 +616,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       net->load(net_archive);
       optimizer.load(optimizer_archive);
       loss_fn->load(loss_archive);
-      if (posed) {
+      if (pose_head) {
         torch::serialize::InputArchive pose_archive;
         archive.read("pose_head", pose_archive);
         pose_head->load(pose_archive);
@@ -641,7 +664,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       torch::manual_seed(config.seed * 1000003ULL + static_cast<std::uint64_t>(epoch));
       const auto order = torch::randperm(n, torch::kLong);
       net->train();
-      if (posed) pose_head->train();
+      if (pose_head) pose_head->train();
       double loss_sum = 0, pose_error_sum = 0;
       int64_t correct = 0, seen = 0;
       double lr = config.learning_rate;
@@ -670,7 +693,9 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
           loss = model::cosine_cross_entropy(cosine, labels, config.model.cosine_scale);
         }
         if (posed) {
-          const auto pose_error = model::pose_loss(pose_head->forward(out.features), keypoints);
+          const auto predicted =
+              pose_head ? pose_head->forward(out.features) : out.keypoints;  // the model's own
+          const auto pose_error = model::pose_loss(predicted, keypoints);
           loss = loss + config.pose_loss_weight * pose_error;
           pose_error_sum += pose_error.item<double>() * double(index.size(0));
         }
@@ -752,7 +777,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       archive.write("net", net_archive);
       archive.write("optimizer", optimizer_archive);
       archive.write("loss", loss_archive);
-      if (posed) {
+      if (pose_head) {
         torch::serialize::OutputArchive pose_archive;
         pose_head->save(pose_archive);
         archive.write("pose_head", pose_archive);

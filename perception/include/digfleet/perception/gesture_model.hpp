@@ -74,6 +74,12 @@ struct ModelConfig {
   // (CameraMotionConfig::compensate; front_end_for). The run-time front ends (the streaming
   // recognizer, eval) take it out of shaking windows whatever this says, unless told not to.
   bool compensate_camera_motion = false;
+  // DiG-Net only: a second stream reads the performer's keypoints off the features after the
+  // DADA blocks (a heatmap per keypoint and frame, a soft arg-max) and classifies their
+  // trajectories with temporal convolutions, as the pose oracle does; the two streams' cosines
+  // are averaged. Train it with pose supervision (TrainConfig::pose_loss_weight) so that the
+  // keypoints are the performer's.
+  bool pose_stream = false;
 };
 
 struct Prediction {
