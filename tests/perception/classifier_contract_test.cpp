@@ -10,6 +10,7 @@
 #include "digfleet/perception/gesture_model.hpp"
 #include "model/baselines.hpp"
 #include "model/model_impl.hpp"
+#include "model/pose_head.hpp"
 #include "model/rstdal.hpp"
 #include "random_clip.hpp"
 #include "test_support.hpp"
@@ -81,7 +82,11 @@ TEST_P(ClassifierContract, ATrainingStepReachesEveryParameterAndLowersTheLoss) {
   std::vector<double> losses;
   for (int step = 0; step < 5; ++step) {
     optimizer.zero_grad();
-    const auto loss = loss_fn->forward(net->forward(clips).cosine, labels, distance, flow);
+    const auto out = net->forward(clips);
+    auto loss = loss_fn->forward(out.cosine, labels, distance, flow);
+    // A pose stream's head learns from pose supervision (the stream's gradient stops at it).
+    if (out.keypoints.defined())
+      loss = loss + model::pose_loss(out.keypoints, torch::full_like(out.keypoints, 0.5));
     loss.backward();
     if (step == 0) {
       for (const auto& p : net->named_parameters()) {

@@ -338,7 +338,10 @@ DigNetOutput DigNetImpl::forward(const torch::Tensor& clip) {
   out.features = features;
   if (options_.pose_stream) {
     out.keypoints = pose_head_->forward(features);
-    out.cosine = 0.5 * (out.cosine + pose_stream_->forward(out.keypoints).cosine);
+    // The stream classifies the keypoints as they are read: its gradient stops at them, so
+    // that only pose supervision moves the head (through the keypoints, classification pulled
+    // them off the pose: docs/results.md, "Pose supervision").
+    out.cosine = 0.5 * (out.cosine + pose_stream_->forward(out.keypoints.detach()).cosine);
   }
   return out;
 }

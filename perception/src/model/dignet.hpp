@@ -43,7 +43,8 @@ struct DigNetOptions {
   bool motion_rgb = false;  // true: RGB minus its mean over the frames
   double flow_gain = 1.0;   // the flow channels are multiplied by this at the input
   // A second stream that reads the keypoints off the features after DADA and classifies their
-  // trajectories (pose_head.hpp); the two streams' cosines are averaged.
+  // trajectories (pose_head.hpp), its gradient stopped at the keypoints; the two streams' cosines
+  // are averaged.
   bool pose_stream = false;
 };
 
