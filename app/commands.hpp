@@ -18,6 +18,7 @@ Action add_preprocess_command(CLI::App& app);
 Action add_train_detector_command(CLI::App& app);
 Action add_train_command(CLI::App& app);
 Action add_eval_command(CLI::App& app);
+Action add_compare_command(CLI::App& app);  // `compare A B --data DIR`: paired predictions
 Action add_finetune_command(CLI::App& app);
 Action add_experiments_command(CLI::App& app);
 Action add_recognize_command(CLI::App& app);

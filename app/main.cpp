@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   add("train-detector", digfleet::app::add_train_detector_command(app));
   add("train", digfleet::app::add_train_command(app));
   add("eval", digfleet::app::add_eval_command(app));
+  add("compare", digfleet::app::add_compare_command(app));
   add("finetune", digfleet::app::add_finetune_command(app));
   add("experiments", digfleet::app::add_experiments_command(app));
   add("recognize", digfleet::app::add_recognize_command(app));

@@ -22,6 +22,7 @@ add_library(digfleet_perception
   src/detector/training_samples.cpp
   src/detector/hog_pyramid.cpp
   src/metrics.cpp
+  src/paired_comparison.cpp
   src/multi_view.cpp
   src/stream_recognizer.cpp
   src/model/dignet.cpp

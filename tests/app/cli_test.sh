@@ -217,6 +217,33 @@ expect interpret_nan_time 2 "--times: 'nan' is not a finite number" -- "$digflee
 expect grammar_check_folder 1 'is a folder, not a grammar file' -- "$digfleet" grammar check "$grammars"
 expect interpret_timeout 0 '"kind": "timed-out"' -- "$digfleet" interpret --grammar "$grammars/assistive.gram" --tokens beckoning,thumbs-up --times 0,9
 
+# compare: two prediction files (eval --predictions) on the same clips, paired, clustered by the
+# manifest's performers (the hand-computed case of PairedComparison's tests).
+mkdir -p "$work/cmp"
+for i in 0 1 2 3 4 5; do
+  performer=7; [ "$i" -ge 3 ] && performer=3
+  echo "{\"video\":\"c$i.mp4\",\"performer\":$performer}" >>"$work/cmp/manifest.jsonl"
+done
+predictions() {  # FILE then six predicted labels for truths 1 1 1 1 1 1
+  local file="$1" i=0; shift
+  : >"$file"
+  for p in "$@"; do echo "{\"video\":\"c$i.mp4\",\"truth\":1,\"predicted\":$p}" >>"$file"; i=$((i + 1)); done
+}
+predictions "$work/cmp/a.jsonl" 1 1 0 0 1 0
+predictions "$work/cmp/b.jsonl" 1 0 1 1 1 0
+expect compare_paired 0 'accuracy A 50.0 %, B 66.7 %, B - A 16.7 points' -- "$digfleet" compare "$work/cmp/a.jsonl" "$work/cmp/b.jsonl" --data "$work/cmp"
+expect compare_clustered 0 'standard error 16.7 points clustered by performer, 30.7 with the clips independent' -- "$digfleet" compare "$work/cmp/a.jsonl" "$work/cmp/b.jsonl" --data "$work/cmp" --json "$work/cmp/out.json"
+grep -q '"only_b_right": 2' "$work/cmp/out.json" || { echo "FAIL compare --json has no only_b_right 2"; failures=$((failures + 1)); }
+expect compare_performer 0 'performer 3: 3 clips, A 33.3 %, B 66.7 %' -- "$digfleet" compare "$work/cmp/a.jsonl" "$work/cmp/b.jsonl" --data "$work/cmp"
+expect compare_missing_file 1 'none.jsonl: cannot be read' -- "$digfleet" compare "$work/cmp/none.jsonl" "$work/cmp/b.jsonl" --data "$work/cmp"
+head -3 "$work/cmp/b.jsonl" >"$work/cmp/short.jsonl"
+expect compare_missing_clip 1 'short.jsonl: no prediction for c3.mp4' -- "$digfleet" compare "$work/cmp/a.jsonl" "$work/cmp/short.jsonl" --data "$work/cmp"
+{ cat "$work/cmp/b.jsonl"; echo '{"video": "c9.mp4", "truth"'; } >"$work/cmp/broken.jsonl"
+expect compare_malformed_line 1 'broken.jsonl:7: ' -- "$digfleet" compare "$work/cmp/a.jsonl" "$work/cmp/broken.jsonl" --data "$work/cmp"
+sed 's/"truth":1/"truth":2/' "$work/cmp/b.jsonl" >"$work/cmp/other.jsonl"
+expect compare_other_dataset 1 'c0.mp4: truth 1 in .* but 2 in .*other.jsonl' -- "$digfleet" compare "$work/cmp/a.jsonl" "$work/cmp/other.jsonl" --data "$work/cmp"
+expect compare_no_manifest 1 '--data .*: no manifest.jsonl' -- "$digfleet" compare "$work/cmp/a.jsonl" "$work/cmp/b.jsonl" --data "$work/none"
+
 # scripts/check_recall.py, the check of `make detector-targets`: each band's figure, and an exit
 # status that says whether every target was met.
 check_recall="$(dirname "$0")/../../scripts/check_recall.py"

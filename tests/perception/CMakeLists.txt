@@ -1,7 +1,7 @@
 add_executable(test_perception video_source_test.cpp frame_selection_test.cpp detector_test.cpp clip_tensor_test.cpp
                                person_search_test.cpp motion_cue_test.cpp frame_lookahead_test.cpp
                                stream_recognizer_test.cpp curriculum_configuration_test.cpp
-                               camera_motion_test.cpp)
+                               camera_motion_test.cpp paired_comparison_test.cpp)
 target_link_libraries(test_perception PRIVATE digfleet_perception digfleet_synth GTest::gtest_main opencv_imgcodecs
                                               opencv_imgproc nlohmann_json::nlohmann_json)
 target_compile_definitions(test_perception PRIVATE DIGFLEET_SHARED_DIR="${DIGFLEET_SHARED_DIR}"
