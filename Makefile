@@ -305,7 +305,8 @@ dignet-weight-average: build data/train/manifest.jsonl data/val/manifest.jsonl d
 # before the generator wrote poses), caches with them in the crops (preprocess --poses), stage 2
 # of `make dignet` from the shipped stage 1 with the pose head beside RSTDAL
 # (experiments/pose-supervision/stage2-pose-$(POSE_WEIGHT).json), then stages 3 and 4 with the
-# shipped configurations, and the test split.
+# shipped configurations, and the test split, paired with the shipped model (`compare`). About 75
+# minutes with the data (2026-12-25: 60.3 % against the shipped 61.1 %, docs/results.md).
 POSE_WEIGHT ?= 4
 dignet-pose-supervision: build data/train/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl
 	$(BUILD)/app/digfleet synth --out data/train --clips 5000 --seed 1001 --split train --poses-only
@@ -328,7 +329,11 @@ dignet-pose-supervision: build data/train/manifest.jsonl data/val/manifest.jsonl
 	  --val data/val/cache-cnn --init data/dignet-pose$(POSE_WEIGHT)-stage3.pt --out data/dignet-pose$(POSE_WEIGHT).pt \
 	  --config models/dignet-views-train.json
 	$(BUILD)/app/digfleet eval --data data/test --model data/dignet-pose$(POSE_WEIGHT).pt \
-	  --json data/dignet-pose$(POSE_WEIGHT)-test.json
+	  --json data/dignet-pose$(POSE_WEIGHT)-test.json --predictions data/dignet-pose$(POSE_WEIGHT)-test-predictions.jsonl
+	$(BUILD)/app/digfleet eval --data data/test --model models/dignet.pt --json data/dignet-shipped-test.json \
+	  --predictions data/dignet-shipped-test-predictions.jsonl
+	$(BUILD)/app/digfleet compare data/dignet-shipped-test-predictions.jsonl \
+	  data/dignet-pose$(POSE_WEIGHT)-test-predictions.jsonl --data data/test --json data/dignet-pose$(POSE_WEIGHT)-compare.json
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.
