@@ -40,3 +40,11 @@ target_link_libraries(bench_pose_ceiling PRIVATE digfleet_synth CLI11::CLI11 nlo
 target_include_directories(bench_pose_ceiling SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_compile_definitions(bench_pose_ceiling PRIVATE
   DIGFLEET_DEFAULT_MOCAP_DIR="${DIGFLEET_SHARED_DIR}/data/mocap/cmu")
+
+# Where a trained pose head's keypoint error lies (an analysis for issue 4, not a speed); it reads
+# the model's private headers, as bench_training does.
+add_executable(bench_pose_head_error pose_head_error.cpp)
+target_link_libraries(bench_pose_head_error PRIVATE digfleet_perception CLI11::CLI11
+                                                    nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
+target_include_directories(bench_pose_head_error PRIVATE ${CMAKE_SOURCE_DIR}/perception/src)
+target_include_directories(bench_pose_head_error SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})

@@ -323,6 +323,30 @@ TEST(PoseHead, LossIsTheMeanErrorOverTheKnownKeypointsInsideTheCrop) {
   EXPECT_EQ(model::pose_loss(predicted, torch::full_like(truth, nan)).item<double>(), 0.0);
 }
 
+TEST(PoseHead, ErrorSumsSplitTheErrorByKeypointAndMeasureTheMotionFollowed) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // Two frames, two keypoints: keypoint 0 moves by 0.5 in x and the head stays put; keypoint 1
+  // is unknown in frame 0 and off by 0.2 in y in frame 1; keypoint 2 lies outside the crop.
+  const auto truth = torch::tensor({0.0F, 0.0F, nan, nan, 1.5F, 0.0F,  //
+                                    0.5F, 0.0F, 0.2F, 0.2F, 1.5F, 0.0F})
+                         .view({1, 2, 3, 2});
+  const auto predicted = torch::tensor({0.1F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F,  //
+                                        0.1F, 0.0F, 0.2F, 0.4F, 0.0F, 0.0F})
+                             .view({1, 2, 3, 2});
+  const auto sums = model::keypoint_error_sums(predicted, truth);
+  EXPECT_NEAR(sums.error[0].item<double>(), 0.5, 1e-6);  // 0.1 + 0.4
+  EXPECT_EQ(sums.coordinates[0].item<double>(), 4.0);
+  EXPECT_NEAR(sums.error[1].item<double>(), 0.2, 1e-6);
+  EXPECT_EQ(sums.coordinates[1].item<double>(), 2.0);
+  EXPECT_EQ(sums.coordinates[2].item<double>(), 0.0);
+  EXPECT_NEAR(sums.motion[0].item<double>(), 0.5, 1e-6);
+  EXPECT_NEAR(sums.motion_error[0].item<double>(), 0.5, 1e-6);  // it followed none of it
+  EXPECT_EQ(sums.motion_coordinates[0].item<double>(), 2.0);
+  EXPECT_EQ(sums.motion_coordinates[1].item<double>(), 0.0);  // unknown in one of the frames
+  // The error sums agree with the loss: (0.5 + 0.2) over 6 coordinates.
+  EXPECT_NEAR(model::pose_loss(predicted, truth).item<double>(), 0.7 / 6, 1e-6);
+}
+
 TEST(PoseHead, GivesEachFramesKeypointsAndItsGradientReachesTheFeatures) {
   torch::manual_seed(4);
   model::PoseHead head(8, kPoseKeypointCount);

@@ -16,12 +16,39 @@ torch::Tensor soft_argmax(const torch::Tensor& heatmaps) {
   return torch::stack({x, y}, -1).permute({0, 2, 1, 3});  // (B, T, K, 2)
 }
 
+namespace {
+// Whether each keypoint (B, T, K) is known and inside the crop, as pose_loss() counts it.
+torch::Tensor counted(const torch::Tensor& truth) {
+  return (truth.isnan().logical_not() & (truth.abs() <= 1)).all(-1);
+}
+}  // namespace
+
 torch::Tensor pose_loss(const torch::Tensor& predicted, const torch::Tensor& truth) {
-  const auto known =
-      (truth.isnan().logical_not() & (truth.abs() <= 1)).all(-1, /*keepdim=*/true).expand_as(truth);
+  const auto known = counted(truth).unsqueeze(-1).expand_as(truth);
   const auto count = known.sum();
   const auto error = (predicted - torch::nan_to_num(truth)).abs() * known;
   return error.sum() / count.clamp_min(1);
+}
+
+KeypointErrorSums keypoint_error_sums(const torch::Tensor& predicted, const torch::Tensor& truth) {
+  const auto known = counted(truth).unsqueeze(-1).expand_as(truth).to(torch::kDouble);
+  const auto clean = torch::nan_to_num(truth).to(torch::kDouble);
+  const auto guess = predicted.to(torch::kDouble);
+  KeypointErrorSums sums;
+  sums.error = ((guess - clean).abs() * known).sum({0, 1, 3});
+  sums.coordinates = known.sum({0, 1, 3});
+  const int64_t t = truth.size(1);
+  if (t < 2) {
+    sums.motion_error = sums.motion = sums.motion_coordinates = torch::zeros_like(sums.error);
+    return sums;
+  }
+  const auto both = known.narrow(1, 1, t - 1) * known.narrow(1, 0, t - 1);
+  const auto truth_change = clean.narrow(1, 1, t - 1) - clean.narrow(1, 0, t - 1);
+  const auto guess_change = guess.narrow(1, 1, t - 1) - guess.narrow(1, 0, t - 1);
+  sums.motion_error = ((guess_change - truth_change).abs() * both).sum({0, 1, 3});
+  sums.motion = (truth_change.abs() * both).sum({0, 1, 3});
+  sums.motion_coordinates = both.sum({0, 1, 3});
+  return sums;
 }
 
 PoseHeadImpl::PoseHeadImpl(int channels, int keypoints) {

@@ -22,6 +22,21 @@ torch::Tensor soft_argmax(const torch::Tensor& heatmaps);
 // (|x| and |y| at most 1), of predicted and truth keypoints (B, T, K, 2); 0 when none is. Pure.
 torch::Tensor pose_loss(const torch::Tensor& predicted, const torch::Tensor& truth);
 
+// Where a pose head's error lies (bench/pose_head_error.cpp): for predicted and truth keypoints
+// (B, T, K, 2), per keypoint (K), the summed absolute error over both coordinates of the
+// keypoints pose_loss() counts, and how many coordinates that is. The same for the motion, the
+// change from each frame to the next (both frames counted): `motion_error` sums
+// |(predicted change) - (truth change)|, `motion` sums |truth change|, the error of a head that
+// saw no motion at all. Pure.
+struct KeypointErrorSums {
+  torch::Tensor error;               // (K)
+  torch::Tensor coordinates;         // (K)
+  torch::Tensor motion_error;        // (K)
+  torch::Tensor motion;              // (K)
+  torch::Tensor motion_coordinates;  // (K)
+};
+KeypointErrorSums keypoint_error_sums(const torch::Tensor& predicted, const torch::Tensor& truth);
+
 class PoseHeadImpl : public torch::nn::Module {
  public:
   PoseHeadImpl(int channels, int keypoints);
