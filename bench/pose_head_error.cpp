@@ -106,16 +106,23 @@ int main(int argc, char** argv) {
   model::Classifier& net = gesture_model.impl().net;
   net->eval();
   model::PoseHead head = nullptr;
+  bool reads_stem = false;  // the checkpoint's head reads the stem's finer features
   if (!checkpoint_path.empty()) {
-    head = model::PoseHead(config.stem_channels, kPoseKeypointCount);
     try {
       torch::serialize::InputArchive archive, pose_archive;
       archive.load_from(checkpoint_path);
+      c10::IValue state;
+      archive.read("state", state);
+      reads_stem =
+          json::parse(state.toStringRef())["config"].value("pose_head_features", "dada") == "stem";
+      head = model::PoseHead(
+          reads_stem ? model::stem_fine_channels(model::to_options(config)) : config.stem_channels,
+          kPoseKeypointCount);
       archive.read("pose_head", pose_archive);
       head->load(pose_archive);
-    } catch (const c10::Error& e) {
+    } catch (const std::exception& e) {
       std::fprintf(stderr, "--checkpoint %s: no pose head in it (%s)\n", checkpoint_path.c_str(),
-                   e.what_without_backtrace());
+                   e.what());
       return 1;
     }
     head->eval();
@@ -159,7 +166,8 @@ int main(int argc, char** argv) {
       return 1;
     }
     const auto out = net->forward(*batch);
-    const auto predicted = head ? head->forward(out.features) : out.keypoints;
+    const auto predicted =
+        head ? head->forward(reads_stem ? out.fine_features : out.features) : out.keypoints;
     const auto truth = torch::from_blob(clip->keypoints.data(),
                                         {1, config.frames, kPoseKeypointCount, 2}, torch::kFloat);
     const auto sums = model::keypoint_error_sums(predicted, truth);
@@ -180,6 +188,9 @@ int main(int argc, char** argv) {
   for (int k = 0; k < kPoseKeypointCount; ++k) every[static_cast<std::size_t>(k)] = k;
   json report = {{"model", model_path},
                  {"checkpoint", checkpoint_path},
+                 {"head_reads", checkpoint_path.empty() ? "pose stream"
+                                : reads_stem            ? "stem"
+                                                        : "dada"},
                  {"cache", cache_dir},
                  {"all_keypoints", group_json(all, every)},
                  {"arm", group_json(all, arm)}};

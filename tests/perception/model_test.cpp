@@ -161,6 +161,24 @@ TEST(DigNet, EightfoldStemReachesTheSameGraphFromTheFullResolutionCrop) {
   EXPECT_EQ(rejected.error().message, "model configuration: model.stem_downsample must be 4 or 8");
 }
 
+// The stem's features at half the pooled crop's side, where a finer pose head reads, for each
+// stem: as many channels as stem_fine_channels() says, every frame kept.
+TEST(DigNet, GivesTheStemsFeaturesAtHalfThePooledCropsSide) {
+  torch::manual_seed(5);
+  for (const char* stem : {"basic", "deep", "strided"}) {
+    ModelConfig c = tiny_config();
+    c.stem = stem;
+    const auto options = model::to_options(c);
+    model::DigNet net(options);
+    const auto out = net->forward(random_clips(2, c));
+    const int64_t side = c.size / c.input_pool / 2;
+    EXPECT_EQ(out.fine_features.sizes(),
+              (std::vector<int64_t>{2, model::stem_fine_channels(options), c.frames, side, side}))
+        << stem;
+    EXPECT_EQ(out.features.size(3), side / 2) << stem;
+  }
+}
+
 TEST(DigNet, GradientsReachEveryBlock) {
   torch::manual_seed(2);
   const ModelConfig c = tiny_config();
@@ -809,6 +827,24 @@ TEST(Training, PoseSupervisionLearnsTheKeypointsResumesExactlyAndKeepsTheHeadOut
   EXPECT_EQ(model_config_to_json(model->config()), model_config_to_json(config.model));
 }
 
+// A pose head at the stem's finer features learns its keypoints too, and its choice is part of
+// the configuration a resumed run must match.
+TEST(Training, PoseSupervisionAtTheStemsFeaturesLearnsTheKeypoints) {
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 19, /*poses=*/true);
+  ASSERT_FALSE(data.empty());
+  TrainConfig config = tiny_train_config(4);
+  config.pose_loss_weight = 1.0;
+  config.pose_head_features = "stem";
+  const auto report = train_model(config, tiny_train_run(dir, data));
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_LT(report->epochs.back().train_pose_error, report->epochs.front().train_pose_error);
+  const auto read = parse_train_config(train_config_to_json(config), "stem.json");
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  EXPECT_EQ(read->pose_head_features, "stem");
+  EXPECT_EQ(train_config_to_json(TrainConfig{}).find("pose_head_features"), std::string::npos);
+}
+
 TEST(Training, PoseSupervisionRefusesCachesWithoutPoses) {
   TempDir dir;
   const auto data = write_tiny_cached_dataset(dir, 17);
@@ -1132,6 +1168,16 @@ TEST(TrainConfig, PoseLossIsOffByDefaultWrittenOnlyWhenOnAndNeedsDigNet) {
   ASSERT_FALSE(negative.ok());
   EXPECT_EQ(negative.error().message,
             "neg.json: pose_loss_weight must be in [0, 100] (0: off), is -1.000000");
+  const auto elsewhere = parse_train_config(R"({"pose_head_features": "graph"})", "w.json");
+  ASSERT_FALSE(elsewhere.ok());
+  EXPECT_EQ(elsewhere.error().message,
+            "w.json: pose_head_features must be \"dada\" or \"stem\", is \"graph\"");
+  const auto streamed = parse_train_config(
+      R"({"pose_head_features": "stem", "model": {"pose_stream": true}})", "s.json");
+  ASSERT_FALSE(streamed.ok());
+  EXPECT_EQ(streamed.error().message,
+            "s.json: pose_head_features \"stem\" needs model.pose_stream off (the stream's head "
+            "reads after DADA)");
   const auto baseline =
       parse_train_config(R"({"pose_loss_weight": 1, "model": {"architecture": "i3d"}})", "b.json");
   ASSERT_FALSE(baseline.ok());

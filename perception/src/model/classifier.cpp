@@ -48,7 +48,7 @@ torch::Tensor unit_rows(const torch::Tensor& x) {
 
 ClassifierOutput cosine_output(const torch::Tensor& embedding, const torch::Tensor& prototypes) {
   const auto e = unit_rows(embedding);
-  return {e, torch::matmul(e, unit_rows(prototypes).t()), {}, {}};
+  return {e, torch::matmul(e, unit_rows(prototypes).t()), {}, {}, {}};
 }
 
 Classifier make_classifier(const ModelConfig& config) {

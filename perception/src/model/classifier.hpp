@@ -20,6 +20,10 @@ struct ClassifierOutput {
   // DiG-Net's features after its DADA blocks (B, C0, T, S', S'), where training's pose head reads
   // the keypoints (pose_head.hpp); undefined for the baselines.
   torch::Tensor features;
+  // DiG-Net's stem features at half the pooled crop's side (B, C, T, S'/2, S'/2), before the
+  // stem's last stride (stem_fine_channels() channels), where a finer pose head reads
+  // (TrainConfig::pose_head_features); undefined for the baselines.
+  torch::Tensor fine_features;
   // With the pose stream (ModelConfig::pose_stream): the keypoints its pose head read, (B, T, K,
   // 2) in the crops' coordinates; undefined otherwise.
   torch::Tensor keypoints;

@@ -240,6 +240,13 @@ torch::Tensor laplacian_positional_encoding(const torch::Tensor& adjacency, int 
 // ---------------------------------------------------------------------------------------------
 // DiG-Net
 
+int stem_fine_channels(const DigNetOptions& options) {
+  if (!options.deep_stem) return 16;  // the basic stem's first convolution
+  // The deep stem's first convolution (half the channels in its strided variant), then a 3x3
+  // one at the same scale in the non-strided variant.
+  return options.strided_stem ? options.stem_channels / 2 : options.stem_channels;
+}
+
 DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
   const int c0 = options.stem_channels;
   const int c = options.graph_channels;
@@ -310,8 +317,16 @@ DigNetOutput DigNetImpl::forward(const torch::Tensor& clip) {
   // the input options applied.
   auto x = channels_first_pooled(clip, options_.input_pool);  // (B, 6, T, S', S')
   if (!options_.use_flow) x = without_flow(x);
-  auto features = stem_->forward(
-      with_input_options(x, options_.use_flow, options_.motion_rgb, options_.flow_gain));
+  // The stem module by module, keeping the last activation at half the input's side.
+  auto features = with_input_options(x, options_.use_flow, options_.motion_rgb, options_.flow_gain);
+  const int64_t fine_side = (x.size(3) + 1) / 2;
+  torch::Tensor fine_features;
+  for (auto& layer : *stem_) {
+    features = layer.forward(features);
+    if (features.size(3) == fine_side && layer.ptr()->as<torch::nn::ReLUImpl>() != nullptr) {
+      fine_features = features;
+    }
+  }
   if (options_.use_dada) {
     // Depth and flow at the feature resolution; flow in feature pixels (the stem's stride).
     const int64_t k = options_.stem_downsample;
@@ -336,6 +351,7 @@ DigNetOutput DigNetImpl::forward(const torch::Tensor& clip) {
   const auto pooled = tokens.mean(1);  // eq. 4
   DigNetOutput out = cosine_output(embed_(dropout_(pooled)), prototypes_);
   out.features = features;
+  out.fine_features = fine_features;
   if (options_.pose_stream) {
     out.keypoints = pose_head_->forward(features);
     // The stream classifies the keypoints as they are read: its gradient stops at them, so

@@ -113,6 +113,10 @@ TORCH_MODULE(GraphTransformerLayer);
 
 using DigNetOutput = ClassifierOutput;
 
+// Channels of DiG-Net's stem features at half the pooled crop's side (DigNetOutput::
+// fine_features): the last convolution's there. Pure.
+int stem_fine_channels(const DigNetOptions& options);
+
 class DigNetImpl : public ClassifierImpl {
  public:
   explicit DigNetImpl(DigNetOptions options = {});

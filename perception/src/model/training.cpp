@@ -403,6 +403,7 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
       {"keep", field("keep", c.keep, w)},
       {"weight_average_decay", field("weight_average_decay", c.weight_average_decay, w)},
       {"pose_loss_weight", field("pose_loss_weight", c.pose_loss_weight, w)},
+      {"pose_head_features", field("pose_head_features", c.pose_head_features, w)},
       {"seed", field("seed", c.seed, w)},
       {"threads", field("threads", c.threads, w)},
       {"model",
@@ -463,6 +464,14 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
     return Error{w + ": pose_loss_weight must be in [0, 100] (0: off), is " +
                  std::to_string(c.pose_loss_weight)};
   }
+  if (c.pose_head_features != "dada" && c.pose_head_features != "stem") {
+    return Error{w + ": pose_head_features must be \"dada\" or \"stem\", is \"" +
+                 c.pose_head_features + "\""};
+  }
+  if (c.pose_head_features != "dada" && c.model.pose_stream) {
+    return Error{w + ": pose_head_features \"" + c.pose_head_features +
+                 "\" needs model.pose_stream off (the stream's head reads after DADA)"};
+  }
   if (c.pose_loss_weight > 0 && c.model.architecture != "dignet") {
     return Error{w + ": pose_loss_weight needs model.architecture \"dignet\" (the pose head " +
                  "reads DiG-Net's features), is \"" + c.model.architecture + "\""};
@@ -507,6 +516,7 @@ std::string train_config_to_json(const TrainConfig& c) {
   if (!a.jitter_frames) j["augment"]["jitter_frames"] = false;
   if (c.weight_average_decay > 0) j["weight_average_decay"] = c.weight_average_decay;
   if (c.pose_loss_weight > 0) j["pose_loss_weight"] = c.pose_loss_weight;
+  if (c.pose_head_features != "dada") j["pose_head_features"] = c.pose_head_features;
   return j.dump(2);
 }
 
@@ -555,8 +565,10 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
     model::PoseHead pose_head = nullptr;
     std::vector<torch::Tensor> learned = net->parameters();
     if (posed && !config.model.pose_stream) {
-      pose_head =
-          model::PoseHead(config.model.stem_channels, static_cast<int>(train->keypoints.size(2)));
+      const int channels = config.pose_head_features == "stem"
+                               ? model::stem_fine_channels(model::to_options(config.model))
+                               : config.model.stem_channels;
+      pose_head = model::PoseHead(channels, static_cast<int>(train->keypoints.size(2)));
       for (const auto& p : pose_head->parameters()) learned.push_back(p);
     }
     std::vector<torch::optim::OptimizerParamGroup> groups;
@@ -694,7 +706,9 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
         }
         if (posed) {
           const auto predicted =
-              pose_head ? pose_head->forward(out.features) : out.keypoints;  // the model's own
+              pose_head ? pose_head->forward(config.pose_head_features == "stem" ? out.fine_features
+                                                                                 : out.features)
+                        : out.keypoints;  // the model's own
           const auto pose_error = model::pose_loss(predicted, keypoints);
           loss = loss + config.pose_loss_weight * pose_error;
           pose_error_sum += pose_error.item<double>() * double(index.size(0));

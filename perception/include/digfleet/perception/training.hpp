@@ -72,6 +72,11 @@ struct TrainConfig {
   // the loss. Needs caches made with `digfleet preprocess --poses` of model.frames frames; the
   // head is dropped with the training (the model file does not hold it). 0 is off.
   double pose_loss_weight = 0;
+  // Where the pose head reads: "dada", DiG-Net's features after its DADA blocks (S / input_pool /
+  // stem_downsample a side: 8 x 8 for the shipped model), or "stem", the stem's features at half
+  // the pooled crop's side (16 x 16), before its last stride; their supervision reaches the stem
+  // only. The head's error at "dada" follows none of the hands' motion (bench_pose_head_error).
+  std::string pose_head_features = "dada";
   AugmentConfig augment;
   std::uint64_t seed = 1;
   int threads = 2;
