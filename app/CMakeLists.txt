@@ -2,7 +2,7 @@
 add_executable(digfleet main.cpp synth_command.cpp interpret_command.cpp
   detect_eval_command.cpp preprocess_command.cpp train_detector_command.cpp
   train_command.cpp eval_command.cpp recognize_command.cpp stream_video.cpp
-  experiments_command.cpp compare_command.cpp)
+  experiments_command.cpp compare_command.cpp json_lines.cpp)
 # The fleet and scenario subcommands join when their modules are in the build (see
 # DIGFLEET_SKIP_MODULES); a full build always has them.
 if(TARGET digfleet_fleet_sim)

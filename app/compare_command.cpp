@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "digfleet/perception/paired_comparison.hpp"
+#include "json_lines.hpp"
 
 namespace digfleet::app {
 namespace {
@@ -33,38 +34,19 @@ struct ClipOutcome {
   int predicted = 0;
 };
 
-// Reads JSON lines, calling `take(entry, line_number)` for each; false with a message on stderr
-// naming the file and line when one does not parse or `take` rejects it.
-template <typename Take>
-bool read_json_lines(const fs::path& path, Take take) {
-  std::ifstream in(path);
-  if (!in) {
-    std::cerr << "digfleet compare: " << path.string() << ": cannot be read\n";
-    return false;
-  }
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    if (line.empty()) continue;
-    try {
-      take(json::parse(line));
-    } catch (const std::exception& e) {
-      std::cerr << "digfleet compare: " << path.string() << ":" << number << ": " << e.what()
-                << '\n';
-      return false;
-    }
-  }
-  return true;
-}
-
 std::optional<std::map<std::string, ClipOutcome>> read_predictions(const std::string& path) {
   std::map<std::string, ClipOutcome> out;
-  const bool ok = read_json_lines(path, [&](const json& e) {
+  const Status read = read_json_lines(path, [&](const json& e) {
     const std::string video = e.at("video").get<std::string>();
     if (!out.emplace(video, ClipOutcome{e.at("truth").get<int>(), e.at("predicted").get<int>()})
              .second)
       throw std::runtime_error("video " + video + " appears twice");
+    return true;
   });
-  if (!ok) return std::nullopt;
+  if (!read) {
+    std::cerr << "digfleet compare: " << read.error().message << '\n';
+    return std::nullopt;
+  }
   if (out.empty()) {
     std::cerr << "digfleet compare: " << path << ": no predictions\n";
     return std::nullopt;
@@ -89,10 +71,14 @@ int run_compare(const CompareArguments& a) {
     std::cerr << "digfleet compare: --data " << a.data << ": no manifest.jsonl\n";
     return 1;
   }
-  if (!read_json_lines(manifest, [&](const json& e) {
-        performer_of[e.at("video").get<std::string>()] = e.at("performer").get<int>();
-      }))
+  const Status read = read_json_lines(manifest, [&](const json& e) {
+    performer_of[e.at("video").get<std::string>()] = e.at("performer").get<int>();
+    return true;
+  });
+  if (!read) {
+    std::cerr << "digfleet compare: " << read.error().message << '\n';
     return 1;
+  }
 
   std::vector<bool> right_a, right_b;
   std::vector<int> cluster;

@@ -28,6 +28,7 @@
 #include "digfleet/perception/video_source.hpp"
 #include "digfleet/synth/gesture.hpp"
 #include "flow_option.hpp"
+#include "json_lines.hpp"
 #include "progress.hpp"
 
 namespace digfleet::app {
@@ -202,29 +203,24 @@ int run_eval(EvalArguments& a) {
   }
   const perception::GestureModel model = std::move(*loaded);
   const fs::path manifest_path = fs::path(a.data) / "manifest.jsonl";
-  std::ifstream manifest(manifest_path);
-  if (!manifest) {
+  if (!fs::exists(manifest_path)) {
     std::cerr << "digfleet eval: --data " << a.data << ": no manifest.jsonl\n";
     return 1;
   }
   std::vector<json> entries;
-  std::string line;
-  for (int number = 1; std::getline(manifest, line); ++number) {
-    if (line.empty()) continue;
-    try {
-      entries.push_back(json::parse(line));
-      for (const char* key : {"video", "label_id", "distance_m"}) {
-        if (!entries.back().contains(key)) throw std::runtime_error(std::string("no ") + key);
-      }
-      if (a.truth_boxes && !entries.back().contains("boxes")) {
-        throw std::runtime_error("no boxes (needed by --truth-boxes)");
-      }
-    } catch (const std::exception& e) {
-      std::cerr << "digfleet eval: " << manifest_path.string() << ":" << number << ": " << e.what()
-                << '\n';
-      return 1;
+  const Status read = read_json_lines(manifest_path, [&](const json& entry) {
+    for (const char* key : {"video", "label_id", "distance_m"}) {
+      if (!entry.contains(key)) throw std::runtime_error(std::string("no ") + key);
     }
-    if (a.max_clips > 0 && static_cast<int>(entries.size()) >= a.max_clips) break;
+    if (a.truth_boxes && !entry.contains("boxes")) {
+      throw std::runtime_error("no boxes (needed by --truth-boxes)");
+    }
+    entries.push_back(entry);
+    return a.max_clips <= 0 || static_cast<int>(entries.size()) < a.max_clips;
+  });
+  if (!read) {
+    std::cerr << "digfleet eval: " << read.error().message << '\n';
+    return 1;
   }
   perception::FrontEndConfig front_end = perception::front_end_for(model.config());
   front_end.steady_boxes = !a.per_frame_boxes;

@@ -23,6 +23,7 @@
 #include "digfleet/scenarios/metrics.hpp"
 #include "digfleet/scenarios/runner.hpp"
 #include "flow_option.hpp"
+#include "json_lines.hpp"
 #include "progress.hpp"
 #include "stream_video.hpp"
 
@@ -188,28 +189,20 @@ int run_eval_stream(EvalStreamArguments& a) {
     return 2;
   }
   const fs::path manifest_path = fs::path(a.data) / "manifest.jsonl";
-  std::ifstream manifest(manifest_path);
-  if (!manifest) {
+  if (!fs::exists(manifest_path)) {
     std::cerr << "digfleet eval-stream: --data " << a.data << ": no manifest.jsonl\n";
     return 1;
   }
   std::vector<SequenceVideo> videos;
-  std::string line;
-  for (int number = 1; std::getline(manifest, line); ++number) {
-    if (line.empty()) continue;
-    Result<SequenceVideo> v = Error{""};
-    try {
-      v = parse_entry(json::parse(line), a.data);
-    } catch (const std::exception& e) {
-      v = Error{e.what()};
-    }
-    if (!v) {
-      std::cerr << "digfleet eval-stream: " << manifest_path.string() << ":" << number << ": "
-                << v.error().message << '\n';
-      return 1;
-    }
+  const Status read = read_json_lines(manifest_path, [&](const json& entry) {
+    Result<SequenceVideo> v = parse_entry(entry, a.data);
+    if (!v) throw std::runtime_error(v.error().message);
     videos.push_back(std::move(*v));
-    if (a.max_clips > 0 && static_cast<int>(videos.size()) >= a.max_clips) break;
+    return a.max_clips <= 0 || static_cast<int>(videos.size()) < a.max_clips;
+  });
+  if (!read) {
+    std::cerr << "digfleet eval-stream: " << read.error().message << '\n';
+    return 1;
   }
   if (videos.empty()) {
     std::cerr << "digfleet eval-stream: " << manifest_path.string() << ": no videos\n";

@@ -105,6 +105,13 @@ python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["views_
 python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); assert r["views_follow_whole"] is False, r' "$work/mirror.json" || { echo "FAIL eval's views follow the whole clip unless told to"; failures=$((failures + 1)); }
 expect eval_views_follow_maybe 104 'Could not convert: --views-follow-whole = maybe' -- "$digfleet" eval --data "$work/win" --views-follow-whole maybe
 expect eval_compensate_maybe 104 'Could not convert: --compensate-camera-motion = maybe' -- "$digfleet" eval --data "$work/win" --compensate-camera-motion maybe
+# A manifest line without a clip's label, or one that does not parse, is named by file and line.
+mkdir -p "$work/nolabel" && printf '{"video":"a.avi","distance_m":3}\n' >"$work/nolabel/manifest.jsonl"
+expect eval_no_label 1 'nolabel/manifest.jsonl:1: no label_id' -- "$digfleet" eval --data "$work/nolabel" --quiet --json "$work/nolabel.json"
+mkdir -p "$work/badline" && { head -1 "$work/win/manifest.jsonl"; echo '{"video": '; } >"$work/badline/manifest.jsonl"
+expect eval_malformed_line 1 'badline/manifest.jsonl:2: ' -- "$digfleet" eval --data "$work/badline" --quiet --json "$work/badline.json"
+[ -e "$work/badline.json" ] && { echo "FAIL eval wrote its JSON after a bad manifest"; failures=$((failures + 1)); }
+expect eval_no_manifest 1 '--data .*none: no manifest.jsonl' -- "$digfleet" eval --data "$work/none" --quiet --json "$work/none-eval.json"
 # eval-stream: a generated command of three gestures through the streaming recognizer and the
 # token segmenter, scored against the manifest's segments.
 expect synth_sequence 0 'wrote 1 clip ' -- "$digfleet" synth --out "$work/seq" --clips 1 --seed 4 --sequence 3 --width 320 --height 240
