@@ -107,17 +107,19 @@ int main(int argc, char** argv) {
   net->eval();
   model::PoseHead head = nullptr;
   bool reads_stem = false;  // the checkpoint's head reads the stem's finer features
+  int head_layers = 1;      // and has this many convolutions
   if (!checkpoint_path.empty()) {
     try {
       torch::serialize::InputArchive archive, pose_archive;
       archive.load_from(checkpoint_path);
       c10::IValue state;
       archive.read("state", state);
-      reads_stem =
-          json::parse(state.toStringRef())["config"].value("pose_head_features", "dada") == "stem";
+      const json trained = json::parse(state.toStringRef())["config"];
+      reads_stem = trained.value("pose_head_features", "dada") == "stem";
+      head_layers = trained.value("pose_head_layers", 1);
       head = model::PoseHead(
           reads_stem ? model::stem_fine_channels(model::to_options(config)) : config.stem_channels,
-          kPoseKeypointCount);
+          kPoseKeypointCount, head_layers);
       archive.read("pose_head", pose_archive);
       head->load(pose_archive);
     } catch (const std::exception& e) {
@@ -191,6 +193,7 @@ int main(int argc, char** argv) {
                  {"head_reads", checkpoint_path.empty() ? "pose stream"
                                 : reads_stem            ? "stem"
                                                         : "dada"},
+                 {"head_layers", head_layers},
                  {"cache", cache_dir},
                  {"all_keypoints", group_json(all, every)},
                  {"arm", group_json(all, arm)}};

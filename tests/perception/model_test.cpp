@@ -365,6 +365,29 @@ TEST(PoseHead, ErrorSumsSplitTheErrorByKeypointAndMeasureTheMotionFollowed) {
   EXPECT_NEAR(model::pose_loss(predicted, truth).item<double>(), 0.7 / 6, 1e-6);
 }
 
+// A deeper head holds its dilated layers (the first layer's names unchanged, so checkpoints of a
+// one-layer head still load), gives every frame's keypoints, and its gradient reaches them all.
+TEST(PoseHead, ADeeperHeadHoldsItsDilatedLayersAndLearnsThroughThem) {
+  torch::manual_seed(6);
+  model::PoseHead deep(8, kPoseKeypointCount, 3);
+  const auto names = deep->named_parameters();
+  for (const char* name : {"hidden.weight", "norm.weight", "hidden_1.weight", "norm_1.weight",
+                           "hidden_2.weight", "norm_2.weight", "heatmaps.weight"}) {
+    EXPECT_TRUE(names.contains(name)) << name;
+  }
+  EXPECT_FALSE(names.contains("hidden_3.weight"));
+  EXPECT_EQ(deep->named_parameters().size(),
+            model::PoseHead(8, kPoseKeypointCount)->named_parameters().size() + 6);
+  const auto features = torch::randn({2, 8, 4, 8, 8});
+  const auto keypoints = deep->forward(features);
+  ASSERT_EQ(keypoints.sizes(), (std::vector<int64_t>{2, 4, kPoseKeypointCount, 2}));
+  model::pose_loss(keypoints, torch::zeros_like(keypoints)).backward();
+  for (const auto& p : deep->named_parameters()) {
+    ASSERT_TRUE(p.value().grad().defined()) << p.key();
+    EXPECT_GT(p.value().grad().abs().sum().item<double>(), 0.0) << p.key();
+  }
+}
+
 TEST(PoseHead, GivesEachFramesKeypointsAndItsGradientReachesTheFeatures) {
   torch::manual_seed(4);
   model::PoseHead head(8, kPoseKeypointCount);
@@ -827,21 +850,23 @@ TEST(Training, PoseSupervisionLearnsTheKeypointsResumesExactlyAndKeepsTheHeadOut
   EXPECT_EQ(model_config_to_json(model->config()), model_config_to_json(config.model));
 }
 
-// A pose head at the stem's finer features learns its keypoints too, and its choice is part of
-// the configuration a resumed run must match.
-TEST(Training, PoseSupervisionAtTheStemsFeaturesLearnsTheKeypoints) {
+// A deeper pose head at the stem's finer features learns its keypoints too, and both choices are
+// part of the configuration a resumed run must match.
+TEST(Training, PoseSupervisionAtTheStemsFeaturesWithADeeperHeadLearnsTheKeypoints) {
   TempDir dir;
   const auto data = write_tiny_cached_dataset(dir, 19, /*poses=*/true);
   ASSERT_FALSE(data.empty());
   TrainConfig config = tiny_train_config(4);
   config.pose_loss_weight = 1.0;
   config.pose_head_features = "stem";
+  config.pose_head_layers = 3;
   const auto report = train_model(config, tiny_train_run(dir, data));
   ASSERT_TRUE(report.ok()) << report.error().message;
   EXPECT_LT(report->epochs.back().train_pose_error, report->epochs.front().train_pose_error);
   const auto read = parse_train_config(train_config_to_json(config), "stem.json");
   ASSERT_TRUE(read.ok()) << read.error().message;
   EXPECT_EQ(read->pose_head_features, "stem");
+  EXPECT_EQ(read->pose_head_layers, 3);
   EXPECT_EQ(train_config_to_json(TrainConfig{}).find("pose_head_features"), std::string::npos);
 }
 
@@ -1176,8 +1201,11 @@ TEST(TrainConfig, PoseLossIsOffByDefaultWrittenOnlyWhenOnAndNeedsDigNet) {
       R"({"pose_head_features": "stem", "model": {"pose_stream": true}})", "s.json");
   ASSERT_FALSE(streamed.ok());
   EXPECT_EQ(streamed.error().message,
-            "s.json: pose_head_features \"stem\" needs model.pose_stream off (the stream's head "
-            "reads after DADA)");
+            "s.json: pose_head_features and pose_head_layers need model.pose_stream off (the "
+            "stream's head is the model's own)");
+  const auto deep = parse_train_config(R"({"pose_head_layers": 5})", "d.json");
+  ASSERT_FALSE(deep.ok());
+  EXPECT_EQ(deep.error().message, "d.json: pose_head_layers must be 1 to 4, is 5");
   const auto baseline =
       parse_train_config(R"({"pose_loss_weight": 1, "model": {"architecture": "i3d"}})", "b.json");
   ASSERT_FALSE(baseline.ok());

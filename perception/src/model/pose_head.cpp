@@ -51,17 +51,31 @@ KeypointErrorSums keypoint_error_sums(const torch::Tensor& predicted, const torc
   return sums;
 }
 
-PoseHeadImpl::PoseHeadImpl(int channels, int keypoints) {
+PoseHeadImpl::PoseHeadImpl(int channels, int keypoints, int layers) {
   namespace nn = torch::nn;
   hidden_ = register_module(
       "hidden",
       nn::Conv3d(nn::Conv3dOptions(channels, channels, {1, 3, 3}).padding({0, 1, 1}).bias(false)));
   norm_ = register_module("norm", nn::BatchNorm3d(channels));
+  for (int i = 1; i < layers; ++i) {
+    const int64_t d = int64_t{1} << i;
+    const std::string n = std::to_string(i);
+    dilated_.push_back(
+        register_module("hidden_" + n, nn::Conv3d(nn::Conv3dOptions(channels, channels, {1, 3, 3})
+                                                      .padding({0, d, d})
+                                                      .dilation({1, d, d})
+                                                      .bias(false))));
+    dilated_norms_.push_back(register_module("norm_" + n, nn::BatchNorm3d(channels)));
+  }
   heatmaps_ = register_module("heatmaps", nn::Conv3d(nn::Conv3dOptions(channels, keypoints, 1)));
 }
 
 torch::Tensor PoseHeadImpl::forward(const torch::Tensor& features) {
-  return soft_argmax(heatmaps_(torch::relu(norm_(hidden_(features)))));
+  auto x = torch::relu(norm_(hidden_(features)));
+  for (std::size_t i = 0; i < dilated_.size(); ++i) {
+    x = x + torch::relu(dilated_norms_[i](dilated_[i](x)));
+  }
+  return soft_argmax(heatmaps_(x));
 }
 
 PoseStreamImpl::PoseStreamImpl(int keypoints, int embedding, int classes, double dropout,

@@ -39,13 +39,17 @@ KeypointErrorSums keypoint_error_sums(const torch::Tensor& predicted, const torc
 
 class PoseHeadImpl : public torch::nn::Module {
  public:
-  PoseHeadImpl(int channels, int keypoints);
+  // `layers` 3x3 convolutions in each frame before the heatmaps; those after the first are
+  // residual, dilated 2, 4, ... feature pixels, so that a keypoint sees the whole person.
+  PoseHeadImpl(int channels, int keypoints, int layers = 1);
   // features (B, C, T, h, w) -> keypoints (B, T, K, 2), as soft_argmax().
   torch::Tensor forward(const torch::Tensor& features);
 
  private:
   torch::nn::Conv3d hidden_ = nullptr;
   torch::nn::BatchNorm3d norm_ = nullptr;
+  std::vector<torch::nn::Conv3d> dilated_;
+  std::vector<torch::nn::BatchNorm3d> dilated_norms_;
   torch::nn::Conv3d heatmaps_ = nullptr;
 };
 TORCH_MODULE(PoseHead);

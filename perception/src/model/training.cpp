@@ -404,6 +404,7 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
       {"weight_average_decay", field("weight_average_decay", c.weight_average_decay, w)},
       {"pose_loss_weight", field("pose_loss_weight", c.pose_loss_weight, w)},
       {"pose_head_features", field("pose_head_features", c.pose_head_features, w)},
+      {"pose_head_layers", field("pose_head_layers", c.pose_head_layers, w)},
       {"seed", field("seed", c.seed, w)},
       {"threads", field("threads", c.threads, w)},
       {"model",
@@ -468,9 +469,13 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
     return Error{w + ": pose_head_features must be \"dada\" or \"stem\", is \"" +
                  c.pose_head_features + "\""};
   }
-  if (c.pose_head_features != "dada" && c.model.pose_stream) {
-    return Error{w + ": pose_head_features \"" + c.pose_head_features +
-                 "\" needs model.pose_stream off (the stream's head reads after DADA)"};
+  if (c.pose_head_layers < 1 || c.pose_head_layers > 4) {
+    return Error{w + ": pose_head_layers must be 1 to 4, is " + std::to_string(c.pose_head_layers)};
+  }
+  if ((c.pose_head_features != "dada" || c.pose_head_layers != 1) && c.model.pose_stream) {
+    return Error{w +
+                 ": pose_head_features and pose_head_layers need model.pose_stream off (the "
+                 "stream's head is the model's own)"};
   }
   if (c.pose_loss_weight > 0 && c.model.architecture != "dignet") {
     return Error{w + ": pose_loss_weight needs model.architecture \"dignet\" (the pose head " +
@@ -517,6 +522,7 @@ std::string train_config_to_json(const TrainConfig& c) {
   if (c.weight_average_decay > 0) j["weight_average_decay"] = c.weight_average_decay;
   if (c.pose_loss_weight > 0) j["pose_loss_weight"] = c.pose_loss_weight;
   if (c.pose_head_features != "dada") j["pose_head_features"] = c.pose_head_features;
+  if (c.pose_head_layers != 1) j["pose_head_layers"] = c.pose_head_layers;
   return j.dump(2);
 }
 
@@ -568,7 +574,8 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
       const int channels = config.pose_head_features == "stem"
                                ? model::stem_fine_channels(model::to_options(config.model))
                                : config.model.stem_channels;
-      pose_head = model::PoseHead(channels, static_cast<int>(train->keypoints.size(2)));
+      pose_head = model::PoseHead(channels, static_cast<int>(train->keypoints.size(2)),
+                                  config.pose_head_layers);
       for (const auto& p : pose_head->parameters()) learned.push_back(p);
     }
     std::vector<torch::optim::OptimizerParamGroup> groups;

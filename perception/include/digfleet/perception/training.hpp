@@ -77,6 +77,9 @@ struct TrainConfig {
   // the pooled crop's side (16 x 16), before its last stride; their supervision reaches the stem
   // only. The head's error at "dada" follows none of the hands' motion (bench_pose_head_error).
   std::string pose_head_features = "dada";
+  // The pose head's 3x3 convolutions (1 to 4): those after the first are residual and dilated
+  // 2, 4 and 8 feature pixels.
+  int pose_head_layers = 1;
   AugmentConfig augment;
   std::uint64_t seed = 1;
   int threads = 2;
