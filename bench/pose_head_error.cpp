@@ -106,8 +106,9 @@ int main(int argc, char** argv) {
   model::Classifier& net = gesture_model.impl().net;
   net->eval();
   model::PoseHead head = nullptr;
-  bool reads_stem = false;  // the checkpoint's head reads the stem's finer features
-  int head_layers = 1;      // and has this many convolutions
+  // The checkpoint's head: what it reads and how deep it is, from the training's configuration.
+  model::PoseHeadInput head_input = model::PoseHeadInput::kDada;
+  int head_layers = 1;
   if (!checkpoint_path.empty()) {
     try {
       torch::serialize::InputArchive archive, pose_archive;
@@ -115,11 +116,13 @@ int main(int argc, char** argv) {
       c10::IValue state;
       archive.read("state", state);
       const json trained = json::parse(state.toStringRef())["config"];
-      reads_stem = trained.value("pose_head_features", "dada") == "stem";
+      const std::string reads = trained.value("pose_head_features", "dada");
+      const auto input = model::pose_head_input(reads);
+      if (!input) throw std::runtime_error("pose_head_features \"" + reads + "\" is unknown");
+      head_input = *input;
       head_layers = trained.value("pose_head_layers", 1);
-      head = model::PoseHead(
-          reads_stem ? model::stem_fine_channels(model::to_options(config)) : config.stem_channels,
-          kPoseKeypointCount, head_layers);
+      head = model::make_pose_head(head_input, model::to_options(config), kPoseKeypointCount,
+                                   head_layers);
       archive.read("pose_head", pose_archive);
       head->load(pose_archive);
     } catch (const std::exception& e) {
@@ -169,7 +172,7 @@ int main(int argc, char** argv) {
     }
     const auto out = net->forward(*batch);
     const auto predicted =
-        head ? head->forward(reads_stem ? out.fine_features : out.features) : out.keypoints;
+        head ? head->forward(model::pose_head_source(head_input, out, *batch)) : out.keypoints;
     const auto truth = torch::from_blob(clip->keypoints.data(),
                                         {1, config.frames, kPoseKeypointCount, 2}, torch::kFloat);
     const auto sums = model::keypoint_error_sums(predicted, truth);
@@ -190,9 +193,10 @@ int main(int argc, char** argv) {
   for (int k = 0; k < kPoseKeypointCount; ++k) every[static_cast<std::size_t>(k)] = k;
   json report = {{"model", model_path},
                  {"checkpoint", checkpoint_path},
-                 {"head_reads", checkpoint_path.empty() ? "pose stream"
-                                : reads_stem            ? "stem"
-                                                        : "dada"},
+                 {"head_reads", checkpoint_path.empty()                       ? "pose stream"
+                                : head_input == model::PoseHeadInput::kStem   ? "stem"
+                                : head_input == model::PoseHeadInput::kPixels ? "pixels"
+                                                                              : "dada"},
                  {"head_layers", head_layers},
                  {"cache", cache_dir},
                  {"all_keypoints", group_json(all, every)},

@@ -388,6 +388,32 @@ TEST(PoseHead, ADeeperHeadHoldsItsDilatedLayersAndLearnsThroughThem) {
   }
 }
 
+// Each input a training's pose head may read: the tensor it reads from a forward pass, and a
+// head of the channels that tensor has.
+TEST(PoseHead, EachInputGivesAHeadForTheTensorItReads) {
+  torch::manual_seed(7);
+  const ModelConfig c = tiny_config();
+  const auto options = model::to_options(c);
+  model::DigNet net(options);
+  const auto clips = random_clips(2, c);
+  const auto out = net->forward(clips);
+  for (const char* name : {"dada", "stem", "pixels"}) {
+    const auto input = model::pose_head_input(name);
+    ASSERT_TRUE(input.has_value()) << name;
+    auto head = model::make_pose_head(*input, options, kPoseKeypointCount, 2);
+    const auto source = model::pose_head_source(*input, out, clips);
+    EXPECT_EQ(source.size(2), c.frames) << name;  // (B, C, T, h, w)
+    const auto keypoints = head->forward(source);
+    EXPECT_EQ(keypoints.sizes(), (std::vector<int64_t>{2, c.frames, kPoseKeypointCount, 2}))
+        << name;
+  }
+  EXPECT_EQ(model::pose_head_source(model::PoseHeadInput::kPixels, out, clips).size(3), c.size);
+  const auto pixels = model::make_pose_head(model::PoseHeadInput::kPixels, options, 20, 1);
+  EXPECT_EQ(pixels->named_parameters()["input.weight"].sizes(),
+            (std::vector<int64_t>{model::kPixelPoseChannels, 6, 1, 3, 3}));
+  EXPECT_FALSE(model::pose_head_input("graph").has_value());
+}
+
 TEST(PoseHead, GivesEachFramesKeypointsAndItsGradientReachesTheFeatures) {
   torch::manual_seed(4);
   model::PoseHead head(8, kPoseKeypointCount);
@@ -850,24 +876,35 @@ TEST(Training, PoseSupervisionLearnsTheKeypointsResumesExactlyAndKeepsTheHeadOut
   EXPECT_EQ(model_config_to_json(model->config()), model_config_to_json(config.model));
 }
 
-// A deeper pose head at the stem's finer features learns its keypoints too, and both choices are
-// part of the configuration a resumed run must match.
-TEST(Training, PoseSupervisionAtTheStemsFeaturesWithADeeperHeadLearnsTheKeypoints) {
-  TempDir dir;
-  const auto data = write_tiny_cached_dataset(dir, 19, /*poses=*/true);
-  ASSERT_FALSE(data.empty());
-  TrainConfig config = tiny_train_config(4);
-  config.pose_loss_weight = 1.0;
-  config.pose_head_features = "stem";
-  config.pose_head_layers = 3;
-  const auto report = train_model(config, tiny_train_run(dir, data));
-  ASSERT_TRUE(report.ok()) << report.error().message;
-  EXPECT_LT(report->epochs.back().train_pose_error, report->epochs.front().train_pose_error);
-  const auto read = parse_train_config(train_config_to_json(config), "stem.json");
-  ASSERT_TRUE(read.ok()) << read.error().message;
-  EXPECT_EQ(read->pose_head_features, "stem");
-  EXPECT_EQ(read->pose_head_layers, 3);
+// A deeper pose head at the stem's finer features, or on the clip's own pixels, learns its
+// keypoints too, and both choices are part of the configuration a resumed run must match.
+TEST(Training, PoseSupervisionAtTheStemOrThePixelsWithADeeperHeadLearnsTheKeypoints) {
+  for (const char* features : {"stem", "pixels"}) {
+    TempDir dir;
+    const auto data = write_tiny_cached_dataset(dir, 19, /*poses=*/true);
+    ASSERT_FALSE(data.empty());
+    TrainConfig config = tiny_train_config(4);
+    config.pose_loss_weight = 1.0;
+    config.pose_head_features = features;
+    config.pose_head_layers = 3;
+    const auto report = train_model(config, tiny_train_run(dir, data));
+    ASSERT_TRUE(report.ok()) << report.error().message;
+    EXPECT_LT(report->epochs.back().train_pose_error, report->epochs.front().train_pose_error)
+        << features;
+    const auto read = parse_train_config(train_config_to_json(config), "head.json");
+    ASSERT_TRUE(read.ok()) << read.error().message;
+    EXPECT_EQ(read->pose_head_features, features);
+    EXPECT_EQ(read->pose_head_layers, 3);
+  }
   EXPECT_EQ(train_config_to_json(TrainConfig{}).find("pose_head_features"), std::string::npos);
+  TrainConfig unknown = tiny_train_config(1);
+  unknown.pose_head_features = "graph";
+  unknown.pose_loss_weight = 1.0;
+  TempDir dir;
+  const auto data = write_tiny_cached_dataset(dir, 20, /*poses=*/true);
+  const auto refused = train_model(unknown, tiny_train_run(dir, data));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message, "pose_head_features: unknown value \"graph\"");
 }
 
 TEST(Training, PoseSupervisionRefusesCachesWithoutPoses) {
@@ -1196,7 +1233,7 @@ TEST(TrainConfig, PoseLossIsOffByDefaultWrittenOnlyWhenOnAndNeedsDigNet) {
   const auto elsewhere = parse_train_config(R"({"pose_head_features": "graph"})", "w.json");
   ASSERT_FALSE(elsewhere.ok());
   EXPECT_EQ(elsewhere.error().message,
-            "w.json: pose_head_features must be \"dada\" or \"stem\", is \"graph\"");
+            "w.json: pose_head_features must be \"dada\", \"stem\" or \"pixels\", is \"graph\"");
   const auto streamed = parse_train_config(
       R"({"pose_head_features": "stem", "model": {"pose_stream": true}})", "s.json");
   ASSERT_FALSE(streamed.ok());

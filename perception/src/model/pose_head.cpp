@@ -1,6 +1,7 @@
 #include "model/pose_head.hpp"
 
 #include "digfleet/core/pose_tracks.hpp"
+#include "model/dignet.hpp"
 
 namespace digfleet::perception::model {
 
@@ -51,8 +52,16 @@ KeypointErrorSums keypoint_error_sums(const torch::Tensor& predicted, const torc
   return sums;
 }
 
-PoseHeadImpl::PoseHeadImpl(int channels, int keypoints, int layers) {
+PoseHeadImpl::PoseHeadImpl(int channels, int keypoints, int layers, int input_channels) {
   namespace nn = torch::nn;
+  if (input_channels > 0) {
+    input_ =
+        register_module("input", nn::Conv3d(nn::Conv3dOptions(input_channels, channels, {1, 3, 3})
+                                                .stride({1, 2, 2})
+                                                .padding({0, 1, 1})
+                                                .bias(false)));
+    input_norm_ = register_module("input_norm", nn::BatchNorm3d(channels));
+  }
   hidden_ = register_module(
       "hidden",
       nn::Conv3d(nn::Conv3dOptions(channels, channels, {1, 3, 3}).padding({0, 1, 1}).bias(false)));
@@ -71,11 +80,45 @@ PoseHeadImpl::PoseHeadImpl(int channels, int keypoints, int layers) {
 }
 
 torch::Tensor PoseHeadImpl::forward(const torch::Tensor& features) {
-  auto x = torch::relu(norm_(hidden_(features)));
+  auto x = input_ ? torch::relu(input_norm_(input_(features))) : features;
+  x = torch::relu(norm_(hidden_(x)));
   for (std::size_t i = 0; i < dilated_.size(); ++i) {
     x = x + torch::relu(dilated_norms_[i](dilated_[i](x)));
   }
   return soft_argmax(heatmaps_(x));
+}
+
+std::optional<PoseHeadInput> pose_head_input(const std::string& name) {
+  if (name == "dada") return PoseHeadInput::kDada;
+  if (name == "stem") return PoseHeadInput::kStem;
+  if (name == "pixels") return PoseHeadInput::kPixels;
+  return std::nullopt;
+}
+
+PoseHead make_pose_head(PoseHeadInput input, const DigNetOptions& options, int keypoints,
+                        int layers) {
+  switch (input) {
+    case PoseHeadInput::kStem:
+      return PoseHead(stem_fine_channels(options), keypoints, layers);
+    case PoseHeadInput::kPixels:
+      return PoseHead(kPixelPoseChannels, keypoints, layers, options.in_channels);
+    case PoseHeadInput::kDada:
+      break;
+  }
+  return PoseHead(options.stem_channels, keypoints, layers);
+}
+
+torch::Tensor pose_head_source(PoseHeadInput input, const ClassifierOutput& out,
+                               const torch::Tensor& clips) {
+  switch (input) {
+    case PoseHeadInput::kStem:
+      return out.fine_features;
+    case PoseHeadInput::kPixels:
+      return clips.transpose(1, 2);  // (B, C, T, S, S)
+    case PoseHeadInput::kDada:
+      break;
+  }
+  return out.features;
 }
 
 PoseStreamImpl::PoseStreamImpl(int keypoints, int embedding, int classes, double dropout,

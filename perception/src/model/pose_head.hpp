@@ -9,6 +9,9 @@
 
 #include <torch/torch.h>
 
+#include <optional>
+#include <string>
+
 #include "model/baselines.hpp"
 
 namespace digfleet::perception::model {
@@ -40,12 +43,17 @@ KeypointErrorSums keypoint_error_sums(const torch::Tensor& predicted, const torc
 class PoseHeadImpl : public torch::nn::Module {
  public:
   // `layers` 3x3 convolutions in each frame before the heatmaps; those after the first are
-  // residual, dilated 2, 4, ... feature pixels, so that a keypoint sees the whole person.
-  PoseHeadImpl(int channels, int keypoints, int layers = 1);
+  // residual, dilated 2, 4, ... feature pixels, so that a keypoint sees the whole person. With
+  // `input_channels`, the head has a stem of its own first: a strided 3x3 convolution from that
+  // many input channels (the clip's pixels) to `channels`, so that it reads the pose at half the
+  // crop's side.
+  PoseHeadImpl(int channels, int keypoints, int layers = 1, int input_channels = 0);
   // features (B, C, T, h, w) -> keypoints (B, T, K, 2), as soft_argmax().
   torch::Tensor forward(const torch::Tensor& features);
 
  private:
+  torch::nn::Conv3d input_ = nullptr;  // with input_channels only
+  torch::nn::BatchNorm3d input_norm_ = nullptr;
   torch::nn::Conv3d hidden_ = nullptr;
   torch::nn::BatchNorm3d norm_ = nullptr;
   std::vector<torch::nn::Conv3d> dilated_;
@@ -53,6 +61,23 @@ class PoseHeadImpl : public torch::nn::Module {
   torch::nn::Conv3d heatmaps_ = nullptr;
 };
 TORCH_MODULE(PoseHead);
+
+struct DigNetOptions;  // dignet.hpp, which includes this header
+
+// What a training's pose head reads (TrainConfig::pose_head_features): DiG-Net's features after
+// DADA ("dada"), its stem's features at half the pooled crop's side ("stem"), or the clip's own
+// pixels at full resolution through a stem of the head's own ("pixels").
+enum class PoseHeadInput { kDada, kStem, kPixels };
+// The input of a name as above; nullopt for another name. Pure.
+std::optional<PoseHeadInput> pose_head_input(const std::string& name);
+// Channels of the head's own stem on the pixels.
+inline constexpr int kPixelPoseChannels = 16;
+// A pose head for `input` on a DiG-Net of `options`.
+PoseHead make_pose_head(PoseHeadInput input, const DigNetOptions& options, int keypoints,
+                        int layers);
+// The tensor that head reads from a forward pass over `clips` (B, T, C, S, S).
+torch::Tensor pose_head_source(PoseHeadInput input, const ClassifierOutput& out,
+                               const torch::Tensor& clips);
 
 // The pose stream (ModelConfig::pose_stream): classifies the trajectories of the keypoints the
 // pose head reads, as the pose oracle's network does (bench/pose_ceiling.cpp): the keypoints

@@ -465,8 +465,8 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
     return Error{w + ": pose_loss_weight must be in [0, 100] (0: off), is " +
                  std::to_string(c.pose_loss_weight)};
   }
-  if (c.pose_head_features != "dada" && c.pose_head_features != "stem") {
-    return Error{w + ": pose_head_features must be \"dada\" or \"stem\", is \"" +
+  if (!model::pose_head_input(c.pose_head_features)) {
+    return Error{w + ": pose_head_features must be \"dada\", \"stem\" or \"pixels\", is \"" +
                  c.pose_head_features + "\""};
   }
   if (c.pose_head_layers < 1 || c.pose_head_layers > 4) {
@@ -569,13 +569,15 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
                               rstdal && config.learn_margin);
     // Pose supervision's head learns with the network (its first parameter group).
     model::PoseHead pose_head = nullptr;
+    const auto pose_input = model::pose_head_input(config.pose_head_features);
+    if (!pose_input) {
+      return Error{"pose_head_features: unknown value \"" + config.pose_head_features + "\""};
+    }
     std::vector<torch::Tensor> learned = net->parameters();
     if (posed && !config.model.pose_stream) {
-      const int channels = config.pose_head_features == "stem"
-                               ? model::stem_fine_channels(model::to_options(config.model))
-                               : config.model.stem_channels;
-      pose_head = model::PoseHead(channels, static_cast<int>(train->keypoints.size(2)),
-                                  config.pose_head_layers);
+      pose_head = model::make_pose_head(*pose_input, model::to_options(config.model),
+                                        static_cast<int>(train->keypoints.size(2)),
+                                        config.pose_head_layers);
       for (const auto& p : pose_head->parameters()) learned.push_back(p);
     }
     std::vector<torch::optim::OptimizerParamGroup> groups;
@@ -713,8 +715,7 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
         }
         if (posed) {
           const auto predicted =
-              pose_head ? pose_head->forward(config.pose_head_features == "stem" ? out.fine_features
-                                                                                 : out.features)
+              pose_head ? pose_head->forward(model::pose_head_source(*pose_input, out, clips))
                         : out.keypoints;  // the model's own
           const auto pose_error = model::pose_loss(predicted, keypoints);
           loss = loss + config.pose_loss_weight * pose_error;
