@@ -143,11 +143,22 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "--cache %s: no index.jsonl\n", cache_dir.c_str());
     return 1;
   }
+  int number = 0;
   for (std::string line; std::getline(index, line);) {
+    ++number;
     if (line.empty()) continue;
-    const json e = json::parse(line);
-    if (e.value("nobody", false)) continue;
-    entries.push_back(fs::path(cache_dir) / e.at("file").get<std::string>());
+    try {
+      const json e = json::parse(line);
+      if (e.value("nobody", false)) continue;
+      entries.push_back(fs::path(cache_dir) / e.at("file").get<std::string>());
+    } catch (const json::exception& e) {
+      std::fprintf(stderr, "%s/index.jsonl:%d: %s\n", cache_dir.c_str(), number, e.what());
+      return 1;
+    }
+  }
+  if (entries.empty()) {
+    std::fprintf(stderr, "--cache %s: no clips in index.jsonl\n", cache_dir.c_str());
+    return 1;
   }
 
   Sums all;
