@@ -73,9 +73,11 @@ struct TrainConfig {
   // head is dropped with the training (the model file does not hold it). 0 is off.
   double pose_loss_weight = 0;
   // Where the pose head reads: "dada", DiG-Net's features after its DADA blocks (S / input_pool /
-  // stem_downsample a side: 8 x 8 for the shipped model), or "stem", the stem's features at half
-  // the pooled crop's side (16 x 16), before its last stride; their supervision reaches the stem
-  // only. The head's error at "dada" follows none of the hands' motion (bench_pose_head_error).
+  // stem_downsample a side: 8 x 8 for the shipped model); "stem", the stem's features at half
+  // the pooled crop's side (16 x 16), before its last stride, their supervision reaching the stem
+  // only; or "pixels", the clip's own frames through a strided convolution of the head's own
+  // (model::kPixelPoseChannels at half the crop's side), which sends no gradient into DiG-Net.
+  // The head's error at "dada" follows none of the hands' motion (bench_pose_head_error).
   std::string pose_head_features = "dada";
   // The pose head's 3x3 convolutions (1 to 4): those after the first are residual and dilated
   // 2, 4 and 8 feature pixels.
