@@ -41,10 +41,19 @@ target_include_directories(bench_pose_ceiling SYSTEM PRIVATE ${TORCH_INCLUDE_DIR
 target_compile_definitions(bench_pose_ceiling PRIVATE
   DIGFLEET_DEFAULT_MOCAP_DIR="${DIGFLEET_SHARED_DIR}/data/mocap/cmu")
 
-# Where a trained pose head's keypoint error lies (an analysis for issue 4, not a speed); it reads
-# the model's private headers, as bench_training does.
+# A pose reader's keypoint error by keypoint and distance band, for the pose benches below; it
+# reads the model's private headers, as bench_training does.
+add_library(bench_keypoint_report STATIC keypoint_report.cpp)
+target_link_libraries(bench_keypoint_report PUBLIC digfleet_perception nlohmann_json::nlohmann_json
+                                                   ${TORCH_LIBRARIES})
+target_include_directories(bench_keypoint_report PUBLIC ${CMAKE_SOURCE_DIR}/perception/src)
+target_include_directories(bench_keypoint_report SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+
+# Where a trained pose head's keypoint error lies (an analysis for issue 4, not a speed).
 add_executable(bench_pose_head_error pose_head_error.cpp)
-target_link_libraries(bench_pose_head_error PRIVATE digfleet_perception CLI11::CLI11
-                                                    nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
-target_include_directories(bench_pose_head_error PRIVATE ${CMAKE_SOURCE_DIR}/perception/src)
-target_include_directories(bench_pose_head_error SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+target_link_libraries(bench_pose_head_error PRIVATE bench_keypoint_report CLI11::CLI11)
+
+# A pose network on the clips' pixels and the pose oracle's temporal network on what it reads: the
+# two-stage recognizer the pose oracle points to (an experiment for issue 4, not a speed).
+add_executable(bench_pose_network pose_network.cpp)
+target_link_libraries(bench_pose_network PRIVATE bench_keypoint_report CLI11::CLI11)

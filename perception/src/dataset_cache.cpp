@@ -94,6 +94,26 @@ bool complete(const fs::path& file, bool with_keypoints) {
 
 }  // namespace
 
+Result<std::vector<CacheIndexEntry>> read_cache_index(const fs::path& cache) {
+  const fs::path file = cache / "index.jsonl";
+  std::ifstream index(file);
+  if (!index) return Error{file.string() + ": missing (make the cache with digfleet preprocess)"};
+  std::vector<CacheIndexEntry> entries;
+  int number = 0;
+  for (std::string line; std::getline(index, line);) {
+    ++number;
+    if (line.empty()) continue;
+    try {
+      const json entry = json::parse(line);
+      if (entry.value("nobody", false)) continue;  // nobody in view: no tensor
+      entries.push_back({cache / entry.at("file").get<std::string>(), entry.value("label_id", -1)});
+    } catch (const json::exception& e) {
+      return Error{file.string() + ":" + std::to_string(number) + ": " + e.what()};
+    }
+  }
+  return entries;
+}
+
 Result<CachedClip> read_cached_clip(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return Error{file.string() + ": cannot open cached clip"};

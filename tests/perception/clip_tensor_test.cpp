@@ -526,6 +526,36 @@ TEST(DatasetCache, AClipWithNobodyInViewIsIndexedWithoutATensorAndReused) {
   EXPECT_EQ(again->nobody, 1);
 }
 
+TEST(DatasetCache, TheIndexListsTheClipsWithATensorAndNamesAMalformedLine) {
+  namespace fs = std::filesystem;
+  testing_support::TempDir dir;
+  const fs::path cache = dir.path() / "cache";
+  fs::create_directories(cache);
+  std::ofstream(cache / "index.jsonl") << R"({"file": "000000.dgc", "label_id": 3})"
+                                       << "\n\n"
+                                       << R"({"file": null, "nobody": true, "label_id": 5})"
+                                       << "\n"
+                                       << R"({"file": "000002.dgc"})"
+                                       << "\n";
+  const auto index = read_cache_index(cache);
+  ASSERT_TRUE(index.ok()) << index.error().message;
+  ASSERT_EQ(index->size(), 2u);
+  EXPECT_EQ((*index)[0].file, cache / "000000.dgc");
+  EXPECT_EQ((*index)[0].label_id, 3);
+  EXPECT_EQ((*index)[1].file, cache / "000002.dgc");
+  EXPECT_EQ((*index)[1].label_id, -1);
+
+  std::ofstream(cache / "index.jsonl", std::ios::app) << "{\"file\": 7}\n";
+  const auto malformed = read_cache_index(cache);
+  ASSERT_FALSE(malformed.ok());
+  EXPECT_NE(malformed.error().message.find((cache / "index.jsonl").string() + ":5: "),
+            std::string::npos)
+      << malformed.error().message;
+  const auto missing = read_cache_index(dir.path() / "nowhere");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("nowhere/index.jsonl: missing"), std::string::npos);
+}
+
 TEST(DatasetCache, CachesASubWindowOfEachClipAndRejectsOneBeyondTheClip) {
   testing_support::TempDir dir;
   const auto data = testing_support::write_clips(dir.path(), 1, 16, 320, 240);

@@ -179,6 +179,31 @@ TEST(DigNet, GivesTheStemsFeaturesAtHalfThePooledCropsSide) {
   }
 }
 
+// The stem's list of convolutions chains from the clip's channels to the stem's, and its strides
+// take the crop down by the stem's downsampling, for every stem and both downsamplings.
+TEST(DigNet, TheStemsConvolutionsChainAndDownsampleAsConfigured) {
+  for (const char* stem : {"basic", "deep", "strided"}) {
+    for (const int downsample : {4, 8}) {
+      ModelConfig c = tiny_config();
+      c.stem = stem;
+      c.stem_downsample = downsample;
+      const auto options = model::to_options(c);
+      const auto convolutions = model::stem_convolutions(options);
+      ASSERT_FALSE(convolutions.empty());
+      int channels = options.in_channels;
+      int64_t reach = 1;
+      for (const auto& conv : convolutions) {
+        EXPECT_EQ(conv.in, channels) << stem << " " << downsample;
+        channels = conv.out;
+        EXPECT_EQ(conv.stride[0], 1) << stem;
+        reach *= conv.stride[1];
+      }
+      EXPECT_EQ(channels, options.stem_channels) << stem << " " << downsample;
+      EXPECT_EQ(reach, downsample) << stem;
+    }
+  }
+}
+
 TEST(DigNet, GradientsReachEveryBlock) {
   torch::manual_seed(2);
   const ModelConfig c = tiny_config();

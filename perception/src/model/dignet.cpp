@@ -240,41 +240,50 @@ torch::Tensor laplacian_positional_encoding(const torch::Tensor& adjacency, int 
 // ---------------------------------------------------------------------------------------------
 // DiG-Net
 
-int stem_fine_channels(const DigNetOptions& options) {
-  if (!options.deep_stem) return 16;  // the basic stem's first convolution
-  // The deep stem's first convolution (half the channels in its strided variant), then a 3x3
-  // one at the same scale in the non-strided variant.
-  return options.strided_stem ? options.stem_channels / 2 : options.stem_channels;
-}
-
-DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
+std::vector<StemConvolution> stem_convolutions(const DigNetOptions& options) {
   const int c0 = options.stem_channels;
-  const int c = options.graph_channels;
-  stem_ = register_module("stem", torch::nn::Sequential());
+  std::vector<StemConvolution> stem;
   if (options.deep_stem) {
     // Space-time from the first layer (motion between neighbouring frames), and a 3x3
     // convolution at each scale before its stride, as inflated image networks have.
     // The strided variant goes on from S/2 at once, with half the channels there: a 3x3
     // convolution at S/2 costs 4 times one at S/4.
     const int first = options.strided_stem ? c0 / 2 : c0;
-    add_conv_bn_relu(stem_, options.in_channels, first, {3, 3, 3}, {1, 2, 2}, {1, 1, 1});
+    stem.push_back({options.in_channels, first, {3, 3, 3}, {1, 2, 2}, {1, 1, 1}});
     int channels = first;
     for (int reach = 4; reach <= options.stem_downsample; reach *= 2) {
       if (!(options.strided_stem && reach == 4)) {
-        add_conv_bn_relu(stem_, channels, c0, {1, 3, 3}, {1, 1, 1}, {0, 1, 1});
+        stem.push_back({channels, c0, {1, 3, 3}, {1, 1, 1}, {0, 1, 1}});
         channels = c0;
       }
-      add_conv_bn_relu(stem_, channels, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
+      stem.push_back({channels, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1}});
       channels = c0;
     }
-    add_conv_bn_relu(stem_, c0, c0, {3, 3, 3}, {1, 1, 1}, {1, 1, 1});
+    stem.push_back({c0, c0, {3, 3, 3}, {1, 1, 1}, {1, 1, 1}});
   } else {
-    add_conv_bn_relu(stem_, options.in_channels, 16, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
-    add_conv_bn_relu(stem_, 16, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
-    if (options.stem_downsample == 8) {
-      add_conv_bn_relu(stem_, c0, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1});
-    }
-    add_conv_bn_relu(stem_, c0, c0, {3, 1, 1}, {1, 1, 1}, {1, 0, 0});
+    stem.push_back({options.in_channels, 16, {1, 3, 3}, {1, 2, 2}, {0, 1, 1}});
+    stem.push_back({16, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1}});
+    if (options.stem_downsample == 8) stem.push_back({c0, c0, {1, 3, 3}, {1, 2, 2}, {0, 1, 1}});
+    stem.push_back({c0, c0, {3, 1, 1}, {1, 1, 1}, {1, 0, 0}});
+  }
+  return stem;
+}
+
+int stem_fine_channels(const DigNetOptions& options) {
+  int reach = 1, channels = 0;
+  for (const StemConvolution& conv : stem_convolutions(options)) {
+    reach *= static_cast<int>(conv.stride[1]);
+    if (reach == 2) channels = conv.out;
+  }
+  return channels;
+}
+
+DigNetImpl::DigNetImpl(DigNetOptions options) : options_(options) {
+  const int c0 = options.stem_channels;
+  const int c = options.graph_channels;
+  stem_ = register_module("stem", torch::nn::Sequential());
+  for (const StemConvolution& conv : stem_convolutions(options)) {
+    add_conv_bn_relu(stem_, conv.in, conv.out, conv.kernel, conv.stride, conv.padding);
   }
   dada_ = register_module("dada", torch::nn::ModuleList());
   for (int i = 0; i < options.dada_blocks; ++i)

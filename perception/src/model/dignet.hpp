@@ -8,6 +8,7 @@
 #include <torch/torch.h>
 
 #include <string>
+#include <vector>
 
 #include "model/classifier.hpp"
 #include "model/inference_conv.hpp"
@@ -113,8 +114,18 @@ TORCH_MODULE(GraphTransformerLayer);
 
 using DigNetOutput = ClassifierOutput;
 
+// One convolution of DiG-Net's stem (each followed by batch norm and ReLU): channels in and out,
+// and its kernel, stride and padding as (t, y, x).
+struct StemConvolution {
+  int in = 0, out = 0;
+  std::vector<int64_t> kernel, stride, padding;
+};
+// The stem's convolutions in order, for the options' stem (deep or basic, strided or not, its
+// downsampling); the network is built from this list. Pure.
+std::vector<StemConvolution> stem_convolutions(const DigNetOptions& options);
+
 // Channels of DiG-Net's stem features at half the pooled crop's side (DigNetOutput::
-// fine_features): the last convolution's there. Pure.
+// fine_features): those of the last convolution there, in stem_convolutions(). Pure.
 int stem_fine_channels(const DigNetOptions& options);
 
 class DigNetImpl : public ClassifierImpl {

@@ -171,24 +171,11 @@ Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelCon
   std::vector<int> all_labels;
   for (const fs::path& folder : folders) {
     if (auto same = check_cache_front_end(folder, config); !same) return same.error();
-    std::ifstream index(folder / "index.jsonl");
-    if (!index) {
-      return Error{folder.string() + ": no index.jsonl (make it with digfleet preprocess)"};
-    }
-    std::string line;
-    int number = 0;
-    while (std::getline(index, line)) {
-      ++number;
-      if (line.empty()) continue;
-      try {
-        const json entry = json::parse(line);
-        if (entry.value("nobody", false)) continue;  // nobody in view: no tensor to learn from
-        all_files.push_back(folder / entry.at("file").get<std::string>());
-        all_labels.push_back(entry.value("label_id", -1));
-      } catch (const json::exception& e) {
-        return Error{(folder / "index.jsonl").string() + ":" + std::to_string(number) + ": " +
-                     e.what()};
-      }
+    auto index = read_cache_index(folder);
+    if (!index) return index.error();
+    for (const CacheIndexEntry& entry : *index) {
+      all_files.push_back(entry.file);
+      all_labels.push_back(entry.label_id);
     }
   }
   std::vector<fs::path> files;

@@ -80,6 +80,15 @@ std::string cache_fingerprint(const std::string& manifest_text, const CacheOptio
 std::vector<std::optional<cv::Rect2d>> manifest_boxes(const nlohmann::json& entry,
                                                       std::size_t frames);
 
+// One clip with a tensor in a cache's index (CACHE/index.jsonl, written by build_cache).
+struct CacheIndexEntry {
+  std::filesystem::path file;  // the clip's tensor file, CACHE/NNNNNN.dgc
+  int label_id = -1;           // -1 where the index has none
+};
+// The clips of a cache with a tensor, in the index's order; those with nobody in view are left
+// out. An error names the index file, and the line for a malformed one.
+Result<std::vector<CacheIndexEntry>> read_cache_index(const std::filesystem::path& cache);
+
 using CacheProgress = std::function<void(int done, int total)>;
 Result<CacheSummary> build_cache(const CacheOptions& options, const CacheProgress& progress = {});
 Result<CachedClip> read_cached_clip(const std::filesystem::path& file);
