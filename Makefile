@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-jitter-frames dignet-jitter-stage2 dignet-weight-average dignet-pose-supervision dignet-ultrafast experiments experiments-near experiments-near-stage1
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-jitter-frames dignet-jitter-stage2 dignet-weight-average dignet-pose-supervision dignet-pose-network dignet-ultrafast experiments experiments-near experiments-near-stage1
 
 all: build
 
@@ -334,6 +334,24 @@ dignet-pose-supervision: build data/train/manifest.jsonl data/val/manifest.jsonl
 	  --predictions data/dignet-shipped-test-predictions.jsonl
 	$(BUILD)/app/digfleet compare data/dignet-shipped-test-predictions.jsonl \
 	  data/dignet-pose$(POSE_WEIGHT)-test-predictions.jsonl --data data/test --json data/dignet-pose$(POSE_WEIGHT)-compare.json
+
+# The two-stage route, an experiment (docs/results.md, "A pose network, then the oracle's temporal
+# network"): a U-Net pose network on the training cache's frames, the oracle's temporal network on
+# the keypoints it reads, on the truth's as the reference, and averaged with the shipped DiG-Net on
+# the same clips; the caches of `make dignet-pose-supervision` and the test split's. About 15
+# minutes at POSE_NETWORK_WIDTH 32 and 12 epochs on 2 cores (2026-12-25).
+POSE_NETWORK_WIDTH ?= 32
+POSE_NETWORK_EPOCHS ?= 12
+dignet-pose-network: build data/train/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl
+	$(BUILD)/app/digfleet synth --out data/train --clips 5000 --seed 1001 --split train --poses-only
+	$(BUILD)/app/digfleet synth --out data/val --clips 500 --seed 1002 --split val --poses-only
+	$(BUILD)/app/digfleet synth --out data/test --clips 458 --seed 1003 --split test --poses-only
+	for split in train val test; do $(BUILD)/app/digfleet preprocess --data data/$$split \
+	  --out data/$$split/cache-steady-poses --poses $(CACHE_OPTIONS) || exit 1; done
+	$(BUILD)/bench/bench_pose_network --train data/train/cache-steady-poses --val data/val/cache-steady-poses \
+	  --test data/test/cache-steady-poses --width $(POSE_NETWORK_WIDTH) --epochs $(POSE_NETWORK_EPOCHS) \
+	  --frames-per-clip 4 --threads $(JOBS) --model models/dignet.pt \
+	  --save data/pose-network-w$(POSE_NETWORK_WIDTH).pt --json data/pose-network-w$(POSE_NETWORK_WIDTH).json
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.

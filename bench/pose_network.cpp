@@ -12,11 +12,12 @@
 // network reads from each clip's frames, cross-entropy on the scaled cosines, mirrored clips and
 // Gaussian jitter as augmentations, the most accurate validation epoch kept. The same temporal
 // network on the truth's keypoints in the crops is the reference: what the crops' coordinates
-// allow.
+// allow. With --model, a DiG-Net model on the same clips (one view each, the cache's tensors),
+// alone and with its class probabilities averaged with the pose route's.
 //
 // Run: build/bench/bench_pose_network --train DIR --val DIR [--test DIR] [--epochs N]
 //        [--frames-per-clip N] [--width C] [--temporal-epochs N] [--max-clips N] [--threads N]
-//        [--seed N] [--save FILE] [--json OUT]
+//        [--seed N] [--save FILE | --load FILE] [--model DIGNET] [--json OUT]
 
 #include <torch/torch.h>
 #include <CLI/CLI.hpp>
@@ -30,8 +31,10 @@
 
 #include "digfleet/core/pose_tracks.hpp"
 #include "digfleet/perception/dataset_cache.hpp"
+#include "digfleet/perception/gesture_model.hpp"
 #include "keypoint_report.hpp"
 #include "model/augment.hpp"
+#include "model/model_impl.hpp"
 #include "model/pose_head.hpp"
 
 namespace {
@@ -243,15 +246,16 @@ torch::Tensor known(const torch::Tensor& keypoints) {
   return torch::nan_to_num(keypoints, 0.0);
 }
 
-torch::Tensor predicted_classes(model::PoseStream& net, const torch::Tensor& keypoints) {
+// Class probabilities (N, classes): the softmax of the scaled cosines.
+torch::Tensor class_probabilities(model::PoseStream& net, const torch::Tensor& keypoints) {
   torch::NoGradGuard no_grad;
   net->eval();
-  return net->forward(known(keypoints)).cosine.argmax(1);
+  return (net->forward(known(keypoints)).cosine * kCosineScale).softmax(1);
 }
 
 struct TemporalResult {
   json record;
-  torch::Tensor val_predictions, test_predictions;  // of the kept epoch
+  torch::Tensor val_probabilities, test_probabilities;  // of the kept epoch
 };
 
 // Trains the temporal network on `train` keypoints (N, T, K, 2) and keeps the epoch most
@@ -292,22 +296,23 @@ TemporalResult train_temporal_network(const torch::Tensor& train, const torch::T
       loss.backward();
       optimizer.step();
     }
-    const auto val_predictions = predicted_classes(net, val);
-    const double accuracy = val_predictions.eq(val_labels).to(torch::kDouble).mean().item<double>();
+    const auto val_probabilities = class_probabilities(net, val);
+    const double accuracy =
+        val_probabilities.argmax(1).eq(val_labels).to(torch::kDouble).mean().item<double>();
     if (accuracy > best) {
       best = accuracy;
       best_epoch = epoch;
-      result.val_predictions = val_predictions;
-      if (test.defined()) result.test_predictions = predicted_classes(net, test);
+      result.val_probabilities = val_probabilities;
+      if (test.defined()) result.test_probabilities = class_probabilities(net, test);
     }
   }
   result.record = {{"best_val_accuracy", best}, {"best_epoch", best_epoch}};
   return result;
 }
 
-// Accuracy of `predictions` overall and by 5 m band of `distance` (metres).
-json accuracy_json(const torch::Tensor& predictions, const PosedClips& set) {
-  const auto right = predictions.eq(set.labels).to(torch::kDouble);
+// Accuracy of class probabilities (N, classes) overall and by 5 m band of the clips' distance.
+json accuracy_json(const torch::Tensor& probabilities, const PosedClips& set) {
+  const auto right = probabilities.argmax(1).eq(set.labels).to(torch::kDouble);
   json out = {{"clips", set.size()}, {"accuracy", right.mean().item<double>()}};
   for (int band = 0; band * 5 < 50; ++band) {
     const auto in = (set.distance >= band * 5) & (set.distance < band * 5 + 5);
@@ -324,7 +329,7 @@ json accuracy_json(const torch::Tensor& predictions, const PosedClips& set) {
 
 int main(int argc, char** argv) {
   CLI::App app{"A pose network on the clips' pixels and a temporal network on what it reads"};
-  std::string train_dir, val_dir, test_dir, json_path, save_path;
+  std::string train_dir, val_dir, test_dir, json_path, save_path, load_path, model_path;
   PoseTraining pose;
   TemporalTraining temporal;
   int width = 32, max_clips = 0, threads = 2, seed = 1;
@@ -343,6 +348,12 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Torch threads")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "Torch's seed");
   app.add_option("--save", save_path, "Write the trained pose network here");
+  app.add_option("--load", load_path,
+                 "Read a pose network written by --save (of the same --width) instead of "
+                 "training one");
+  app.add_option("--model", model_path,
+                 "A DiG-Net model file: its accuracy on the same clips, and averaged with the "
+                 "pose route's");
   app.add_option("--json", json_path, "Write the results here");
   CLI11_PARSE(app, argc, argv);
   torch::set_num_threads(threads);
@@ -382,8 +393,19 @@ int main(int argc, char** argv) {
                  {"frames_per_clip", pose.frames_per_clip},
                  {"seed", seed},
                  {"threads", threads}};
-  report["pose_epochs"] = train_pose_network(net, train, val, pose);
-  report["pose_training_seconds"] = seconds_since(training);
+  if (load_path.empty()) {
+    report["pose_epochs"] = train_pose_network(net, train, val, pose);
+    report["pose_training_seconds"] = seconds_since(training);
+  } else {
+    try {
+      torch::load(net, load_path);
+    } catch (const c10::Error& e) {
+      std::fprintf(stderr, "--load %s: not a pose network of width %d (%s)\n", load_path.c_str(),
+                   width, e.what_without_backtrace());
+      return 1;
+    }
+    report["loaded"] = load_path;
+  }
   if (!save_path.empty()) torch::save(net, save_path);
 
   const auto reading = Clock::now();
@@ -400,6 +422,7 @@ int main(int argc, char** argv) {
   report["val_pose_error"] = errors.report();
 
   // The temporal network on what the pose network reads, and on the truth as the reference.
+  std::pair<torch::Tensor, torch::Tensor> pose_probabilities;  // val, test
   for (const bool on_truth : {false, true}) {
     const auto start = Clock::now();
     const auto result = train_temporal_network(
@@ -408,8 +431,9 @@ int main(int argc, char** argv) {
         temporal);
     json record = result.record;
     record["seconds"] = seconds_since(start);
-    record["val"] = accuracy_json(result.val_predictions, val);
-    if (test.size() > 0) record["test"] = accuracy_json(result.test_predictions, test);
+    record["val"] = accuracy_json(result.val_probabilities, val);
+    if (test.size() > 0) record["test"] = accuracy_json(result.test_probabilities, test);
+    if (!on_truth) pose_probabilities = {result.val_probabilities, result.test_probabilities};
     const char* name = on_truth ? "temporal_on_truth" : "temporal_on_pose_network";
     std::printf("%s: best val %.1f %% (epoch %d)", name,
                 100 * record["best_val_accuracy"].get<double>(), record["best_epoch"].get<int>());
@@ -417,6 +441,44 @@ int main(int argc, char** argv) {
       std::printf(", test %.1f %%", 100 * record["test"]["accuracy"].get<double>());
     std::printf(", %.0f s\n", record["seconds"].get<double>());
     report[name] = record;
+  }
+  if (!model_path.empty()) {
+    // DiG-Net on the same clips (one view each), alone and averaged with the pose route.
+    auto dignet = GestureModel::load(model_path);
+    if (!dignet) {
+      std::fprintf(stderr, "--model %s\n", dignet.error().message.c_str());
+      return 1;
+    }
+    const auto probabilities = [&](const PosedClips& set) {
+      torch::NoGradGuard no_grad;
+      model::Classifier& net = dignet->impl().net;
+      net->eval();
+      std::vector<torch::Tensor> parts;
+      for (int64_t i = 0; i < set.size(); i += 32) {
+        const int64_t n = std::min<int64_t>(32, set.size() - i);
+        // A cache of more frames than the model takes: each segment's middle frame, as in
+        // training's validation.
+        const auto clips = model::sampled_frames(set.clips.narrow(0, i, n).to(torch::kFloat),
+                                                 dignet->config().frames, false);
+        const auto out = net->forward(clips);
+        parts.push_back((out.cosine * dignet->config().cosine_scale).softmax(1));
+      }
+      return torch::cat(parts);
+    };
+    const std::vector<std::pair<const char*, const PosedClips*>> splits = {{"val", &val},
+                                                                           {"test", &test}};
+    for (const auto& [name, set] : splits) {
+      if (set->size() == 0) continue;
+      const auto alone = probabilities(*set);
+      const auto& pose_route =
+          name == std::string("val") ? pose_probabilities.first : pose_probabilities.second;
+      report["dignet"][name] = accuracy_json(alone, *set);
+      report["dignet_and_pose_network"][name] = accuracy_json((alone + pose_route) / 2, *set);
+      std::printf("%s: DiG-Net %.1f %%, DiG-Net and the pose route averaged %.1f %%\n", name,
+                  100 * report["dignet"][name]["accuracy"].get<double>(),
+                  100 * report["dignet_and_pose_network"][name]["accuracy"].get<double>());
+    }
+    report["model"] = model_path;
   }
   if (!json_path.empty()) {
     std::ofstream out(json_path);
