@@ -336,22 +336,30 @@ dignet-pose-supervision: build data/train/manifest.jsonl data/val/manifest.jsonl
 	  data/dignet-pose$(POSE_WEIGHT)-test-predictions.jsonl --data data/test --json data/dignet-pose$(POSE_WEIGHT)-compare.json
 
 # The two-stage route, an experiment (docs/results.md, "A pose network, then the oracle's temporal
-# network"): a U-Net pose network on the training cache's frames, the oracle's temporal network on
-# the keypoints it reads, on the truth's as the reference, and averaged with the shipped DiG-Net on
-# the same clips; the caches of `make dignet-pose-supervision` and the test split's. About 15
-# minutes at POSE_NETWORK_WIDTH 32 and 12 epochs on 2 cores (2026-12-25).
-POSE_NETWORK_WIDTH ?= 32
-POSE_NETWORK_EPOCHS ?= 12
+# network"): a U-Net pose network trained on the 8-frame caches' frames, the oracle's temporal
+# network on the keypoints it reads (and on the truth's, the reference), then the same network read
+# on caches of 24 frames a clip, with the shipped DiG-Net on the same clips and the two averaged.
+# About 80 minutes on 2 cores with the data (2026-12-25: 59.3 % on the test split with 8 frames,
+# 68.7 % with 24, both routes averaged 70.0 %).
+POSE_NETWORK_WIDTH ?= 48
+POSE_NETWORK_EPOCHS ?= 20
+POSE_NETWORK := data/pose-network-w$(POSE_NETWORK_WIDTH).pt
 dignet-pose-network: build data/train/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl
 	$(BUILD)/app/digfleet synth --out data/train --clips 5000 --seed 1001 --split train --poses-only
 	$(BUILD)/app/digfleet synth --out data/val --clips 500 --seed 1002 --split val --poses-only
 	$(BUILD)/app/digfleet synth --out data/test --clips 458 --seed 1003 --split test --poses-only
-	for split in train val test; do $(BUILD)/app/digfleet preprocess --data data/$$split \
-	  --out data/$$split/cache-steady-poses --poses $(CACHE_OPTIONS) || exit 1; done
+	for split in train val test; do \
+	  $(BUILD)/app/digfleet preprocess --data data/$$split --out data/$$split/cache-steady-poses \
+	    --poses $(CACHE_OPTIONS) && \
+	  $(BUILD)/app/digfleet preprocess --data data/$$split --out data/$$split/cache-steady-poses-24 \
+	    --frames 24 --poses $(CACHE_OPTIONS) || exit 1; done
 	$(BUILD)/bench/bench_pose_network --train data/train/cache-steady-poses --val data/val/cache-steady-poses \
 	  --test data/test/cache-steady-poses --width $(POSE_NETWORK_WIDTH) --epochs $(POSE_NETWORK_EPOCHS) \
-	  --frames-per-clip 4 --threads $(JOBS) --model models/dignet.pt \
-	  --save data/pose-network-w$(POSE_NETWORK_WIDTH).pt --json data/pose-network-w$(POSE_NETWORK_WIDTH).json
+	  --frames-per-clip 4 --threads $(JOBS) --save $(POSE_NETWORK) --json $(POSE_NETWORK:.pt=.json)
+	$(BUILD)/bench/bench_pose_network --train data/train/cache-steady-poses-24 \
+	  --val data/val/cache-steady-poses-24 --test data/test/cache-steady-poses-24 \
+	  --width $(POSE_NETWORK_WIDTH) --load $(POSE_NETWORK) --threads $(JOBS) --model models/dignet.pt \
+	  --json $(POSE_NETWORK:.pt=-24-frames.json)
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.

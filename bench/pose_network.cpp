@@ -356,6 +356,7 @@ int main(int argc, char** argv) {
                  "pose route's");
   app.add_option("--json", json_path, "Write the results here");
   CLI11_PARSE(app, argc, argv);
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress as it comes, into a log file too
   torch::set_num_threads(threads);
   torch::manual_seed(seed);
 
