@@ -20,6 +20,7 @@
 #include "digfleet/core/pose_tracks.hpp"
 #include "digfleet/perception/dataset_cache.hpp"
 #include "digfleet/perception/gesture_model.hpp"
+#include "json_report.hpp"
 #include "keypoint_report.hpp"
 #include "model/model_impl.hpp"
 #include "model/pose_head.hpp"
@@ -133,13 +134,5 @@ int main(int argc, char** argv) {
                  {"cache", cache_dir}};
   std::printf("%zu clips of %s\n", index->size(), cache_dir.c_str());
   report.update(errors.report());
-  if (!json_path.empty()) {
-    std::ofstream out(json_path);
-    out << report.dump(2) << "\n";
-    if (!out) {
-      std::fprintf(stderr, "--json %s: cannot write\n", json_path.c_str());
-      return 1;
-    }
-  }
-  return 0;
+  return bench::write_json_report(json_path, report) ? 0 : 1;
 }

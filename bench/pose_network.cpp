@@ -32,6 +32,7 @@
 #include "digfleet/core/pose_tracks.hpp"
 #include "digfleet/perception/dataset_cache.hpp"
 #include "digfleet/perception/gesture_model.hpp"
+#include "json_report.hpp"
 #include "keypoint_report.hpp"
 #include "model/augment.hpp"
 #include "model/model_impl.hpp"
@@ -481,13 +482,5 @@ int main(int argc, char** argv) {
     }
     report["model"] = model_path;
   }
-  if (!json_path.empty()) {
-    std::ofstream out(json_path);
-    out << report.dump(2) << "\n";
-    if (!out) {
-      std::fprintf(stderr, "--json %s: cannot write\n", json_path.c_str());
-      return 1;
-    }
-  }
-  return 0;
+  return bench::write_json_report(json_path, report) ? 0 : 1;
 }
