@@ -47,7 +47,6 @@ namespace nn = torch::nn;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kClasses = 13;
 constexpr double kCosineScale = 16;  // the temporal network's logits: scale times cosine
 
 double seconds_since(Clock::time_point start) {
@@ -87,7 +86,7 @@ Result<PosedClips> load_posed_clips(const fs::path& cache, int max_clips) {
                    std::to_string(t.size) + " px; the cache's first clip has " +
                    std::to_string(set.clips.size(1)) + " of " + std::to_string(set.clips.size(3))};
     }
-    if (clip->label_id < 0 || clip->label_id >= kClasses) {
+    if (clip->label_id < 0 || clip->label_id >= kClassCount) {
       return Error{file.string() + ": label " + std::to_string(clip->label_id) + " out of range"};
     }
     set.clips[i].copy_(torch::from_blob(const_cast<float*>(t.data.data()),
@@ -264,7 +263,7 @@ struct TemporalResult {
 TemporalResult train_temporal_network(const torch::Tensor& train, const torch::Tensor& train_labels,
                                       const torch::Tensor& val, const torch::Tensor& val_labels,
                                       const torch::Tensor& test, const TemporalTraining& options) {
-  model::PoseStream net(kPoseKeypointCount, 64, kClasses, 0.2);
+  model::PoseStream net(kPoseKeypointCount, 64, kClassCount, 0.2);
   torch::optim::AdamW optimizer(
       net->parameters(),
       torch::optim::AdamWOptions(options.learning_rate).weight_decay(options.weight_decay));
