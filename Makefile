@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 DEMO_OUT ?= demo-out
 
-.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-jitter-frames dignet-jitter-stage2 dignet-weight-average dignet-pose-supervision dignet-pose-network dignet-ultrafast experiments experiments-near experiments-near-stage1
+.PHONY: all deps build test demo asan fuzz bench format clean dignet-more-clips range-detector cnn-detector cnn-detector-core cnn-detector-hard cnn-detector-scenes cnn-detector-short cnn-mirror-eval detector-eval detector-targets dignet dignet-eval dignet-eval-stream dignet-stream-views dignet-camera-motion dignet-jitter-frames dignet-jitter-stage2 dignet-weight-average dignet-pose-supervision dignet-pose-network pose-route dignet-ultrafast experiments experiments-near experiments-near-stage1
 
 all: build
 
@@ -360,6 +360,24 @@ dignet-pose-network: build data/train/manifest.jsonl data/val/manifest.jsonl dat
 	  --val data/val/cache-steady-poses-24 --test data/test/cache-steady-poses-24 \
 	  --width $(POSE_NETWORK_WIDTH) --load $(POSE_NETWORK) --threads $(JOBS) --model models/dignet.pt \
 	  --json $(POSE_NETWORK:.pt=-24-frames.json)
+
+# The pose route as a recognizer (models/pose-route.pt, architecture "pose-route"): both stages
+# through `digfleet train` on the 24-frame caches with poses (made here when missing), then
+# `digfleet eval` through the whole pipeline, the detector's boxes included, on the test split.
+# POSE_ROUTE_STAGE1=FILE reads stage 1 (the pose network) from FILE instead of training it: the
+# shipped model read data/pose-network-w48.pt, written by `make dignet-pose-network`.
+POSE_ROUTE ?= models/pose-route.pt
+POSE_ROUTE_STAGE1 ?=
+pose-route: build data/train/manifest.jsonl data/val/manifest.jsonl data/test/manifest.jsonl
+	for split in train val; do \
+	  [ -f data/$$split/cache-steady-poses-24/index.jsonl ] || \
+	  $(BUILD)/app/digfleet preprocess --data data/$$split --out data/$$split/cache-steady-poses-24 \
+	    --frames 24 --poses $(CACHE_OPTIONS) || exit 1; done
+	$(BUILD)/app/digfleet train --config models/pose-route-train.json \
+	  --data data/train/cache-steady-poses-24 --val data/val/cache-steady-poses-24 --out $(POSE_ROUTE) \
+	  $(if $(POSE_ROUTE_STAGE1),--pose-network $(POSE_ROUTE_STAGE1))
+	$(BUILD)/app/digfleet eval --model $(POSE_ROUTE) --data data/test --json $(POSE_ROUTE:.pt=-eval-test.json) \
+	  --card $(POSE_ROUTE:.pt=.json)
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.

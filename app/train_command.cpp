@@ -24,9 +24,10 @@ struct TrainArguments {
   std::string out;
   std::string config;
   bool resume = false;
-  std::string init;  // fine-tune from this model file
-  int epochs = 0;    // 0: from the configuration
-  int threads = 0;   // 0: from the configuration
+  std::string init;          // fine-tune from this model file
+  std::string pose_network;  // the pose route's stage 1, read from this file
+  int epochs = 0;            // 0: from the configuration
+  int threads = 0;           // 0: from the configuration
   long long seed = -1;
   std::string loss;
   bool no_dada = false, no_stg = false, no_transformer = false;
@@ -47,6 +48,17 @@ Result<fs::path> cache_folder(const std::string& folder, const std::string& flag
   return Error{flag + " " + folder +
                ": no clip cache (index.jsonl) here or in cache/; run digfleet preprocess --data " +
                folder + " first"};
+}
+
+// What the model card says the network is.
+std::string architecture_description(const std::string& architecture) {
+  if (architecture == "dignet")
+    return "DiG-Net (DADA + STG + Graph Transformer, cosine prototypes)";
+  if (architecture == "pose-route") {
+    return "pose route (a U-Net pose network on each frame, a temporal network on the keypoints' "
+           "trajectories, cosine prototypes)";
+  }
+  return architecture + " baseline (cosine prototypes)";
 }
 
 // The command line as the model card records it.
@@ -73,6 +85,23 @@ int run_train(TrainArguments& a) {
       return 2;
     }
     config = *loaded;
+  }
+  const bool pose_route = config.model.architecture == "pose-route";
+  if (pose_route && (a.epochs > 0 || !a.loss.empty() || !a.init.empty())) {
+    std::cerr << who << ": "
+              << (a.epochs > 0      ? "--epochs"
+                  : !a.loss.empty() ? "--loss"
+                                    : "--init")
+              << " does not apply to the pose route (its stages' epochs are pose_route."
+                 "pose_epochs and pose_route.temporal_epochs in --config; --pose-network reads "
+                 "stage 1 from a file)\n";
+    return 2;
+  }
+  if (!pose_route && !a.pose_network.empty()) {
+    std::cerr << who
+              << ": --pose-network needs a pose route (model.architecture \"pose-route\" "
+                 "in --config)\n";
+    return 2;
   }
   if (a.epochs > 0) config.epochs = a.epochs;
   if (a.threads > 0) config.threads = a.threads;
@@ -104,6 +133,7 @@ int run_train(TrainArguments& a) {
   run.out = a.out;
   run.resume = a.resume;
   run.init = a.init;
+  run.pose_network = a.pose_network;
   if (a.few_shot) {
     if (a.shots < 1 || a.base_classes < 1 || a.base_classes >= perception::kClassCount) {
       std::cerr << "digfleet finetune: --shots must be at least 1 and --base-classes in 1..12\n";
@@ -131,6 +161,12 @@ int run_train(TrainArguments& a) {
                    p.epoch, p.epochs, std::string(filled, '#').c_str(),
                    std::string(width - filled, '.').c_str(), p.batch, p.batches, p.loss, p.accuracy,
                    terminal ? "" : "\n");
+    };
+    run.pose_epoch_done = [terminal](const perception::PoseEpochReport& e) {
+      std::fprintf(stderr,
+                   "%spose network epoch %d: train error %.4f | val error %.4f crop "
+                   "half-widths | %.0f s\n",
+                   terminal ? "\n" : "", e.epoch, e.train_error, e.val_error, e.seconds);
     };
     run.epoch_done = [terminal](const perception::EpochReport& e) {
       std::fprintf(stderr,
@@ -162,15 +198,20 @@ int run_train(TrainArguments& a) {
           {{"mu", e.margin.mu}, {"rho0_m", e.margin.rho0_m}, {"lambda", e.margin.lambda}}}});
     if (e.train_pose_error > 0) epochs.back()["train_pose_error"] = e.train_pose_error;
   }
+  json pose_epochs = json::array();
+  for (const auto& e : report->pose_epochs) {
+    pose_epochs.push_back({{"epoch", e.epoch},
+                           {"train_error", e.train_error},
+                           {"val_error", e.val_error},
+                           {"seconds", e.seconds}});
+  }
   char host[256] = {};
   gethostname(host, sizeof(host) - 1);
   const std::time_t now = std::time(nullptr);
   char date[32];
   std::strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   json card = {{"model", fs::path(a.out).filename().string()},
-               {"architecture", config.model.architecture == "dignet"
-                                    ? "DiG-Net (DADA + STG + Graph Transformer, cosine prototypes)"
-                                    : config.model.architecture + " baseline (cosine prototypes)"},
+               {"architecture", architecture_description(config.model.architecture)},
                {"command", a.command_line},
                {"config", json::parse(perception::train_config_to_json(config))},
                {"seed", config.seed},
@@ -187,6 +228,11 @@ int run_train(TrainArguments& a) {
                {"best_val_accuracy", report->best_val_accuracy},
                {"early_stopped", report->early_stopped},
                {"epochs", epochs}};
+  if (pose_route) {
+    card["pose_epochs"] = pose_epochs;
+    card["keypoint_reading_seconds"] = report->keypoint_reading_seconds;
+    if (!a.pose_network.empty()) card["pose_network"] = a.pose_network;
+  }
   if (a.few_shot) {
     card["few_shot"] = {{"shots", a.shots},
                         {"base_classes", a.base_classes},
@@ -240,6 +286,10 @@ Action add_train_command(CLI::App& app) {
   cmd->add_flag("--resume", args->resume, "Continue from OUT.ckpt if it exists");
   cmd->add_option("--init", args->init,
                   "Fine-tune: start from this model's weights (fresh optimizer and schedule)");
+  cmd->add_option("--pose-network", args->pose_network,
+                  "The pose route: read its stage-1 pose network from this file (an earlier "
+                  "run's OUT.pose-network.pt) instead of training it")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--epochs", args->epochs, "Override the configuration's epochs");
   cmd->add_option("--threads", args->threads, "Override the configuration's threads");
   cmd->add_option("--seed", args->seed, "Override the configuration's seed");

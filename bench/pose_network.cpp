@@ -37,6 +37,7 @@
 #include "model/augment.hpp"
 #include "model/model_impl.hpp"
 #include "model/pose_head.hpp"
+#include "model/pose_route_training.hpp"
 
 namespace {
 
@@ -53,11 +54,10 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// A cache's clips in memory: tensors (N, T, 6, S, S) as float16, keypoints (N, T, K, 2) in the
-// crops (NaN where unknown), labels (N) and ground-truth distances (N, metres).
-struct PosedClips {
-  torch::Tensor clips, keypoints, labels, distance;
-  int64_t size() const { return clips.defined() ? clips.size(0) : 0; }
+// A cache's clips in memory (model::PosedClipSet: tensors as float16, keypoints in the crops)
+// with their ground-truth distances (N, metres).
+struct PosedClips : model::PosedClipSet {
+  torch::Tensor distance;
 };
 
 Result<PosedClips> load_posed_clips(const fs::path& cache, int max_clips) {
@@ -100,216 +100,6 @@ Result<PosedClips> load_posed_clips(const fs::path& cache, int max_clips) {
   return set;
 }
 
-// One 2-D convolution, then batch norm and ReLU, for each (in, out, stride, dilation, kernel).
-struct Conv {
-  int in, out, stride = 1, dilation = 1, kernel = 3;
-};
-nn::Sequential conv_bn_relu(std::initializer_list<Conv> convolutions) {
-  nn::Sequential sequence;
-  for (const Conv& c : convolutions) {
-    sequence->push_back(nn::Conv2d(nn::Conv2dOptions(c.in, c.out, c.kernel)
-                                       .stride(c.stride)
-                                       .padding(c.dilation * (c.kernel / 2))
-                                       .dilation(c.dilation)
-                                       .bias(false)));
-    sequence->push_back(nn::BatchNorm2d(c.out));
-    sequence->push_back(nn::ReLU());
-  }
-  return sequence;
-}
-
-// The pose network: frames (B, T, C, S, S) -> keypoints (B, T, K, 2) in the crops' coordinates.
-class PoseNetImpl : public nn::Module {
- public:
-  PoseNetImpl(int in_channels, int width, int keypoints) {
-    const int w = width;
-    down2_ = register_module("down2", conv_bn_relu({{in_channels, w / 2, 2}, {w / 2, w}}));
-    down4_ = register_module("down4", conv_bn_relu({{w, 2 * w, 2}, {2 * w, 2 * w}}));
-    // At S/8 a dilated convolution: a hand's heatmap sees the whole person.
-    down8_ = register_module("down8", conv_bn_relu({{2 * w, 4 * w, 2}, {4 * w, 4 * w, 1, 2}}));
-    lateral4_ = register_module("lateral4", conv_bn_relu({{4 * w, 2 * w, 1, 1, 1}}));
-    up4_ = register_module("up4", conv_bn_relu({{2 * w, 2 * w}}));
-    lateral2_ = register_module("lateral2", conv_bn_relu({{2 * w, w, 1, 1, 1}}));
-    up2_ = register_module("up2", conv_bn_relu({{w, w}}));
-    heatmaps_ = register_module("heatmaps", nn::Conv2d(nn::Conv2dOptions(w, keypoints, 1)));
-  }
-
-  torch::Tensor forward(const torch::Tensor& clips) {
-    const int64_t b = clips.size(0), t = clips.size(1);
-    const auto x = clips.flatten(0, 1).to(torch::kFloat);  // (B T, C, S, S)
-    const auto at2 = down2_->forward(x);
-    const auto at4 = down4_->forward(at2);
-    const auto at8 = down8_->forward(at4);
-    const auto up4 = up4_->forward(at4 + lateral4_->forward(doubled(at8)));
-    const auto up2 = up2_->forward(at2 + lateral2_->forward(doubled(up4)));
-    const auto maps = heatmaps_->forward(up2);  // (B T, K, S/2, S/2)
-    const auto k = maps.size(1), h = maps.size(2), w = maps.size(3);
-    return model::soft_argmax(maps.view({b, t, k, h, w}).transpose(1, 2));
-  }
-
- private:
-  static torch::Tensor doubled(const torch::Tensor& x) {
-    namespace F = nn::functional;
-    return F::interpolate(x, F::InterpolateFuncOptions()
-                                 .size(std::vector<int64_t>{2 * x.size(2), 2 * x.size(3)})
-                                 .mode(torch::kNearest));
-  }
-
-  nn::Sequential down2_ = nullptr, down4_ = nullptr, down8_ = nullptr;
-  nn::Sequential lateral4_ = nullptr, up4_ = nullptr, lateral2_ = nullptr, up2_ = nullptr;
-  nn::Conv2d heatmaps_ = nullptr;
-};
-TORCH_MODULE(PoseNet);
-
-struct PoseTraining {
-  int epochs = 8;
-  int frames_per_clip = 8;  // of each clip's T in a step (drawn at random)
-  int batch_clips = 16;
-  double learning_rate = 2e-3;  // AdamW, cosine annealed over the steps
-  double weight_decay = 1e-4;
-};
-
-// The keypoints the network reads from every frame of `set` (N, T, K, 2).
-torch::Tensor read_keypoints(PoseNet& net, const PosedClips& set) {
-  torch::NoGradGuard no_grad;
-  net->eval();
-  std::vector<torch::Tensor> parts;
-  for (int64_t i = 0; i < set.size(); i += 32) {
-    const int64_t n = std::min<int64_t>(32, set.size() - i);
-    parts.push_back(net->forward(set.clips.narrow(0, i, n)));
-  }
-  return torch::cat(parts);
-}
-
-json train_pose_network(PoseNet& net, const PosedClips& train, const PosedClips& val,
-                        const PoseTraining& options) {
-  std::vector<torch::Tensor> parameters = net->parameters();
-  torch::optim::AdamW optimizer(
-      parameters,
-      torch::optim::AdamWOptions(options.learning_rate).weight_decay(options.weight_decay));
-  const int64_t steps_per_epoch = (train.size() + options.batch_clips - 1) / options.batch_clips;
-  const int64_t total_steps = steps_per_epoch * options.epochs;
-  const int64_t frames = train.clips.size(1);
-  AugmentConfig augment;
-  json epochs = json::array();
-  int64_t step = 0;
-  for (int epoch = 1; epoch <= options.epochs; ++epoch) {
-    const auto start = Clock::now();
-    net->train();
-    const auto order = torch::randperm(train.size(), torch::kLong);
-    double loss_sum = 0;
-    for (int64_t first = 0; first < train.size(); first += options.batch_clips, ++step) {
-      const double lr = 0.5 * options.learning_rate *
-                        (1 + std::cos(M_PI * static_cast<double>(step) / total_steps));
-      for (auto& group : optimizer.param_groups()) group.options().set_lr(lr);
-      const auto picked =
-          order.narrow(0, first, std::min<int64_t>(options.batch_clips, train.size() - first));
-      auto labels = train.labels.index_select(0, picked);
-      auto keypoints = train.keypoints.index_select(0, picked);
-      auto clips = model::augment_batch(train.clips.index_select(0, picked).to(torch::kFloat),
-                                        labels, augment, &keypoints);
-      const auto chosen =
-          torch::randperm(frames, torch::kLong).narrow(0, 0, options.frames_per_clip);
-      clips = clips.index_select(1, chosen);
-      keypoints = keypoints.index_select(1, chosen);
-      const auto loss = model::pose_loss(net->forward(clips), keypoints);
-      optimizer.zero_grad();
-      loss.backward();
-      optimizer.step();
-      loss_sum += loss.item<double>();
-    }
-    const double train_seconds = seconds_since(start);
-    const double val_error =
-        model::pose_loss(read_keypoints(net, val), val.keypoints).item<double>();
-    const double train_error = loss_sum / steps_per_epoch;
-    std::printf("pose epoch %d: train error %.4f, val error %.4f crop half-widths, %.0f s\n", epoch,
-                train_error, val_error, train_seconds);
-    std::fflush(stdout);
-    epochs.push_back({{"epoch", epoch},
-                      {"train_error", train_error},
-                      {"val_error", val_error},
-                      {"seconds", train_seconds}});
-  }
-  return epochs;
-}
-
-struct TemporalTraining {
-  int epochs = 60;
-  int batch = 64;
-  double learning_rate = 2e-3;
-  double weight_decay = 1e-4;
-  double jitter = 0.01;  // Gaussian noise on the training keypoints, crop half-widths
-};
-
-// The temporal network's input: keypoints without NaN.
-torch::Tensor known(const torch::Tensor& keypoints) {
-  return torch::nan_to_num(keypoints, 0.0);
-}
-
-// Class probabilities (N, classes): the softmax of the scaled cosines.
-torch::Tensor class_probabilities(model::PoseStream& net, const torch::Tensor& keypoints) {
-  torch::NoGradGuard no_grad;
-  net->eval();
-  return (net->forward(known(keypoints)).cosine * kCosineScale).softmax(1);
-}
-
-struct TemporalResult {
-  json record;
-  torch::Tensor val_probabilities, test_probabilities;  // of the kept epoch
-};
-
-// Trains the temporal network on `train` keypoints (N, T, K, 2) and keeps the epoch most
-// accurate on `val`.
-TemporalResult train_temporal_network(const torch::Tensor& train, const torch::Tensor& train_labels,
-                                      const torch::Tensor& val, const torch::Tensor& val_labels,
-                                      const torch::Tensor& test, const TemporalTraining& options) {
-  model::PoseStream net(kPoseKeypointCount, 64, kClassCount, 0.2);
-  torch::optim::AdamW optimizer(
-      net->parameters(),
-      torch::optim::AdamWOptions(options.learning_rate).weight_decay(options.weight_decay));
-  const int64_t n = train.size(0);
-  const int64_t steps_per_epoch = (n + options.batch - 1) / options.batch;
-  const int64_t total_steps = steps_per_epoch * options.epochs;
-  const auto mirror = torch::tensor({-1.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f}).view({1, 2, 3});
-  TemporalResult result;
-  double best = -1;
-  int best_epoch = 0;
-  int64_t step = 0;
-  for (int epoch = 1; epoch <= options.epochs; ++epoch) {
-    net->train();
-    const auto order = torch::randperm(n, torch::kLong);
-    for (int64_t first = 0; first < n; first += options.batch, ++step) {
-      const double lr = 0.5 * options.learning_rate *
-                        (1 + std::cos(M_PI * static_cast<double>(step) / total_steps));
-      for (auto& group : optimizer.param_groups()) group.options().set_lr(lr);
-      const auto picked = order.narrow(0, first, std::min<int64_t>(options.batch, n - first));
-      auto keypoints = known(train.index_select(0, picked));
-      auto labels = train_labels.index_select(0, picked);
-      const auto flipped = torch::rand({picked.size(0)}) < 0.5;
-      keypoints =
-          model::warped_keypoints(keypoints, mirror.expand({picked.size(0), 2, 3}), flipped);
-      labels = torch::where(flipped, model::mirrored_labels(labels), labels);
-      keypoints = keypoints + torch::randn_like(keypoints) * options.jitter;
-      const auto logits = net->forward(keypoints).cosine * kCosineScale;
-      const auto loss = torch::nn::functional::cross_entropy(logits, labels);
-      optimizer.zero_grad();
-      loss.backward();
-      optimizer.step();
-    }
-    const auto val_probabilities = class_probabilities(net, val);
-    const double accuracy =
-        val_probabilities.argmax(1).eq(val_labels).to(torch::kDouble).mean().item<double>();
-    if (accuracy > best) {
-      best = accuracy;
-      best_epoch = epoch;
-      result.val_probabilities = val_probabilities;
-      if (test.defined()) result.test_probabilities = class_probabilities(net, test);
-    }
-  }
-  result.record = {{"best_val_accuracy", best}, {"best_epoch", best_epoch}};
-  return result;
-}
-
 // Accuracy of class probabilities (N, classes) overall and by 5 m band of the clips' distance.
 json accuracy_json(const torch::Tensor& probabilities, const PosedClips& set) {
   const auto right = probabilities.argmax(1).eq(set.labels).to(torch::kDouble);
@@ -330,18 +120,18 @@ json accuracy_json(const torch::Tensor& probabilities, const PosedClips& set) {
 int main(int argc, char** argv) {
   CLI::App app{"A pose network on the clips' pixels and a temporal network on what it reads"};
   std::string train_dir, val_dir, test_dir, json_path, save_path, load_path, model_path;
-  PoseTraining pose;
-  TemporalTraining temporal;
+  PoseRouteTraining options;
   int width = 32, max_clips = 0, threads = 2, seed = 1;
   app.add_option("--train", train_dir, "Training cache made with preprocess --poses")->required();
   app.add_option("--val", val_dir, "Validation cache made with preprocess --poses")->required();
   app.add_option("--test", test_dir, "Test cache made with preprocess --poses");
-  app.add_option("--epochs", pose.epochs, "Pose network epochs")->check(CLI::PositiveNumber);
-  app.add_option("--frames-per-clip", pose.frames_per_clip, "Frames of each clip in a step")
+  app.add_option("--epochs", options.pose_epochs, "Pose network epochs")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--frames-per-clip", options.frames_per_clip, "Frames of each clip in a step")
       ->check(CLI::PositiveNumber);
   app.add_option("--width", width, "Pose network channels at S/2 (twice at S/4, 4 times at S/8)")
       ->check(CLI::Range(4, 256));
-  app.add_option("--temporal-epochs", temporal.epochs, "Temporal network epochs")
+  app.add_option("--temporal-epochs", options.temporal_epochs, "Temporal network epochs")
       ->check(CLI::PositiveNumber);
   app.add_option("--max-clips", max_clips, "Only the training cache's first clips (0: all)")
       ->check(CLI::NonNegativeNumber);
@@ -372,16 +162,16 @@ int main(int argc, char** argv) {
   const PosedClips train = load(train_dir, "--train", max_clips);
   const PosedClips val = load(val_dir, "--val", 0);
   const PosedClips test = test_dir.empty() ? PosedClips{} : load(test_dir, "--test", 0);
-  if (pose.frames_per_clip > train.clips.size(1)) {
-    std::fprintf(stderr, "--frames-per-clip %d: the clips have %ld frames\n", pose.frames_per_clip,
-                 static_cast<long>(train.clips.size(1)));
+  if (options.frames_per_clip > train.clips.size(1)) {
+    std::fprintf(stderr, "--frames-per-clip %d: the clips have %ld frames\n",
+                 options.frames_per_clip, static_cast<long>(train.clips.size(1)));
     return 1;
   }
   std::printf("%ld training, %ld validation, %ld test clips loaded in %.0f s\n",
               static_cast<long>(train.size()), static_cast<long>(val.size()),
               static_cast<long>(test.size()), seconds_since(loading));
 
-  PoseNet net(ClipTensor::kChannels, width, kPoseKeypointCount);
+  model::PoseNetwork net(ClipTensor::kChannels, width, kPoseKeypointCount);
   int64_t parameters = 0;
   for (const auto& p : net->parameters()) parameters += p.numel();
   const auto training = Clock::now();
@@ -390,19 +180,26 @@ int main(int argc, char** argv) {
                  {"test", test_dir},
                  {"width", width},
                  {"parameters", parameters},
-                 {"epochs", pose.epochs},
-                 {"frames_per_clip", pose.frames_per_clip},
+                 {"epochs", options.pose_epochs},
+                 {"frames_per_clip", options.frames_per_clip},
                  {"seed", seed},
                  {"threads", threads}};
   if (load_path.empty()) {
-    report["pose_epochs"] = train_pose_network(net, train, val, pose);
+    json epochs = json::array();
+    const auto print = [&epochs](const PoseEpochReport& e) {
+      std::printf("pose epoch %d: train error %.4f, val error %.4f crop half-widths, %.0f s\n",
+                  e.epoch, e.train_error, e.val_error, e.seconds);
+      epochs.push_back({{"epoch", e.epoch},
+                        {"train_error", e.train_error},
+                        {"val_error", e.val_error},
+                        {"seconds", e.seconds}});
+    };
+    model::train_pose_network(net, train, val, options, AugmentConfig{}, {}, print);
+    report["pose_epochs"] = epochs;
     report["pose_training_seconds"] = seconds_since(training);
   } else {
-    try {
-      torch::load(net, load_path);
-    } catch (const c10::Error& e) {
-      std::fprintf(stderr, "--load %s: not a pose network of width %d (%s)\n", load_path.c_str(),
-                   width, e.what_without_backtrace());
+    if (Status loaded = model::load_pose_network(net, load_path); !loaded) {
+      std::fprintf(stderr, "--load %s\n", loaded.error().message.c_str());
       return 1;
     }
     report["loaded"] = load_path;
@@ -410,9 +207,9 @@ int main(int argc, char** argv) {
   if (!save_path.empty()) torch::save(net, save_path);
 
   const auto reading = Clock::now();
-  const auto train_read = read_keypoints(net, train);
-  const auto val_read = read_keypoints(net, val);
-  const auto test_read = test.size() > 0 ? read_keypoints(net, test) : torch::Tensor{};
+  const auto train_read = model::read_keypoints(net, train.clips);
+  const auto val_read = model::read_keypoints(net, val.clips);
+  const auto test_read = test.size() > 0 ? model::read_keypoints(net, test.clips) : torch::Tensor{};
   report["reading_seconds"] = seconds_since(reading);
   std::printf("The pose network's keypoints on the validation clips:\n");
   bench::KeypointReport errors;
@@ -426,15 +223,23 @@ int main(int argc, char** argv) {
   std::pair<torch::Tensor, torch::Tensor> pose_probabilities;  // val, test
   for (const bool on_truth : {false, true}) {
     const auto start = Clock::now();
-    const auto result = train_temporal_network(
-        on_truth ? train.keypoints : train_read, train.labels, on_truth ? val.keypoints : val_read,
-        val.labels, test.size() > 0 ? (on_truth ? test.keypoints : test_read) : torch::Tensor{},
-        temporal);
-    json record = result.record;
+    model::PoseStream temporal(kPoseKeypointCount, 64, kClassCount, 0.2);
+    const auto& val_keypoints = on_truth ? val.keypoints : val_read;
+    const auto& test_keypoints = on_truth ? test.keypoints : test_read;
+    const auto result = model::train_temporal_network(
+        temporal, on_truth ? train.keypoints : train_read, train.labels, val_keypoints, val.labels,
+        options, kCosineScale, {});
+    const auto val_probabilities =
+        model::class_probabilities(temporal, val_keypoints, kCosineScale);
+    const auto test_probabilities =
+        test.size() > 0 ? model::class_probabilities(temporal, test_keypoints, kCosineScale)
+                        : torch::Tensor{};
+    json record = {{"best_val_accuracy", result.best_val_accuracy},
+                   {"best_epoch", result.best_epoch}};
     record["seconds"] = seconds_since(start);
-    record["val"] = accuracy_json(result.val_probabilities, val);
-    if (test.size() > 0) record["test"] = accuracy_json(result.test_probabilities, test);
-    if (!on_truth) pose_probabilities = {result.val_probabilities, result.test_probabilities};
+    record["val"] = accuracy_json(val_probabilities, val);
+    if (test.size() > 0) record["test"] = accuracy_json(test_probabilities, test);
+    if (!on_truth) pose_probabilities = {val_probabilities, test_probabilities};
     const char* name = on_truth ? "temporal_on_truth" : "temporal_on_pose_network";
     std::printf("%s: best val %.1f %% (epoch %d)", name,
                 100 * record["best_val_accuracy"].get<double>(), record["best_epoch"].get<int>());

@@ -33,6 +33,8 @@ add_library(digfleet_perception
   src/model/augment.cpp
   src/model/weight_average.cpp
   src/model/pose_head.cpp
+  src/model/pose_network.cpp
+  src/model/pose_route_training.cpp
   src/model/gesture_model.cpp
   src/model/tagged_archive.cpp
   src/model/training.cpp

@@ -54,6 +54,10 @@ expect preprocess_missing_cnn 1 '--cnn-model /nonexistent/cnn.pt: detector model
 expect train_detector_bad_backend 105 '--backend' -- "$digfleet" train-detector --data "$work/ok" --out "$work/d.pt" --backend svm
 expect train_detector_hard_negatives_share 105 '--hard-negatives' -- "$digfleet" train-detector --data "$work/ok" --out "$work/d.pt" --backend cnn --hard-negatives 1.5
 expect train_detector_hard_negatives_need_init 1 'mined with the --init model' -- "$digfleet" train-detector --data "$work/ok" --out "$work/d.pt" --backend cnn --hard-negatives 0.3
+echo '{"model": {"architecture": "pose-route", "frames": 24}}' >"$work/route.json"
+expect train_pose_route_epochs 2 '--epochs does not apply to the pose route' -- "$digfleet" train --config "$work/route.json" --data "$work/ok" --val "$work/ok" --out "$work/r.pt" --epochs 3
+expect train_pose_network_needs_route 2 '--pose-network needs a pose route' -- "$digfleet" train --data "$work/ok" --val "$work/ok" --out "$work/r.pt" --pose-network "$work/route.json"
+expect train_pose_network_missing 105 '--pose-network' -- "$digfleet" train --config "$work/route.json" --data "$work/ok" --val "$work/ok" --out "$work/r.pt" --pose-network "$work/none.pt"
 echo '{"training": {"epochs": 2}, "subset": 3}' >"$work/exp.json"
 expect experiments_bad_key 2 "exp.json: unknown key 'subset'" -- "$digfleet" experiments --out "$work/exp" --config "$work/exp.json"
 [ -e "$work/exp" ] && { echo "FAIL experiments wrote $work/exp after a bad configuration"; failures=$((failures + 1)); }

@@ -23,6 +23,7 @@
 #include "model/weight_average.hpp"
 #include "random_clip.hpp"
 #include "test_support.hpp"
+#include "tiny_cached_dataset.hpp"
 #include "tiny_model.hpp"
 
 namespace digfleet::perception {
@@ -31,6 +32,7 @@ namespace {
 using testing_support::random_clip;
 using testing_support::random_clips;
 using testing_support::TempDir;
+using testing_support::write_tiny_cached_dataset;
 
 ModelConfig tiny_config() {
   return testing_support::tiny_model_config();
@@ -668,30 +670,6 @@ TEST(GestureModel, RejectsClipsOfTheWrongShape) {
             "clip 0 is 8 frames of 32 px; the model takes 4 frames of 32 px");
 }
 
-// A tiny model learns 13 generated clips (one per class) by heart: loss falls, accuracy 100 %.
-// 13 clean clips (one per class) at 4-8 m, 160x120, cached as 4 frames of 32 px: the data of the
-// training tests. Returns the dataset folder (empty after a failed assertion).
-std::filesystem::path write_tiny_cached_dataset(const TempDir& dir, std::uint64_t seed,
-                                                bool poses = false) {
-  const synth::DatasetOptions o =
-      testing_support::clean_near_dataset(dir.path() / "data", 13, seed);
-  if (auto written = synth::write_dataset(o); !written) {
-    ADD_FAILURE() << written.error().message;
-    return {};
-  }
-  CacheOptions cache;
-  cache.data = o.out;
-  cache.front_end.selection.frames = 4;
-  cache.front_end.tensor.crop.size_px = 32;
-  cache.threads = 2;
-  cache.poses = poses;
-  if (auto built = build_cache(cache); !built) {
-    ADD_FAILURE() << built.error().message;
-    return {};
-  }
-  return o.out;
-}
-
 // The tiny model trained in one batch of the 13 clips, without augmentation or early stopping.
 TrainConfig tiny_train_config(int epochs) {
   TrainConfig config;
@@ -714,6 +692,7 @@ TrainRun tiny_train_run(const TempDir& dir, const std::filesystem::path& data) {
   return run;
 }
 
+// A tiny model learns 13 generated clips (one per class) by heart: loss falls, accuracy 100 %.
 TEST(Training, TinyModelOverfitsATinyGeneratedDataset) {
   TempDir dir;
   const auto data = write_tiny_cached_dataset(dir, 11);
@@ -942,8 +921,8 @@ TEST(Training, PoseSupervisionRefusesCachesWithoutPoses) {
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.error().message,
             "--data: " + (data / "cache" / "000000.dgc").string() +
-                ": no keypoints in the cached clip (pose_loss_weight needs caches made with "
-                "digfleet preprocess --poses)");
+                ": no keypoints in the cached clip (pose_loss_weight and the pose route need "
+                "caches made with digfleet preprocess --poses)");
 }
 
 // The pose stream: a model with it starts from a model without one (every shared tensor taken,

@@ -18,6 +18,7 @@ inline ModelConfig tiny_model_config(const std::string& architecture = "dignet")
   c.laplacian_dims = 4;
   c.embedding = 16;
   c.dropout = 0.0;
+  c.pose_network_width = 8;  // the pose route's
   return c;
 }
 

@@ -2,8 +2,10 @@
 
 #include <stdexcept>
 
+#include "digfleet/core/pose_tracks.hpp"
 #include "model/baselines.hpp"
 #include "model/model_impl.hpp"
+#include "model/pose_network.hpp"
 
 namespace digfleet::perception::model {
 namespace F = torch::nn::functional;
@@ -54,6 +56,12 @@ ClassifierOutput cosine_output(const torch::Tensor& embedding, const torch::Tens
 Classifier make_classifier(const ModelConfig& config) {
   const std::string& a = config.architecture;
   if (a == "dignet") return DigNet(to_options(config)).ptr();
+  if (a == "pose-route") {
+    return std::make_shared<PoseRouteImpl>(
+        ClipTensor::kChannels, config.pose_network_width, kPoseKeypointCount, config.embedding,
+        kClassCount, config.dropout,
+        PoseInputOptions{config.use_flow, config.motion_rgb, config.flow_gain});
+  }
   const BaselineOptions options = baseline_options(config);
   if (a == "i3d") return std::make_shared<I3dImpl>(options);
   if (a == "x3d") return std::make_shared<X3dImpl>(options);

@@ -115,6 +115,7 @@ std::string model_config_to_json(const ModelConfig& c) {
   if (c.dada_ray_step != ModelConfig{}.dada_ray_step) j["dada_ray_step"] = c.dada_ray_step;
   if (c.compensate_camera_motion) j["compensate_camera_motion"] = true;
   if (c.pose_stream) j["pose_stream"] = true;
+  if (c.architecture == "pose-route") j["pose_network_width"] = c.pose_network_width;
   return j.dump();
 }
 
@@ -190,6 +191,8 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
         c.compensate_camera_motion = value.get<bool>();
       else if (key == "pose_stream")
         c.pose_stream = value.get<bool>();
+      else if (key == "pose_network_width")
+        c.pose_network_width = value.get<int>();
       else
         return Error{source + ": model: unknown key '" + key + "'"};
     }
@@ -203,6 +206,10 @@ Result<ModelConfig> model_config_from_json(const std::string& text, const std::s
   if (c.pose_stream && c.architecture != "dignet") {
     return Error{source + ": model.pose_stream needs model.architecture \"dignet\", is \"" +
                  c.architecture + "\""};
+  }
+  if (c.pose_network_width < 4 || c.pose_network_width > 256 || c.pose_network_width % 2 != 0) {
+    return Error{source + ": model.pose_network_width must be an even number in 4..256, is " +
+                 std::to_string(c.pose_network_width)};
   }
   if (c.frames < 1 || c.frames > 128) return Error{source + ": model.frames must be in 1..128"};
   if (c.size < 16 || c.size > 512 || c.size % 8 != 0) {

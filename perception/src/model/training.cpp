@@ -15,6 +15,7 @@
 #include "model/lion.hpp"
 #include "model/model_impl.hpp"
 #include "model/pose_head.hpp"
+#include "model/pose_route_training.hpp"
 #include "model/rstdal.hpp"
 #include "model/tagged_archive.hpp"
 #include "model/weight_average.hpp"
@@ -224,12 +225,13 @@ Result<ClipSet> load_caches(const std::vector<fs::path>& folders, const ModelCon
       const std::string& file = files[static_cast<std::size_t>(i)].string();
       if (clip->keypoint_count == 0) {
         return Error{file +
-                     ": no keypoints in the cached clip (pose_loss_weight needs caches "
-                     "made with digfleet preprocess --poses)"};
+                     ": no keypoints in the cached clip (pose_loss_weight and the pose route need "
+                     "caches made with digfleet preprocess --poses)"};
       }
       if (cached_frames != config.frames) {
         return Error{file + ": " + std::to_string(cached_frames) + " frames; pose_loss_weight " +
-                     "needs caches of model.frames (" + std::to_string(config.frames) + ")"};
+                     "and the pose route need caches of model.frames (" +
+                     std::to_string(config.frames) + ")"};
       }
       if (i == 0) {
         set.keypoints = torch::empty({n, cached_frames, clip->keypoint_count, 2}, torch::kFloat);
@@ -413,6 +415,23 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
                               {"gamma2", field("gamma2", m.gamma2, where)},
                               {"gamma3", field("gamma3", m.gamma3, where)}});
        }},
+      {"pose_route",
+       [&](const json& o) {
+         const std::string where = w + ": pose_route";
+         PoseRouteTraining& p = c.pose_route;
+         return read_section(
+             o.at("pose_route"), where,
+             {{"pose_epochs", field("pose_epochs", p.pose_epochs, where)},
+              {"frames_per_clip", field("frames_per_clip", p.frames_per_clip, where)},
+              {"pose_batch_clips", field("pose_batch_clips", p.pose_batch_clips, where)},
+              {"pose_learning_rate", field("pose_learning_rate", p.pose_learning_rate, where)},
+              {"temporal_epochs", field("temporal_epochs", p.temporal_epochs, where)},
+              {"temporal_batch", field("temporal_batch", p.temporal_batch, where)},
+              {"temporal_learning_rate",
+               field("temporal_learning_rate", p.temporal_learning_rate, where)},
+              {"weight_decay", field("weight_decay", p.weight_decay, where)},
+              {"keypoint_jitter", field("keypoint_jitter", p.keypoint_jitter, where)}});
+       }},
       {"augment",
        [&](const json& o) {
          const std::string where = w + ": augment";
@@ -468,6 +487,17 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
     return Error{w + ": pose_loss_weight needs model.architecture \"dignet\" (the pose head " +
                  "reads DiG-Net's features), is \"" + c.model.architecture + "\""};
   }
+  const PoseRouteTraining& p = c.pose_route;
+  if (p.pose_epochs < 1 || p.frames_per_clip < 1 || p.pose_batch_clips < 1 ||
+      p.temporal_epochs < 1 || p.temporal_batch < 1 || !(p.pose_learning_rate > 0) ||
+      !(p.temporal_learning_rate > 0)) {
+    return Error{w +
+                 ": pose_route's epochs, frames_per_clip, batches and learning rates must be "
+                 "positive"};
+  }
+  if (!(p.weight_decay >= 0) || !(p.keypoint_jitter >= 0)) {
+    return Error{w + ": pose_route.weight_decay and pose_route.keypoint_jitter must be at least 0"};
+  }
   if (c.margin.mu <= 0 || c.margin.rho0_m <= 0 || c.margin.lambda <= 0) {
     return Error{w + ": margin.mu, margin.rho0_m and margin.lambda must be positive"};
   }
@@ -510,6 +540,18 @@ std::string train_config_to_json(const TrainConfig& c) {
   if (c.pose_loss_weight > 0) j["pose_loss_weight"] = c.pose_loss_weight;
   if (c.pose_head_features != "dada") j["pose_head_features"] = c.pose_head_features;
   if (c.pose_head_layers != 1) j["pose_head_layers"] = c.pose_head_layers;
+  if (c.model.architecture == "pose-route") {
+    const PoseRouteTraining& p = c.pose_route;
+    j["pose_route"] = {{"pose_epochs", p.pose_epochs},
+                       {"frames_per_clip", p.frames_per_clip},
+                       {"pose_batch_clips", p.pose_batch_clips},
+                       {"pose_learning_rate", p.pose_learning_rate},
+                       {"temporal_epochs", p.temporal_epochs},
+                       {"temporal_batch", p.temporal_batch},
+                       {"temporal_learning_rate", p.temporal_learning_rate},
+                       {"weight_decay", p.weight_decay},
+                       {"keypoint_jitter", p.keypoint_jitter}};
+  }
   return j.dump(2);
 }
 
@@ -517,11 +559,21 @@ Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run) 
   const auto started = std::chrono::steady_clock::now();
   try {
     torch::set_num_threads(std::max(1, config.threads));
-    const bool posed = config.pose_loss_weight > 0;
+    const bool pose_route = config.model.architecture == "pose-route";
+    const bool posed = config.pose_loss_weight > 0 || pose_route;
     auto train = load_caches(run.train_caches, config.model, run.train_selection, true, posed);
     if (!train) return Error{"--data: " + train.error().message};
-    auto val = load_caches(run.val_caches, config.model, run.val_selection, false);
+    auto val = load_caches(run.val_caches, config.model, run.val_selection, false, pose_route);
     if (!val) return Error{"--val: " + val.error().message};
+    if (pose_route) {
+      if (!run.init.empty()) {
+        return Error{"--init " + run.init.string() +
+                     ": the pose route does not fine-tune; its stage 1 can be read from a file "
+                     "(TrainRun::pose_network)"};
+      }
+      return model::train_pose_route(config, run, {train->clips, train->keypoints, train->labels},
+                                     {val->clips, val->keypoints, val->labels});
+    }
 
     auto created = GestureModel::create(config.model, config.seed);
     if (!created) return created.error();

@@ -16,16 +16,20 @@ namespace digfleet::perception {
 
 inline constexpr int kClassCount = 13;
 
-// The classifier networks a model file can hold: DiG-Net, and the baselines of the paper's
+// The classifier networks a model file can hold: DiG-Net, the baselines of the paper's
 // comparison table (an I3D-style inflated 3-D CNN, an X3D-style efficient 3-D CNN, a
-// TimeSformer-style divided space-time transformer, a single-frame 2-D CNN).
+// TimeSformer-style divided space-time transformer, a single-frame 2-D CNN), and the pose route
+// (a pose network reads the keypoints in every frame, a temporal network classifies their
+// trajectories; trained in two stages, TrainConfig::pose_route).
 inline constexpr std::array<const char*, 3> kStems = {"basic", "deep", "strided"};
-inline constexpr std::array<const char*, 5> kArchitectures = {"dignet", "i3d", "x3d", "timesformer",
-                                                              "frame-cnn"};
+inline constexpr std::array<const char*, 6> kArchitectures = {
+    "dignet", "i3d", "x3d", "timesformer", "frame-cnn", "pose-route"};
 
 // Architecture (paper section 2.5) and its ablation switches (paper table tab:Ablation). The
 // baselines read frames, size, input_pool, stem_channels (their base width), graph_channels,
-// heads and transformer_layers (the TimeSformer's), embedding, dropout and cosine_scale.
+// heads and transformer_layers (the TimeSformer's), embedding, dropout and cosine_scale; the pose
+// route frames, size, pose_network_width, use_flow, motion_rgb, flow_gain, embedding, dropout
+// and cosine_scale.
 struct ModelConfig {
   std::string architecture = "dignet";  // one of kArchitectures
   int frames = 8;                       // T: representative frames per window
@@ -80,6 +84,9 @@ struct ModelConfig {
   // are averaged. Train it with pose supervision (TrainConfig::pose_loss_weight) so that the
   // keypoints are the performer's.
   bool pose_stream = false;
+  // The pose route only: the pose network's channels at S/2 (twice that at S/4, four times at
+  // S/8).
+  int pose_network_width = 48;
 };
 
 struct Prediction {

@@ -42,6 +42,26 @@ struct AugmentConfig {
   bool jitter_frames = true;
 };
 
+// The pose route's two stages (ModelConfig::architecture "pose-route"), each with AdamW and a
+// cosine annealed learning rate. Stage 1 trains the pose network alone on the cached frames and
+// the generator's keypoints (pose_loss, with the training's augmentations moving and mirroring
+// the keypoints with the pixels); stage 2 the temporal network on the keypoints the trained pose
+// network reads from every frame of the training clips (cross-entropy on the scaled cosines,
+// mirrored clips and Gaussian jitter as augmentations), keeping the epoch most accurate on the
+// validation clips. The configuration's epochs, learning_rate, optimizer, loss and margin do not
+// apply.
+struct PoseRouteTraining {
+  int pose_epochs = 20;
+  int frames_per_clip = 4;  // of each clip's frames in a stage-1 step (drawn at random)
+  int pose_batch_clips = 16;
+  double pose_learning_rate = 2e-3;  // peak
+  int temporal_epochs = 60;
+  int temporal_batch = 64;
+  double temporal_learning_rate = 2e-3;  // peak
+  double weight_decay = 1e-4;            // both stages (AdamW's, decoupled)
+  double keypoint_jitter = 0.01;         // stage 2's noise on the keypoints, crop half-widths
+};
+
 struct TrainConfig {
   ModelConfig model;
   std::string loss = "rstdal";  // "rstdal" or "cross-entropy"
@@ -82,6 +102,7 @@ struct TrainConfig {
   // The pose head's 3x3 convolutions (1 to 4): those after the first are residual and dilated
   // 2, 4 and 8 feature pixels.
   int pose_head_layers = 1;
+  PoseRouteTraining pose_route;  // with model.architecture "pose-route" only
   AugmentConfig augment;
   std::uint64_t seed = 1;
   int threads = 2;
@@ -109,8 +130,20 @@ struct EpochReport {
   double train_pose_error = 0;
 };
 
+// A pose route's stage-1 epoch: the pose network's mean L1 error (crop half-widths) over the
+// epoch's training batches and over every frame of the validation clips.
+struct PoseEpochReport {
+  int epoch = 0;  // 1-based
+  double train_error = 0;
+  double val_error = 0;
+  double seconds = 0;
+};
+
 struct TrainReport {
+  // The pose route's: its stage-2 (temporal network) epochs; those of stage 1 in pose_epochs.
   std::vector<EpochReport> epochs;
+  std::vector<PoseEpochReport> pose_epochs;  // empty when stage 1 was read from a file
+  double keypoint_reading_seconds = 0;       // the pose route's: reading the clips' keypoints
   int best_epoch = 0;
   double best_val_loss = 0;
   double best_val_accuracy = 0;
@@ -155,8 +188,13 @@ struct TrainRun {
   std::filesystem::path init;
   ClipSelection train_selection;  // the training clips used (learning curves, few-shot)
   ClipSelection val_selection;
+  // The pose route: its stage-1 network is read from this file (written by an earlier run
+  // beside its model, as out + ".pose-network.pt") instead of trained. Without it, a run with
+  // `resume` reads its own stage-1 file when there is one.
+  std::filesystem::path pose_network;
   std::function<void(const TrainProgress&)> progress;
   std::function<void(const EpochReport&)> epoch_done;
+  std::function<void(const PoseEpochReport&)> pose_epoch_done;
 };
 
 Result<TrainReport> train_model(const TrainConfig& config, const TrainRun& run);
