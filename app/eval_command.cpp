@@ -39,6 +39,9 @@ using json = nlohmann::json;
 
 struct EvalArguments {
   std::string model = DIGFLEET_DEFAULT_MODEL;
+  // Models whose class probabilities are averaged with --model's, window by window, each through
+  // a front end of its own (its frames, its selection).
+  std::vector<std::string> and_models;
   std::string data, json_out, plots, card;
   std::string predictions;  // JSON lines: each clip's probabilities, for calibration and analysis
   DetectorChoice detector;
@@ -195,13 +198,32 @@ void draw_accuracy_by_distance(const json& bands, const fs::path& file) {
   cv::imwrite(file.string(), image);
 }
 
+// A model of the evaluation and the front end that feeds it.
+struct EvaluatedModel {
+  perception::GestureModel model;
+  perception::FrontEndConfig front_end;
+};
+
 int run_eval(EvalArguments& a) {
-  auto loaded = perception::GestureModel::load(a.model);
-  if (!loaded) {
-    std::cerr << "digfleet eval: --model " << loaded.error().message << '\n';
-    return 1;
+  std::vector<EvaluatedModel> models;
+  std::vector<std::pair<std::string, const char*>> files = {{a.model, "--model"}};
+  for (const std::string& file : a.and_models) files.emplace_back(file, "--and-model");
+  for (const auto& [file, flag] : files) {
+    auto loaded = perception::GestureModel::load(file);
+    if (!loaded) {
+      std::cerr << "digfleet eval: " << flag << ' ' << loaded.error().message << '\n';
+      return 1;
+    }
+    perception::FrontEndConfig front_end = perception::front_end_for(loaded->config());
+    front_end.steady_boxes = !a.per_frame_boxes;
+    front_end.search.acquisition.candidate_tracks = a.candidate_tracks;
+    if (a.flow_preset) front_end.tensor.flow_preset = *a.flow_preset;
+    front_end.camera_motion.compensate = a.compensate_camera_motion;
+    models.push_back({std::move(*loaded), front_end});
   }
-  const perception::GestureModel model = std::move(*loaded);
+  // The camera's motion is measured with the first model's settings (every model's are the
+  // same: they come from the flags).
+  const perception::FrontEndConfig& front_end = models.front().front_end;
   const fs::path manifest_path = fs::path(a.data) / "manifest.jsonl";
   if (!fs::exists(manifest_path)) {
     std::cerr << "digfleet eval: --data " << a.data << ": no manifest.jsonl\n";
@@ -222,11 +244,6 @@ int run_eval(EvalArguments& a) {
     std::cerr << "digfleet eval: " << read.error().message << '\n';
     return 1;
   }
-  perception::FrontEndConfig front_end = perception::front_end_for(model.config());
-  front_end.steady_boxes = !a.per_frame_boxes;
-  front_end.search.acquisition.candidate_tracks = a.candidate_tracks;
-  if (a.flow_preset) front_end.tensor.flow_preset = *a.flow_preset;
-  front_end.camera_motion.compensate = a.compensate_camera_motion;
 
   const int workers = std::max(1, std::min<int>(a.threads, static_cast<int>(entries.size())));
   perception::set_inference_threads(workers > 1 ? 1 : 2);
@@ -270,12 +287,14 @@ int run_eval(EvalArguments& a) {
       const auto started = std::chrono::steady_clock::now();
       const auto boxes = a.truth_boxes ? perception::manifest_boxes(e, window.size())
                                        : std::vector<std::optional<cv::Rect2d>>{};
-      perception::WindowMemory clip_memory;  // --views-follow-whole: carried across the views
+      // --views-follow-whole: carried across the views, one for each model's front end.
+      std::vector<perception::WindowMemory> clip_memories(models.size());
       // The camera's motion is measured once for the clip; each window chains its slice.
       const auto shifts = front_end.camera_motion.compensate
                               ? perception::scene_shifts(window, front_end.camera_motion)
                               : std::vector<cv::Point2d>{};
-      auto classify = [&](std::size_t start, std::size_t count) {
+      auto classify_by = [&](std::size_t m, std::size_t start,
+                             std::size_t count) -> Result<Prepared> {
         const std::vector<cv::Mat> part(window.begin() + static_cast<long>(start),
                                         window.begin() + static_cast<long>(start + count));
         auto offsets = shifts.empty()
@@ -283,20 +302,35 @@ int run_eval(EvalArguments& a) {
                            : perception::window_offsets(
                                  std::span<const cv::Point2d>(shifts.data() + start, count),
                                  front_end.camera_motion);
+        const EvaluatedModel& evaluated = models[m];
         if (!a.truth_boxes) {
           // A view of its own starts from nothing; one that follows the whole clip starts at the
           // person tracked before it and reuses the frames searched before it.
           perception::WindowMemory own;
-          perception::WindowMemory& memory = a.views_follow_whole ? clip_memory : own;
+          perception::WindowMemory& memory = a.views_follow_whole ? clip_memories[m] : own;
           memory.first_frame = static_cast<long>(start);
           memory.camera_offsets = std::move(offsets);
-          return classify_window(part, **detector, embedder, front_end, model, a.inference, memory);
+          return classify_window(part, **detector, embedder, evaluated.front_end, evaluated.model,
+                                 a.inference, memory);
         }
         const std::vector<std::optional<cv::Rect2d>> part_boxes(
             boxes.begin() + static_cast<long>(start),
             boxes.begin() + static_cast<long>(start + count));
-        return classify_window_with_boxes(part, part_boxes, embedder, front_end, model, a.inference,
-                                          offsets);
+        return classify_window_with_boxes(part, part_boxes, embedder, evaluated.front_end,
+                                          evaluated.model, a.inference, offsets);
+      };
+      // A window's answer: the first model's, its probabilities the mean over the models'.
+      auto classify = [&](std::size_t start, std::size_t count) -> Result<Prepared> {
+        auto first = classify_by(0, start, count);
+        if (!first || models.size() == 1) return first;
+        std::vector<perception::ClassProbabilities> each{first->prediction.probabilities};
+        for (std::size_t m = 1; m < models.size(); ++m) {
+          auto other = classify_by(m, start, count);
+          if (!other) return other;
+          each.push_back(other->prediction.probabilities);
+        }
+        first->prediction = perception::prediction_from(perception::mean_probabilities(each));
+        return first;
       };
       // Each window is classified once: the views and the GSS windows share their starts.
       std::map<std::pair<std::size_t, std::size_t>, Prepared> classified;
@@ -405,6 +439,7 @@ int run_eval(EvalArguments& a) {
                              double(latencies.size())},
                 {"p50", percentile(latencies, 0.5)},
                 {"p95", percentile(latencies, 0.95)}}}};
+  if (!a.and_models.empty()) out["and_models"] = a.and_models;
   int found = 0;
   std::vector<double> distance_errors;
   for (const ClipResult& r : results) {
@@ -492,6 +527,9 @@ Action add_eval_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "eval", "Evaluate a model on a dataset through the full pipeline from the video files");
   cmd->add_option("--model", args->model, "DiG-Net model file")->capture_default_str();
+  cmd->add_option("--and-model", args->and_models,
+                  "Models averaged with --model: each window's class probabilities, the mean "
+                  "over the models, each through its own front end (repeatable)");
   cmd->add_option("--data", args->data, "Dataset folder with manifest.jsonl")->required();
   cmd->add_option("--json", args->json_out, "Write the metrics JSON here");
   cmd->add_option("--plots", args->plots, "Write confusion.png and accuracy_by_distance.png here");

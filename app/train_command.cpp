@@ -168,7 +168,15 @@ int run_train(TrainArguments& a) {
                    "half-widths | %.0f s\n",
                    terminal ? "\n" : "", e.epoch, e.train_error, e.val_error, e.seconds);
     };
-    run.epoch_done = [terminal](const perception::EpochReport& e) {
+    run.epoch_done = [terminal, pose_route](const perception::EpochReport& e) {
+      if (pose_route) {  // the temporal network's epoch: no margin
+        std::fprintf(stderr,
+                     "%stemporal network epoch %d: train loss %.4f acc %.3f | val loss %.4f acc "
+                     "%.3f | lr %.2e | %.0f s\n",
+                     terminal ? "\n" : "", e.epoch, e.train_loss, e.train_accuracy, e.val_loss,
+                     e.val_accuracy, e.learning_rate, e.seconds);
+        return;
+      }
       std::fprintf(stderr,
                    "%sepoch %d: train loss %.4f acc %.3f | val loss %.4f acc %.3f | lr %.2e | "
                    "mu %.3f rho0 %.2f lambda %.3f | %.0f s\n",
@@ -196,6 +204,7 @@ int run_train(TrainArguments& a) {
          {"seconds", e.seconds},
          {"margin",
           {{"mu", e.margin.mu}, {"rho0_m", e.margin.rho0_m}, {"lambda", e.margin.lambda}}}});
+    if (pose_route) epochs.back().erase("margin");  // the temporal network has none
     if (e.train_pose_error > 0) epochs.back()["train_pose_error"] = e.train_pose_error;
   }
   json pose_epochs = json::array();

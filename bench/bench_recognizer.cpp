@@ -68,6 +68,10 @@ int main(int argc, char** argv) {
     cv::setNumThreads(threads);
     perception::set_inference_threads(threads);
     for (int n : {8, 16, 32, 84}) {
+      if (n < model->config().frames) {  // a window must hold the model's T frames
+        std::printf("%-8d %-8d %12s\n", threads, n, "(under T)");
+        continue;
+      }
       const std::vector<cv::Mat> window(clip.begin(), clip.begin() + n);
       double front_ms = 0, model_ms = 0;
       for (int r = 0; r <= repeats; ++r) {  // the first run warms up

@@ -58,6 +58,7 @@ echo '{"model": {"architecture": "pose-route", "frames": 24}}' >"$work/route.jso
 expect train_pose_route_epochs 2 '--epochs does not apply to the pose route' -- "$digfleet" train --config "$work/route.json" --data "$work/ok" --val "$work/ok" --out "$work/r.pt" --epochs 3
 expect train_pose_network_needs_route 2 '--pose-network needs a pose route' -- "$digfleet" train --data "$work/ok" --val "$work/ok" --out "$work/r.pt" --pose-network "$work/route.json"
 expect train_pose_network_missing 105 '--pose-network' -- "$digfleet" train --config "$work/route.json" --data "$work/ok" --val "$work/ok" --out "$work/r.pt" --pose-network "$work/none.pt"
+expect eval_and_model_missing 1 '--and-model /nonexistent/route.pt: no such model file' -- "$digfleet" eval --data "$work/ok" --and-model /nonexistent/route.pt
 echo '{"training": {"epochs": 2}, "subset": 3}' >"$work/exp.json"
 expect experiments_bad_key 2 "exp.json: unknown key 'subset'" -- "$digfleet" experiments --out "$work/exp" --config "$work/exp.json"
 [ -e "$work/exp" ] && { echo "FAIL experiments wrote $work/exp after a bad configuration"; failures=$((failures + 1)); }
@@ -79,6 +80,21 @@ for r in rows:
 PY
 expect eval_mirror 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --views 1 --mirror --quiet --json "$work/mirror.json"
 grep -q '"mirror": true' "$work/mirror.json" || { echo "FAIL eval --mirror not in the JSON"; failures=$((failures + 1)); }
+# Two models averaged: each window's probabilities the mean of the two models' own (the pose
+# route through its own front end of 24 frames).
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+expect eval_alone 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --truth-boxes --threads 1 --gss-window 0 --quiet --predictions "$work/alone.jsonl"
+expect eval_route_alone 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --model "$root/models/pose-route.pt" --truth-boxes --threads 1 --gss-window 0 --quiet --predictions "$work/route.jsonl"
+expect eval_and_model 0 'eval: 2 clips' -- "$digfleet" eval --data "$work/win" --and-model "$root/models/pose-route.pt" --truth-boxes --threads 1 --gss-window 0 --quiet --predictions "$work/both.jsonl" --json "$work/both.json"
+python3 - "$work/alone.jsonl" "$work/route.jsonl" "$work/both.jsonl" "$work/both.json" <<'PY' || { echo "FAIL eval --and-model"; failures=$((failures + 1)); }
+import json, sys
+alone, route, both = ([json.loads(line) for line in open(f)] for f in sys.argv[1:4])
+assert len(both) == 2
+for a, r, b in zip(alone, route, both):
+    for x, y, z in zip(a["probabilities"], r["probabilities"], b["probabilities"]):
+        assert abs((x + y) / 2 - z) < 1e-12, (x, y, z)
+assert json.load(open(sys.argv[4]))["and_models"][0].endswith("models/pose-route.pt")
+PY
 expect preprocess_view 0 'preprocess: 2 clips \(2 written' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-view" --window-start 21 --window-frames 63 --threads 1
 expect preprocess_view_beyond 1 '84 frames, the window needs frames 40 to 103' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-beyond" --window-start 40 --window-frames 63 --threads 1
 expect preprocess_cnn_scales 0 'preprocess: 2 clips \(2 written' -- "$digfleet" preprocess --data "$work/win" --out "$work/win/cache-cnn" --boxes cnn --cnn-scales 2,1 --cnn-min-score 0.2 --threads 1 --max-clips 2
