@@ -35,6 +35,7 @@ add_library(digfleet_perception
   src/model/pose_head.cpp
   src/model/pose_network.cpp
   src/model/pose_route_training.cpp
+  src/model/schedule.cpp
   src/model/gesture_model.cpp
   src/model/tagged_archive.cpp
   src/model/training.cpp

@@ -16,6 +16,7 @@
 #include "digfleet/core/rng.hpp"
 #include "digfleet/perception/cnn_detector.hpp"
 #include "digfleet/perception/video_source.hpp"
+#include "model/schedule.hpp"
 #include "model/tagged_archive.hpp"
 
 namespace digfleet::perception {
@@ -105,11 +106,7 @@ Result<std::vector<TrainingFrame>> load_frames(const std::vector<ClipEntry>& cli
 }
 
 double learning_rate_at(const CnnTrainingOptions& o, int step) {
-  if (step < o.warmup_steps) return o.learning_rate * (step + 1) / o.warmup_steps;
-  const double progress =
-      static_cast<double>(step - o.warmup_steps) / std::max(1, o.steps - o.warmup_steps);
-  return o.min_learning_rate + 0.5 * (o.learning_rate - o.min_learning_rate) *
-                                   (1 + std::cos(3.141592653589793 * std::min(1.0, progress)));
+  return model::warmup_cosine(o.learning_rate, o.min_learning_rate, o.warmup_steps, step, o.steps);
 }
 
 }  // namespace

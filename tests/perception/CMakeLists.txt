@@ -10,7 +10,7 @@ digfleet_add_test_suites(test_perception PROPERTIES TIMEOUT 900)
 
 # The model's tests reach its internals (torch modules, loss, optimizer) through the library's
 # private headers; they are the only test sources that include torch.
-add_executable(test_model model_test.cpp pose_route_test.cpp classifier_contract_test.cpp metrics_test.cpp multi_view_test.cpp
+add_executable(test_model model_test.cpp pose_route_test.cpp schedule_test.cpp classifier_contract_test.cpp metrics_test.cpp multi_view_test.cpp
                           cnn_detector_test.cpp training_samples_test.cpp)
 target_link_libraries(test_model PRIVATE digfleet_perception digfleet_synth GTest::gtest_main ${TORCH_LIBRARIES})
 target_include_directories(test_model PRIVATE ${CMAKE_SOURCE_DIR}/perception/src)

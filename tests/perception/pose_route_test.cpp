@@ -70,14 +70,6 @@ TEST(PoseRoute, ClassifiesTheTrajectoriesOfTheKeypointsItReads) {
   EXPECT_TRUE(torch::equal(out.cosine, route.temporal()->forward(keypoints).cosine));
 }
 
-TEST(PoseRoute, TheScheduleFallsAlongHalfACosineFromThePeakToZero) {
-  EXPECT_DOUBLE_EQ(model::cosine_annealed(2e-3, 0, 10), 2e-3);
-  EXPECT_DOUBLE_EQ(model::cosine_annealed(2e-3, 5, 10), 1e-3);
-  EXPECT_NEAR(model::cosine_annealed(2e-3, 10, 10), 0.0, 1e-18);
-  EXPECT_DOUBLE_EQ(model::cosine_annealed(2e-3, 0, 0), 2e-3);  // no steps: the peak
-  EXPECT_GT(model::cosine_annealed(2e-3, 3, 10), model::cosine_annealed(2e-3, 4, 10));
-}
-
 TEST(PoseRoute, ItsWidthAndItsTrainingAreWrittenForItAloneAndReadBack) {
   ModelConfig config = tiny_route_config();
   config.pose_network_width = 12;

@@ -11,6 +11,7 @@
 #include "digfleet/core/pose_tracks.hpp"
 #include "model/augment.hpp"
 #include "model/model_impl.hpp"
+#include "model/schedule.hpp"
 #include "model/tagged_archive.hpp"
 #include "model/weight_average.hpp"
 
@@ -29,12 +30,6 @@ void set_learning_rate(torch::optim::Optimizer& optimizer, double lr) {
 }
 
 }  // namespace
-
-double cosine_annealed(double peak, int64_t step, int64_t total) {
-  return 0.5 * peak *
-         (1 + std::cos(std::numbers::pi * static_cast<double>(step) /
-                       static_cast<double>(std::max<int64_t>(1, total))));
-}
 
 Status load_pose_network(PoseNetwork& net, const fs::path& file) {
   std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;

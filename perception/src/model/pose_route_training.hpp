@@ -24,10 +24,6 @@ struct PosedClipSet {
   int64_t size() const { return labels.defined() ? labels.size(0) : 0; }
 };
 
-// The learning rate at 0-based `step` of `total`, annealed from `peak` to 0 along half a
-// cosine: peak (1 + cos(pi step / total)) / 2. Pure.
-double cosine_annealed(double peak, int64_t step, int64_t total);
-
 // Stage 1: trains `net` on every clip of `train` (options.frames_per_clip frames of each drawn at
 // random in a step) and reports each epoch's errors. `progress` (may be empty) follows the
 // batches, its loss the running training error.

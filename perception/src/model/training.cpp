@@ -17,6 +17,7 @@
 #include "model/pose_head.hpp"
 #include "model/pose_route_training.hpp"
 #include "model/rstdal.hpp"
+#include "model/schedule.hpp"
 #include "model/tagged_archive.hpp"
 #include "model/weight_average.hpp"
 
@@ -283,11 +284,7 @@ bool is_better(const std::string& keep, const Evaluation& v, const TrainReport& 
 
 // Learning rate at a step: linear warm-up, then cosine annealing to the minimum.
 double learning_rate_at(const TrainConfig& c, int64_t step, int64_t total) {
-  if (step < c.warmup_steps) return c.learning_rate * double(step + 1) / double(c.warmup_steps);
-  const double progress =
-      double(step - c.warmup_steps) / double(std::max<int64_t>(1, total - c.warmup_steps));
-  return c.min_learning_rate + 0.5 * (c.learning_rate - c.min_learning_rate) *
-                                   (1 + std::cos(std::numbers::pi * std::min(1.0, progress)));
+  return model::warmup_cosine(c.learning_rate, c.min_learning_rate, c.warmup_steps, step, total);
 }
 
 json epoch_json(const EpochReport& e) {
