@@ -377,7 +377,11 @@ pose-route: build data/train/manifest.jsonl data/val/manifest.jsonl data/test/ma
 	  --data data/train/cache-steady-poses-24 --val data/val/cache-steady-poses-24 --out $(POSE_ROUTE) \
 	  $(if $(POSE_ROUTE_STAGE1),--pose-network $(POSE_ROUTE_STAGE1))
 	$(BUILD)/app/digfleet eval --model $(POSE_ROUTE) --data data/test --json $(POSE_ROUTE:.pt=-eval-test.json) \
-	  --card $(POSE_ROUTE:.pt=.json)
+	  --card $(POSE_ROUTE:.pt=.json) --predictions data/pose-route-test-predictions.jsonl
+	$(BUILD)/app/digfleet eval --model $(POSE_ROUTE) --data data/test --truth-boxes --gss-window 0 \
+	  --json $(POSE_ROUTE:.pt=-eval-test-truth.json)
+	$(BUILD)/app/digfleet eval --data data/test --and-model $(POSE_ROUTE) \
+	  --json models/dignet-and-pose-route-eval-test.json
 
 # The paper's experiments (issue 10) at this machine's budget, on the datasets of `make dignet`
 # and `make dignet-eval`; resumable: run it again after an interruption.

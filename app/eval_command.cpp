@@ -205,6 +205,11 @@ struct EvaluatedModel {
 };
 
 int run_eval(EvalArguments& a) {
+  if (!a.card.empty() && !a.and_models.empty()) {
+    std::cerr << "digfleet eval: --card with --and-model: a card is one model's; write the "
+                 "averaged models' metrics with --json\n";
+    return 2;
+  }
   std::vector<EvaluatedModel> models;
   std::vector<std::pair<std::string, const char*>> files = {{a.model, "--model"}};
   for (const std::string& file : a.and_models) files.emplace_back(file, "--and-model");
@@ -526,7 +531,8 @@ Action add_eval_command(CLI::App& app) {
   auto args = std::make_shared<EvalArguments>();
   CLI::App* cmd = app.add_subcommand(
       "eval", "Evaluate a model on a dataset through the full pipeline from the video files");
-  cmd->add_option("--model", args->model, "DiG-Net model file")->capture_default_str();
+  cmd->add_option("--model", args->model, "Model file (DiG-Net, a baseline or the pose route)")
+      ->capture_default_str();
   cmd->add_option("--and-model", args->and_models,
                   "Models averaged with --model: each window's class probabilities, the mean "
                   "over the models, each through its own front end (repeatable)");

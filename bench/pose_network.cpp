@@ -228,7 +228,7 @@ int main(int argc, char** argv) {
     const auto& test_keypoints = on_truth ? test.keypoints : test_read;
     const auto result = model::train_temporal_network(
         temporal, on_truth ? train.keypoints : train_read, train.labels, val_keypoints, val.labels,
-        options, kCosineScale, {});
+        options, kCosineScale, static_cast<std::uint64_t>(seed), {});
     const auto val_probabilities =
         model::class_probabilities(temporal, val_keypoints, kCosineScale);
     const auto test_probabilities =

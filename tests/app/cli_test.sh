@@ -58,6 +58,7 @@ echo '{"model": {"architecture": "pose-route", "frames": 24}}' >"$work/route.jso
 expect train_pose_route_epochs 2 '--epochs does not apply to the pose route' -- "$digfleet" train --config "$work/route.json" --data "$work/ok" --val "$work/ok" --out "$work/r.pt" --epochs 3
 expect train_pose_network_needs_route 2 '--pose-network needs a pose route' -- "$digfleet" train --data "$work/ok" --val "$work/ok" --out "$work/r.pt" --pose-network "$work/route.json"
 expect train_pose_network_missing 105 '--pose-network' -- "$digfleet" train --config "$work/route.json" --data "$work/ok" --val "$work/ok" --out "$work/r.pt" --pose-network "$work/none.pt"
+expect eval_and_model_card 2 '--card with --and-model' -- "$digfleet" eval --data "$work/ok" --and-model /nonexistent/route.pt --card "$work/card.json"
 expect eval_and_model_missing 1 '--and-model /nonexistent/route.pt: no such model file' -- "$digfleet" eval --data "$work/ok" --and-model /nonexistent/route.pt
 echo '{"training": {"epochs": 2}, "subset": 3}' >"$work/exp.json"
 expect experiments_bad_key 2 "exp.json: unknown key 'subset'" -- "$digfleet" experiments --out "$work/exp" --config "$work/exp.json"

@@ -201,7 +201,7 @@ TEST(Architecture, AnUnknownNameIsRejectedWithTheList) {
   ASSERT_FALSE(model.ok());
   EXPECT_EQ(model.error().message,
             "model configuration: model.architecture 'c3d' is not one of dignet, i3d, x3d, "
-            "timesformer, frame-cnn");
+            "timesformer, frame-cnn, pose-route");
 }
 
 TEST(Architecture, FilesWithoutTheKeyAreDigNet) {

@@ -98,11 +98,34 @@ TEST(PoseRoute, ItsWidthAndItsTrainingAreWrittenForItAloneAndReadBack) {
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().message.find("pose_epoch"), std::string::npos)
       << unknown.error().message;
-  const auto zero = parse_train_config(R"({"pose_route": {"temporal_epochs": 0}})", "t.json");
+  const auto zero = parse_train_config(
+      R"({"model": {"architecture": "pose-route"}, "pose_route": {"temporal_epochs": 0}})",
+      "t.json");
   ASSERT_FALSE(zero.ok());
   EXPECT_EQ(zero.error().message,
             "t.json: pose_route's epochs, frames_per_clip, batches and learning rates must be "
             "positive");
+  const auto elsewhere = parse_train_config(R"({"pose_route": {"temporal_epochs": 9}})", "t.json");
+  ASSERT_FALSE(elsewhere.ok());
+  EXPECT_EQ(elsewhere.error().message,
+            "t.json: pose_route needs model.architecture \"pose-route\", is \"dignet\"");
+}
+
+TEST(PoseRoute, MirroringFlipsOnlyTheFlippedClipsAndSwapsTheirSides) {
+  torch::manual_seed(5);
+  const auto keypoints = torch::rand({2, 3, kPoseKeypointCount, 2}) * 2 - 1;
+  const auto flipped = torch::tensor({false, true});
+  const auto out = model::mirrored_where(keypoints, flipped);
+  EXPECT_TRUE(torch::allclose(out[0], keypoints[0], 0.0, 1e-6));
+  for (int k = 0; k < kPoseKeypointCount; ++k) {
+    const int mirror = mirrored_keypoint(k);
+    EXPECT_TRUE(torch::allclose(out[1].select(1, k).select(1, 0),
+                                -keypoints[1].select(1, mirror).select(1, 0), 0.0, 1e-6))
+        << "keypoint " << k;
+    EXPECT_TRUE(torch::allclose(out[1].select(1, k).select(1, 1),
+                                keypoints[1].select(1, mirror).select(1, 1), 0.0, 1e-6))
+        << "keypoint " << k;
+  }
 }
 
 // The tiny pose route in a few epochs on the 13 tiny clips, validated on the same.
@@ -175,7 +198,8 @@ TEST(Training, ThePoseRouteReadsItsFirstStageFromAFileOrFromItsOwnOnResume) {
   ASSERT_FALSE(data.empty());
   const TrainConfig config = tiny_route_training();
   TrainRun first = tiny_route_run(dir, data, "first.pt");
-  ASSERT_TRUE(train_model(config, first).ok());
+  const auto first_report = train_model(config, first);
+  ASSERT_TRUE(first_report.ok()) << first_report.error().message;
   auto trained = GestureModel::load(first.out);
   ASSERT_TRUE(trained.ok()) << trained.error().message;
 
@@ -184,13 +208,20 @@ TEST(Training, ThePoseRouteReadsItsFirstStageFromAFileOrFromItsOwnOnResume) {
   const auto report = train_model(config, reuse);
   ASSERT_TRUE(report.ok()) << report.error().message;
   EXPECT_TRUE(report->pose_epochs.empty());
+  // Stage 2 is the same whether stage 1 was trained in the run or read: the same epochs, the
+  // same model.
+  ASSERT_EQ(report->epochs.size(), first_report->epochs.size());
+  for (std::size_t e = 0; e < report->epochs.size(); ++e) {
+    EXPECT_EQ(report->epochs[e].train_loss, first_report->epochs[e].train_loss) << e;
+    EXPECT_EQ(report->epochs[e].val_accuracy, first_report->epochs[e].val_accuracy) << e;
+  }
   auto second = GestureModel::load(reuse.out);
   ASSERT_TRUE(second.ok()) << second.error().message;
   {
     torch::NoGradGuard no_grad;
     const auto clips = torch::randn({1, 4, ClipTensor::kChannels, 32, 32});
-    EXPECT_TRUE(torch::equal(route_of(*second).pose_network()->forward(clips),
-                             route_of(*trained).pose_network()->forward(clips)));
+    EXPECT_TRUE(torch::equal(second->impl().net->forward(clips).cosine,
+                             trained->impl().net->forward(clips).cosine));
   }
 
   TrainRun resumed = tiny_route_run(dir, data, "first.pt");
@@ -198,6 +229,33 @@ TEST(Training, ThePoseRouteReadsItsFirstStageFromAFileOrFromItsOwnOnResume) {
   const auto again = train_model(config, resumed);
   ASSERT_TRUE(again.ok()) << again.error().message;
   EXPECT_TRUE(again->pose_epochs.empty());
+}
+
+// The temporal network keeps its most accurate validation epoch, not its last: on validation
+// labels drawn at random the best epoch comes early, and the network scores it afterwards.
+TEST(PoseRoute, TheTemporalNetworkKeepsItsMostAccurateEpochsWeights) {
+  torch::manual_seed(7);
+  const auto train = torch::rand({26, 6, kPoseKeypointCount, 2}) * 2 - 1;
+  const auto train_labels = torch::arange(26, torch::kLong) % kClassCount;
+  const auto val = torch::rand({40, 6, kPoseKeypointCount, 2}) * 2 - 1;
+  const auto val_labels = torch::randint(kClassCount, {40}, torch::kLong);
+  PoseRouteTraining options;
+  options.temporal_epochs = 10;
+  options.temporal_batch = 13;
+  model::PoseStream net(kPoseKeypointCount, 16, kClassCount, 0.0);
+  const auto result = model::train_temporal_network(net, train, train_labels, val, val_labels,
+                                                    options, 16.0, 3, {});
+  ASSERT_EQ(result.epochs.size(), 10U);
+  ASSERT_LT(result.best_epoch, 10) << "the check below needs an earlier best epoch";
+  const auto accuracy = model::class_probabilities(net, val, 16.0)
+                            .argmax(1)
+                            .eq(val_labels)
+                            .to(torch::kDouble)
+                            .mean()
+                            .item<double>();
+  EXPECT_EQ(accuracy, result.best_val_accuracy);
+  EXPECT_EQ(result.epochs[result.best_epoch - 1].val_accuracy, result.best_val_accuracy);
+  EXPECT_GT(result.best_val_accuracy, result.epochs.back().val_accuracy);
 }
 
 TEST(Training, ThePoseRouteRefusesAWrongPoseNetworkCachesWithoutPosesAndInit) {

@@ -66,8 +66,12 @@ torch::Tensor read_keypoints(PoseNetwork& net, const torch::Tensor& clips) {
   torch::NoGradGuard no_grad;
   net->eval();
   std::vector<torch::Tensor> parts;
-  for (int64_t i = 0; i < clips.size(0); i += 32) {
-    parts.push_back(net->forward(clips.narrow(0, i, std::min<int64_t>(32, clips.size(0) - i))));
+  // A few clips at a time: batches of hundreds of frames run many times slower a frame (their
+  // activations leave the caches).
+  constexpr int64_t kClipsAtATime = 1;
+  for (int64_t i = 0; i < clips.size(0); i += kClipsAtATime) {
+    parts.push_back(
+        net->forward(clips.narrow(0, i, std::min<int64_t>(kClipsAtATime, clips.size(0) - i))));
   }
   return torch::cat(parts);
 }
@@ -125,6 +129,14 @@ std::vector<PoseEpochReport> train_pose_network(
   return reports;
 }
 
+torch::Tensor mirrored_where(const torch::Tensor& keypoints, const torch::Tensor& flipped) {
+  const int64_t b = keypoints.size(0);
+  const auto mirror = torch::tensor({-1.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f}).view({1, 2, 3});
+  const auto identity = torch::tensor({1.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f}).view({1, 2, 3});
+  const auto theta = torch::where(flipped.view({-1, 1, 1}), mirror, identity).expand({b, 2, 3});
+  return warped_keypoints(keypoints, theta, flipped);
+}
+
 torch::Tensor class_probabilities(PoseStream& net, const torch::Tensor& keypoints,
                                   double cosine_scale) {
   torch::NoGradGuard no_grad;
@@ -135,7 +147,7 @@ torch::Tensor class_probabilities(PoseStream& net, const torch::Tensor& keypoint
 TemporalTrainingResult train_temporal_network(
     PoseStream& net, const torch::Tensor& train_keypoints, const torch::Tensor& train_labels,
     const torch::Tensor& val_keypoints, const torch::Tensor& val_labels,
-    const PoseRouteTraining& options, double cosine_scale,
+    const PoseRouteTraining& options, double cosine_scale, std::uint64_t seed,
     const std::function<void(const EpochReport&)>& epoch_done) {
   torch::optim::AdamW optimizer(net->parameters(),
                                 torch::optim::AdamWOptions(options.temporal_learning_rate)
@@ -143,14 +155,13 @@ TemporalTrainingResult train_temporal_network(
   const int64_t n = train_keypoints.size(0);
   const int64_t batches = (n + options.temporal_batch - 1) / options.temporal_batch;
   const int64_t total_steps = batches * options.temporal_epochs;
-  // The mirror image: x negated (grid_sample's coordinates), left and right swapped.
-  const auto mirror = torch::tensor({-1.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f}).view({1, 2, 3});
   std::vector<torch::Tensor> weights = averaged_tensors(*net);
   std::vector<torch::Tensor> best_weights;
   TemporalTrainingResult result;
   int64_t step = 0;
   for (int epoch = 1; epoch <= options.temporal_epochs; ++epoch) {
     const auto start = Clock::now();
+    torch::manual_seed(seed * 1000003ULL + static_cast<std::uint64_t>(epoch));
     net->train();
     const auto order = torch::randperm(n, torch::kLong);
     double loss_sum = 0, lr = 0;
@@ -164,7 +175,7 @@ TemporalTrainingResult train_temporal_network(
       auto keypoints = known_keypoints(train_keypoints.index_select(0, picked));
       auto labels = train_labels.index_select(0, picked);
       const auto flipped = torch::rand({count}) < 0.5;
-      keypoints = warped_keypoints(keypoints, mirror.expand({count, 2, 3}), flipped);
+      keypoints = mirrored_where(keypoints, flipped);
       labels = torch::where(flipped, mirrored_labels(labels), labels);
       keypoints = keypoints + torch::randn_like(keypoints) * options.keypoint_jitter;
       const auto logits = net->forward(keypoints).cosine * cosine_scale;
@@ -225,7 +236,8 @@ Result<TrainReport> train_pose_route(const TrainConfig& config, const TrainRun& 
   PoseNetwork& pose_network = route->pose_network();
   if (!stage_file.empty()) {
     if (Status s = load_pose_network(pose_network, stage_file); !s) {
-      return Error{"--pose-network " + s.error().message};
+      return Error{(run.pose_network.empty() ? "--resume: " : "--pose-network ") +
+                   s.error().message};
     }
   } else {
     report.pose_epochs = train_pose_network(pose_network, train, val, config.pose_route,
@@ -245,7 +257,7 @@ Result<TrainReport> train_pose_route(const TrainConfig& config, const TrainRun& 
   report.keypoint_reading_seconds = seconds_since(reading);
   const TemporalTrainingResult temporal = train_temporal_network(
       route->temporal(), train_keypoints, train.labels, val_keypoints, val.labels,
-      config.pose_route, config.model.cosine_scale, run.epoch_done);
+      config.pose_route, config.model.cosine_scale, config.seed, run.epoch_done);
   report.epochs = temporal.epochs;
   report.best_epoch = temporal.best_epoch;
   report.best_val_accuracy = temporal.best_val_accuracy;

@@ -7,6 +7,7 @@
 
 #include <torch/torch.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <vector>
@@ -38,8 +39,12 @@ std::vector<PoseEpochReport> train_pose_network(
 Status load_pose_network(PoseNetwork& net, const std::filesystem::path& file);
 
 // The keypoints `net` reads from every frame of `clips` (N, T, C, S, S): (N, T, K, 2), in
-// inference mode, 32 clips at a time.
+// inference mode, a few clips at a time.
 torch::Tensor read_keypoints(PoseNetwork& net, const torch::Tensor& clips);
+
+// Keypoints (B, T, K, 2) with the `flipped` clips ((B) bool) mirrored: x negated (the crops'
+// coordinates) and left and right swapped; the others as they are. Pure.
+torch::Tensor mirrored_where(const torch::Tensor& keypoints, const torch::Tensor& flipped);
 
 // Class probabilities (N, classes) of the temporal network on keypoints (N, T, K, 2): the softmax
 // of its cosines times `cosine_scale`, in inference mode.
@@ -55,11 +60,12 @@ struct TemporalTrainingResult {
 
 // Stage 2: trains `net` on `train_keypoints` (N, T, K, 2) and `train_labels` and leaves it with
 // the weights (batch norm's statistics too) of the epoch most accurate on the validation
-// keypoints, ties to the earlier.
+// keypoints, ties to the earlier. Each epoch's draws come from torch's generator seeded with
+// `seed` and the epoch, so the result does not depend on what ran before.
 TemporalTrainingResult train_temporal_network(
     PoseStream& net, const torch::Tensor& train_keypoints, const torch::Tensor& train_labels,
     const torch::Tensor& val_keypoints, const torch::Tensor& val_labels,
-    const PoseRouteTraining& options, double cosine_scale,
+    const PoseRouteTraining& options, double cosine_scale, std::uint64_t seed,
     const std::function<void(const EpochReport&)>& epoch_done);
 
 // Both stages for `config` (a pose route's) on clips loaded by train_model(), the model written

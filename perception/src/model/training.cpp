@@ -372,6 +372,7 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
   }
   TrainConfig c;
   const std::string& w = source;
+  bool has_pose_route = false;
   std::map<std::string, std::function<Status(const json&)>> fields = {
       {"loss", field("loss", c.loss, w)},
       {"learn_margin", field("learn_margin", c.learn_margin, w)},
@@ -414,6 +415,7 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
        }},
       {"pose_route",
        [&](const json& o) {
+         has_pose_route = true;
          const std::string where = w + ": pose_route";
          PoseRouteTraining& p = c.pose_route;
          return read_section(
@@ -448,6 +450,10 @@ Result<TrainConfig> parse_train_config(const std::string& text, const std::strin
        }},
   };
   if (Status s = read_section(j, w, fields); !s) return s.error();
+  if (has_pose_route && c.model.architecture != "pose-route") {
+    return Error{w + ": pose_route needs model.architecture \"pose-route\", is \"" +
+                 c.model.architecture + "\""};
+  }
   if (c.loss != "rstdal" && c.loss != "cross-entropy") {
     return Error{w + ": loss must be \"rstdal\" or \"cross-entropy\", is \"" + c.loss + "\""};
   }
