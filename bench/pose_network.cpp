@@ -13,7 +13,10 @@
 // Gaussian jitter as augmentations, the most accurate validation epoch kept. The same temporal
 // network on the truth's keypoints in the crops is the reference: what the crops' coordinates
 // allow. With --model, a DiG-Net model on the same clips (one view each, the cache's tensors),
-// alone and with its class probabilities averaged with the pose route's.
+// alone and with its class probabilities averaged with the pose route's. The stages are the
+// library's (model/pose_route_training.hpp), as `digfleet train` runs them for the pose route,
+// with PoseRouteTraining's defaults; runs before 2026-12-25's fix of stage 2's mirror (figures
+// in docs/pose-network/) mirrored every clip's x.
 //
 // Run: build/bench/bench_pose_network --train DIR --val DIR [--test DIR] [--epochs N]
 //        [--frames-per-clip N] [--width C] [--temporal-epochs N] [--max-clips N] [--threads N]
